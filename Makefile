@@ -1,0 +1,40 @@
+# One-command set-up and test. `make test` works on a fresh machine: it creates .venv,
+# installs the pinned Python dependencies (requirements.txt), builds the extension in release
+# mode, then runs the Rust tests and the Python tests.
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+
+.PHONY: test venv build rust-test py-test lint bench clean
+
+test: rust-test py-test
+
+$(STAMP): requirements.txt
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -r requirements.txt
+	touch $(STAMP)
+
+venv: $(STAMP)
+
+build: $(STAMP)
+	VIRTUAL_ENV=$(abspath $(VENV)) PATH=$(abspath $(VENV))/bin:$$PATH \
+		$(VENV)/bin/maturin develop --release --quiet -m python/Cargo.toml
+
+rust-test:
+	cargo test --release -p wbc
+
+py-test: build
+	$(PY) -m pytest -q tests
+
+lint:
+	cargo fmt --all -- --check
+	cargo clippy --workspace --all-targets -- -D warnings
+
+bench: build
+	cargo bench -p wbc
+
+clean:
+	cargo clean
+	rm -rf $(VENV)

@@ -1,0 +1,16 @@
+//! Python bindings of the `wbc` crate: the extension module `wbc._wbc`.
+
+use pyo3::prelude::*;
+
+mod errors;
+mod model;
+mod qp;
+
+/// The compiled core of the `wbc` package.
+#[pymodule]
+fn _wbc(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    errors::register(m)?;
+    model::register(m)?;
+    qp::register(m)?;
+    Ok(())
+}

@@ -1,0 +1,1 @@
+//! Rigid-body model read from URDF (placeholder: filled in by the model work).

@@ -1,0 +1,195 @@
+//! The one interface every QP back-end implements.
+//!
+//! The problem is the one OpenSoT's back-ends solve:
+//!
+//! ```text
+//! minimise   ½ xᵀ H x + gᵀ x
+//! subject to l  ≤ A x ≤ u        (rows with l = u are equalities; ±inf allowed)
+//!            lb ≤  x  ≤ ub
+//!            ‖y₁..ₖ‖ ≤ μ·y₀, y = F x + f   (second-order cones; `clarabel` only)
+//! ```
+//!
+//! Multipliers follow one sign convention for every back-end: the Lagrangian is
+//! `½xᵀHx + gᵀx + yᵀ(Ax) + zᵀx` (plus the bound terms), so stationarity reads
+//! `H x + g + Aᵀ y + z = 0`; `y_i > 0` means row `i` is at its upper bound, `y_i < 0` at its
+//! lower bound, and likewise for `z` and the variable bounds.
+
+use nalgebra::{DMatrix, DVector};
+use thiserror::Error;
+
+/// A dense QP of fixed sizes (`n` variables, `m` general rows), updated in place each step.
+#[derive(Clone, Debug)]
+pub struct QpProblem {
+    /// Hessian, `n x n`, symmetric positive semidefinite.
+    pub h: DMatrix<f64>,
+    /// Linear term, length `n`.
+    pub g: DVector<f64>,
+    /// General constraint matrix, `m x n`.
+    pub a: DMatrix<f64>,
+    /// Lower bounds of the rows, length `m` (`-inf` for none).
+    pub l: DVector<f64>,
+    /// Upper bounds of the rows, length `m` (`+inf` for none).
+    pub u: DVector<f64>,
+    /// Lower bounds of the variables, length `n` (`-inf` for none).
+    pub lb: DVector<f64>,
+    /// Upper bounds of the variables, length `n` (`+inf` for none).
+    pub ub: DVector<f64>,
+    /// Second-order cone rows (only the `clarabel` back-end accepts them).
+    pub cones: Vec<SecondOrderCone>,
+}
+
+/// `‖y₁..ₖ‖ ≤ μ·y₀` on the affine map `y = F x + f` (`F` is `(k+1) x n`; row 0 is `y₀`).
+#[derive(Clone, Debug)]
+pub struct SecondOrderCone {
+    /// Map from the variables, `(k+1) x n`.
+    pub f: DMatrix<f64>,
+    /// Offset, length `k+1`.
+    pub f0: DVector<f64>,
+    /// Aperture `μ > 0` (a friction coefficient for friction cones).
+    pub mu: f64,
+}
+
+impl QpProblem {
+    /// A problem with zero cost, zero rows and no bounds, of the given sizes.
+    pub fn new(n: usize, m: usize) -> Self {
+        Self {
+            h: DMatrix::zeros(n, n),
+            g: DVector::zeros(n),
+            a: DMatrix::zeros(m, n),
+            l: DVector::from_element(m, f64::NEG_INFINITY),
+            u: DVector::from_element(m, f64::INFINITY),
+            lb: DVector::from_element(n, f64::NEG_INFINITY),
+            ub: DVector::from_element(n, f64::INFINITY),
+            cones: Vec::new(),
+        }
+    }
+
+    /// Number of variables.
+    pub fn n(&self) -> usize {
+        self.g.len()
+    }
+
+    /// Number of general rows.
+    pub fn m(&self) -> usize {
+        self.l.len()
+    }
+}
+
+/// How a solve ended. A non-`Optimal` status never comes with an `x` presented as a solution.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum QpStatus {
+    /// KKT conditions hold to the back-end's tolerance.
+    Optimal,
+    /// The constraints admit no point.
+    Infeasible,
+    /// The iteration cap was reached first.
+    IterationLimit,
+    /// The back-end failed numerically (e.g. a factorisation broke down).
+    NumericalFailure,
+}
+
+/// Which side of a two-sided constraint is active.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ActiveSide {
+    /// At the lower bound.
+    Lower,
+    /// At the upper bound.
+    Upper,
+    /// An equality (`l = u`).
+    Equality,
+}
+
+/// The result of one solve.
+#[derive(Clone, Debug)]
+pub struct QpSolution {
+    /// The solution (meaningful only when `status == Optimal`).
+    pub x: DVector<f64>,
+    /// How the solve ended.
+    pub status: QpStatus,
+    /// Iterations taken (active-set changes, or interior-point iterations).
+    pub iterations: usize,
+    /// Multipliers of the general rows, length `m` (sign convention: module docs).
+    pub y: DVector<f64>,
+    /// Multipliers of the variable bounds, length `n`.
+    pub z: DVector<f64>,
+    /// Active general rows at the solution.
+    pub active_rows: Vec<(usize, ActiveSide)>,
+    /// Active variable bounds at the solution.
+    pub active_bounds: Vec<(usize, ActiveSide)>,
+}
+
+impl QpSolution {
+    /// An empty solution of the given sizes (status `NumericalFailure` until a solve).
+    pub fn new(n: usize, m: usize) -> Self {
+        Self {
+            x: DVector::zeros(n),
+            status: QpStatus::NumericalFailure,
+            iterations: 0,
+            y: DVector::zeros(m),
+            z: DVector::zeros(n),
+            active_rows: Vec::with_capacity(m),
+            active_bounds: Vec::with_capacity(n),
+        }
+    }
+}
+
+/// Bad input to a back-end: always reported, never turned into a wrong answer.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum QpError {
+    /// A matrix or vector has the wrong size.
+    #[error("{name} has size {got}, expected {expected}")]
+    Dimension {
+        /// Which argument.
+        name: &'static str,
+        /// Its size.
+        got: String,
+        /// The size the back-end was set up for.
+        expected: String,
+    },
+    /// NaN or inf where only finite numbers are allowed.
+    #[error("{name}[{index}] is not finite ({value})")]
+    NotFinite {
+        /// Which argument.
+        name: &'static str,
+        /// Flat index of the first bad entry.
+        index: usize,
+        /// The bad value.
+        value: f64,
+    },
+    /// A lower bound above its upper bound.
+    #[error("{name}: lower bound {lower} > upper bound {upper} at index {index}")]
+    InvertedBounds {
+        /// Which pair (`"l/u"` or `"lb/ub"`).
+        name: &'static str,
+        /// Index of the first inverted pair.
+        index: usize,
+        /// The lower bound.
+        lower: f64,
+        /// The upper bound.
+        upper: f64,
+    },
+    /// The back-end cannot handle this kind of constraint.
+    #[error("the {backend} back-end does not support {what}")]
+    Unsupported {
+        /// Back-end name.
+        backend: &'static str,
+        /// What was asked for.
+        what: &'static str,
+    },
+    /// An invalid setting.
+    #[error("invalid setting: {0}")]
+    Setting(String),
+}
+
+/// A QP back-end: set up once with the sizes, then solve updated problems of those sizes.
+///
+/// Implementations keep whatever they learnt from the previous solve (active set,
+/// factorisations) to warm-start the next one.
+pub trait QpBackend {
+    /// Back-end name (`"active_set"`, `"clarabel"`).
+    fn name(&self) -> &'static str;
+    /// Solve `problem`; `Err` only for invalid input, any solver outcome is in the status.
+    fn solve(&mut self, problem: &QpProblem) -> Result<&QpSolution, QpError>;
+    /// Forget the warm start: the next solve starts cold.
+    fn reset(&mut self);
+}

@@ -1,0 +1,3 @@
+//! QP back-ends behind one interface ([`backend`]), and the hierarchical solvers built on them.
+
+pub mod backend;
