@@ -1,8 +1,16 @@
 //! # wbc — hierarchical whole-body control
 //!
 //! The core crate of WBC-Gym: a rigid-body [`model`] read from URDF (kinematics and dynamics in
-//! MuJoCo's conventions) and the QP [`solvers`] that resolve stacks of prioritised tasks.
+//! MuJoCo's conventions), OpenSoT's concepts — [`tasks`], [`constraints`], [`variables`] and the
+//! [`stack`] algebra — and the [`solvers`] that resolve stacks of prioritised tasks as QPs.
 //! No Python here: the bindings live in the `wbc-python` crate.
 
+pub mod constraints;
+pub mod error;
 pub mod model;
 pub mod solvers;
+pub mod stack;
+pub mod tasks;
+pub mod variables;
+
+pub use error::WbcError;

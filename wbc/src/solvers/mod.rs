@@ -1,3 +1,6 @@
-//! QP back-ends behind one interface ([`backend`]), and the hierarchical solvers built on them.
+//! QP back-ends behind one interface ([`backend`]), and the hierarchical solvers built on them:
+//! [`ihqp`] (one QP per level) and [`ehqp`] (equality-only, pseudo-inverses).
 
 pub mod backend;
+pub mod ehqp;
+pub mod ihqp;

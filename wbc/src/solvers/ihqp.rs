@@ -1,0 +1,211 @@
+//! iHQP: one QP per priority level (Kanoun, Lamiraux, Wieber 2011), as OpenSoT's `iHQP`.
+//!
+//! Level `i` solves
+//!
+//! ```text
+//! min_x  ‖A_i x − b_i‖²_{W_i} + c_iᵀx + ε‖x‖²
+//! s.t.   the global constraints and the local constraints of levels 0..=i,
+//!        A_j x = A_j x*_{i−1}  for every level j < i   (their optimum is kept)
+//! ```
+//!
+//! where `x*_{i−1}` is the previous level's solution (it satisfies every `A_j x = A_j x*_j`
+//! above it, so keeping it is the same as keeping each level's own optimum). Each level has a
+//! back-end of its own, so each warm-starts from its own previous control step.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::constraints::{ConstraintNode, ConstraintRef};
+use crate::error::WbcError;
+use crate::solvers::backend::{QpBackend, QpError, QpProblem, QpStatus};
+use crate::stack::AutoStack;
+
+/// Makes a back-end for a QP of `n` variables and `m` general rows.
+pub type BackendFactory = dyn Fn(usize, usize) -> Box<dyn QpBackend + Send> + Send;
+
+/// Default regularisation `ε` of `ε‖x‖²`: small enough not to move a well-posed optimum
+/// beyond 1e-8, large enough to make every level's Hessian positive definite.
+pub const DEFAULT_EPS_REGULARISATION: f64 = 1e-9;
+
+struct Level {
+    backend: Box<dyn QpBackend + Send>,
+    problem: QpProblem,
+    constraints: Vec<ConstraintRef>,
+    wa: DMatrix<f64>,
+    wb: DVector<f64>,
+    status: Option<QpStatus>,
+}
+
+/// The inequality hierarchical QP solver of a stack.
+pub struct IHqp {
+    stack: AutoStack,
+    eps: f64,
+    levels: Vec<Level>,
+    x: DVector<f64>,
+    solved_levels: usize,
+}
+
+/// Rows of general constraints (bounds excluded) among `leaves`.
+fn general_rows(leaves: &[ConstraintRef]) -> usize {
+    leaves
+        .iter()
+        .map(|c| match &*c.lock() {
+            ConstraintNode::Leaf(k) => {
+                let o = k.output();
+                if o.bound_offset.is_some() {
+                    0
+                } else {
+                    o.c.nrows()
+                }
+            }
+            ConstraintNode::Aggregated(_) => 0,
+        })
+        .sum()
+}
+
+impl IHqp {
+    /// A solver for `stack`, one back-end per level made by `factory`.
+    ///
+    /// The solver captures the stack's structure (levels, constraints, row counts): build a
+    /// new solver after adding tasks or constraints to the stack.
+    pub fn new(stack: AutoStack, eps: f64, factory: &BackendFactory) -> Result<Self, WbcError> {
+        if !(eps.is_finite() && eps >= 0.0) {
+            return Err(WbcError::InvalidArgument(format!(
+                "eps_regularisation must be finite and >= 0, got {eps}"
+            )));
+        }
+        let n = stack.x_size();
+        let mut levels = Vec::with_capacity(stack.levels().len());
+        let mut rows_above = 0;
+        for (i, task) in stack.levels().iter().enumerate() {
+            let constraints = stack.level_constraints(i);
+            let m = general_rows(&constraints) + rows_above;
+            let rows = task.rows();
+            levels.push(Level {
+                backend: factory(n, m),
+                problem: QpProblem::new(n, m),
+                constraints,
+                wa: DMatrix::zeros(rows, n),
+                wb: DVector::zeros(rows),
+                status: None,
+            });
+            rows_above += rows;
+        }
+        Ok(Self {
+            stack,
+            eps,
+            levels,
+            x: DVector::zeros(n),
+            solved_levels: 0,
+        })
+    }
+
+    /// The stack being solved.
+    pub fn stack(&self) -> &AutoStack {
+        &self.stack
+    }
+
+    /// Solve every level at the stack's current (updated) state.
+    ///
+    /// On success returns `x`. If level `i` fails (infeasible constraints, iteration limit,
+    /// numerical failure) the error names the level and status; [`IHqp::last_solution`] then
+    /// holds the solution of the levels above `i`, which satisfies every constraint.
+    pub fn solve(&mut self) -> Result<&DVector<f64>, WbcError> {
+        self.solved_levels = 0;
+        for l in &mut self.levels {
+            l.status = None;
+        }
+        for i in 0..self.levels.len() {
+            self.fill_level(i);
+            let level = &mut self.levels[i];
+            // Crossed bounds (e.g. two bound constraints that exclude each other) mean the
+            // level is infeasible, not that the input was malformed.
+            let status = match level.backend.solve(&level.problem) {
+                Ok(sol) => {
+                    if sol.status == QpStatus::Optimal {
+                        self.x.copy_from(&sol.x);
+                    }
+                    sol.status
+                }
+                Err(QpError::InvertedBounds { .. }) => QpStatus::Infeasible,
+                Err(e) => return Err(e.into()),
+            };
+            level.status = Some(status);
+            if status != QpStatus::Optimal {
+                return Err(WbcError::SolverFailed {
+                    level: i,
+                    status: format!("{status:?}"),
+                });
+            }
+            self.solved_levels = i + 1;
+        }
+        Ok(&self.x)
+    }
+
+    /// The solution of the levels solved by the last call to [`IHqp::solve`].
+    pub fn last_solution(&self) -> &DVector<f64> {
+        &self.x
+    }
+
+    /// How many levels the last solve completed.
+    pub fn solved_levels(&self) -> usize {
+        self.solved_levels
+    }
+
+    /// Each level's status in the last solve (`None`: not reached).
+    pub fn statuses(&self) -> Vec<Option<QpStatus>> {
+        self.levels.iter().map(|l| l.status).collect()
+    }
+
+    /// Write level `i`'s QP from the stack's current rows and the solution above it.
+    fn fill_level(&mut self, i: usize) {
+        let eps = self.eps;
+        let x_above = &self.x;
+        let stack = &self.stack;
+        let level = &mut self.levels[i];
+        let p = &mut level.problem;
+        // Cost: ‖A x − b‖²_W + cᵀx + ε‖x‖² = ½ xᵀ(2AᵀWA + 2εI)x + (c − 2AᵀWb)ᵀx + const.
+        stack.levels()[i].with_output(|o| {
+            level.wa.gemm(1.0, &o.w, &o.a, 0.0);
+            p.h.gemm_tr(2.0, &o.a, &level.wa, 0.0);
+            for k in 0..p.h.nrows() {
+                p.h[(k, k)] += 2.0 * eps;
+            }
+            level.wb.gemv(1.0, &o.w, &o.b, 0.0);
+            p.g.copy_from(&o.c);
+            p.g.gemv_tr(-2.0, &o.a, &level.wb, 1.0);
+        });
+        p.lb.fill(f64::NEG_INFINITY);
+        p.ub.fill(f64::INFINITY);
+        let mut row = 0;
+        for c in &level.constraints {
+            if let ConstraintNode::Leaf(k) = &*c.lock() {
+                let o = k.output();
+                match o.bound_offset {
+                    Some(offset) => {
+                        for (j, (lo, hi)) in o.l.iter().zip(o.u.iter()).enumerate() {
+                            p.lb[offset + j] = p.lb[offset + j].max(*lo);
+                            p.ub[offset + j] = p.ub[offset + j].min(*hi);
+                        }
+                    }
+                    None => {
+                        let r = o.c.nrows();
+                        p.a.rows_mut(row, r).copy_from(&o.c);
+                        p.l.rows_mut(row, r).copy_from(&o.l);
+                        p.u.rows_mut(row, r).copy_from(&o.u);
+                        row += r;
+                    }
+                }
+            }
+        }
+        // The optimum of every level above: A_j x = A_j x*_{i-1}, an equality (l = u).
+        for task in &stack.levels()[..i] {
+            task.with_output(|o| {
+                let r = o.b.len();
+                p.a.rows_mut(row, r).copy_from(&o.a);
+                p.l.rows_mut(row, r).gemv(1.0, &o.a, x_above, 0.0);
+                p.u.rows_mut(row, r).copy_from(&p.l.rows(row, r));
+                row += r;
+            });
+        }
+    }
+}

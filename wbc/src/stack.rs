@@ -1,0 +1,398 @@
+//! The stack algebra of OpenSoT's operator table, and [`AutoStack`].
+//!
+//! | operator | here | meaning |
+//! |---|---|---|
+//! | `T1 + T2` | [`sum`], `&a + &b` | soft priority: rows stacked, weights block-diagonal, `c` summed |
+//! | `a * T`, `E * T` | [`TaskRef::scale_weight`], [`TaskRef::set_weight`] | weight (`a > 0`, `E` SPD) |
+//! | `T % [rows]` | [`sub_task`], `&t % &[..]` | sub-task of the given rows (order-free) |
+//! | `S1 / S2` | [`AutoStack::hard`], `&a / &b` | hard priority: a new level |
+//! | `T << C` | [`TaskRef::add_constraint`] | constraint local to a task |
+//! | `S << C` | [`AutoStack::add_constraint`] | constraint global to a stack |
+//! | `C1 << C2` | [`ConstraintRef::aggregate`] | both constraints |
+//!
+//! Semantics (as OpenSoT): `a * T` scales `T`'s own weight and returns `T` (on a sum it scales
+//! every part, so `a (T1 + T2) = a T1 + a T2`); a sub-task has its own weight, initialised from
+//! its parent's rows; a matrix weight set on a sum replaces the block-diagonal of its parts.
+
+use std::ops::{Add, Div, Rem};
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::constraints::ConstraintRef;
+use crate::error::WbcError;
+use crate::model::{Data, Model};
+use crate::tasks::{TaskNode, TaskOutput, TaskRef};
+
+/// `T1 + T2 + …`: the rows of every part, stacked.
+pub struct Aggregated {
+    children: Vec<TaskRef>,
+    weight_override: Option<DMatrix<f64>>,
+    out: TaskOutput,
+}
+
+impl Aggregated {
+    /// The parts, in order.
+    pub fn children(&self) -> &[TaskRef] {
+        &self.children
+    }
+
+    /// `A, b, W, c` of the sum (valid after [`Aggregated::assemble`]).
+    pub fn output(&self) -> &TaskOutput {
+        &self.out
+    }
+
+    /// `a+b+…` from the parts' names.
+    pub fn name(&self) -> String {
+        let names: Vec<String> = self.children.iter().map(TaskRef::name).collect();
+        names.join("+")
+    }
+
+    /// Stack the parts' current rows.
+    pub fn assemble(&mut self) -> Result<(), WbcError> {
+        let mut row = 0;
+        self.out.c.fill(0.0);
+        if self.weight_override.is_none() {
+            self.out.w.fill(0.0);
+        }
+        for child in &self.children {
+            child.with_output(|o| {
+                let r = o.b.len();
+                self.out.a.rows_mut(row, r).copy_from(&o.a);
+                self.out.b.rows_mut(row, r).copy_from(&o.b);
+                if self.weight_override.is_none() {
+                    self.out.w.view_mut((row, row), (r, r)).copy_from(&o.w);
+                }
+                self.out.c += &o.c;
+                row += r;
+            });
+        }
+        if let Some(w) = &self.weight_override {
+            self.out.w.copy_from(w);
+        }
+        Ok(())
+    }
+
+    /// Replace the block-diagonal weight by `w` (already checked).
+    pub fn set_weight(&mut self, w: &DMatrix<f64>) -> Result<(), WbcError> {
+        self.weight_override = Some(w.clone());
+        self.out.w.copy_from(w);
+        Ok(())
+    }
+
+    /// Scale every part's weight (and the override, if any) by `a`.
+    pub fn scale_weight(&mut self, a: f64) -> Result<(), WbcError> {
+        for child in &self.children {
+            child.scale_weight(a)?;
+        }
+        if let Some(w) = &mut self.weight_override {
+            *w *= a;
+        }
+        self.assemble()
+    }
+}
+
+/// `T % [rows]`: some rows of a task, with a weight of its own.
+pub struct SubTask {
+    parent: TaskRef,
+    rows: Vec<usize>,
+    out: TaskOutput,
+}
+
+impl SubTask {
+    /// The task the rows come from.
+    pub fn parent(&self) -> &TaskRef {
+        &self.parent
+    }
+
+    /// The selected rows, sorted.
+    pub fn rows(&self) -> &[usize] {
+        &self.rows
+    }
+
+    /// `A, b, W, c` of the sub-task.
+    pub fn output(&self) -> &TaskOutput {
+        &self.out
+    }
+
+    /// `parent%[rows]`.
+    pub fn name(&self) -> String {
+        let rows: Vec<String> = self.rows.iter().map(usize::to_string).collect();
+        format!("{}%[{}]", self.parent.name(), rows.join(","))
+    }
+
+    /// Copy the selected rows of the parent's current `A`, `b` and its `c`.
+    pub fn assemble(&mut self) -> Result<(), WbcError> {
+        self.parent.with_output(|o| {
+            for (i, &r) in self.rows.iter().enumerate() {
+                self.out.a.row_mut(i).copy_from(&o.a.row(r));
+                self.out.b[i] = o.b[r];
+            }
+            self.out.c.copy_from(&o.c);
+        });
+        Ok(())
+    }
+
+    /// Set the sub-task's own weight (already checked).
+    pub fn set_weight(&mut self, w: &DMatrix<f64>) -> Result<(), WbcError> {
+        self.out.w.copy_from(w);
+        Ok(())
+    }
+
+    /// Scale the sub-task's own weight.
+    pub fn scale_weight(&mut self, a: f64) {
+        self.out.w *= a;
+    }
+}
+
+/// `T1 + T2 + …` (soft priority). Errors when the parts act on different `x` or the list is empty.
+pub fn sum(parts: &[TaskRef]) -> Result<TaskRef, WbcError> {
+    let first = parts
+        .first()
+        .ok_or_else(|| WbcError::InvalidArgument("a sum needs at least one task".into()))?;
+    let n = first.x_size();
+    if let Some(bad) = parts.iter().find(|t| t.x_size() != n) {
+        return Err(WbcError::Dimension {
+            what: format!("x of task '{}' in a sum", bad.name()),
+            got: bad.x_size().to_string(),
+            expected: n.to_string(),
+        });
+    }
+    let rows = parts.iter().map(TaskRef::rows).sum();
+    // A sum of sums is flattened: + is associative.
+    let mut children = Vec::new();
+    for p in parts {
+        match p.lock().node() {
+            TaskNode::Sum(s) if s.weight_override.is_none() && p.own_constraints().is_empty() => {
+                children.extend(s.children.iter().cloned())
+            }
+            _ => children.push(p.clone()),
+        }
+    }
+    let mut agg = Aggregated {
+        children,
+        weight_override: None,
+        out: TaskOutput::new(rows, n),
+    };
+    agg.assemble()?;
+    let node = TaskRef::from_node(TaskNode::Sum(agg));
+    for p in parts {
+        for c in p.own_constraints() {
+            node.add_constraint(&c);
+        }
+    }
+    Ok(node)
+}
+
+/// `T % rows`: the given rows of `task` (sorted; duplicates and out-of-range rows are errors).
+pub fn sub_task(task: &TaskRef, rows: &[usize]) -> Result<TaskRef, WbcError> {
+    let n_rows = task.rows();
+    let mut sorted = rows.to_vec();
+    sorted.sort_unstable();
+    if sorted.is_empty() {
+        return Err(WbcError::InvalidArgument(format!(
+            "sub-task of '{}' needs at least one row",
+            task.name()
+        )));
+    }
+    if let Some(&bad) = sorted.iter().find(|&&r| r >= n_rows) {
+        return Err(WbcError::InvalidArgument(format!(
+            "row {bad} is out of range for task '{}' with {n_rows} rows",
+            task.name()
+        )));
+    }
+    if let Some(w) = sorted.windows(2).find(|w| w[0] == w[1]) {
+        return Err(WbcError::InvalidArgument(format!(
+            "row {} is selected twice in a sub-task of '{}'",
+            w[0],
+            task.name()
+        )));
+    }
+    let parent_w = task.weight();
+    let k = sorted.len();
+    let mut out = TaskOutput::new(k, task.x_size());
+    out.w = DMatrix::from_fn(k, k, |i, j| parent_w[(sorted[i], sorted[j])]);
+    let mut sub = SubTask {
+        parent: task.clone(),
+        rows: sorted,
+        out,
+    };
+    sub.assemble()?;
+    Ok(TaskRef::from_node(TaskNode::Sub(sub)))
+}
+
+/// The local constraints of the given tasks and everything below them, each once.
+pub fn local_constraints(tasks: &[TaskRef]) -> Vec<ConstraintRef> {
+    let mut nodes = Vec::new();
+    for t in tasks {
+        t.post_order(&mut nodes);
+    }
+    let mut leaves = Vec::new();
+    for node in &nodes {
+        for c in node.own_constraints() {
+            c.collect_leaves(&mut leaves);
+        }
+    }
+    leaves
+}
+
+/// A stack of priority levels with global constraints (OpenSoT's `AutoStack`).
+#[derive(Clone)]
+pub struct AutoStack {
+    levels: Vec<TaskRef>,
+    constraints: Vec<ConstraintRef>,
+}
+
+impl AutoStack {
+    /// A stack of one level.
+    pub fn new(level: TaskRef) -> Self {
+        Self {
+            levels: vec![level],
+            constraints: Vec::new(),
+        }
+    }
+
+    /// `S1 / S2`: the levels of `self`, then those of `lower`; global constraints of both.
+    pub fn hard(mut self, lower: AutoStack) -> Result<AutoStack, WbcError> {
+        self.check_x_size(lower.x_size(), "lower stack")?;
+        self.levels.extend(lower.levels);
+        for c in lower.constraints {
+            self.add_constraint_unchecked(c);
+        }
+        Ok(self)
+    }
+
+    /// `S << C`: a constraint on every level.
+    pub fn add_constraint(&mut self, c: &ConstraintRef) -> Result<(), WbcError> {
+        self.check_x_size(c.x_size(), &format!("constraint '{}'", c.name()))?;
+        self.add_constraint_unchecked(c.clone());
+        Ok(())
+    }
+
+    fn add_constraint_unchecked(&mut self, c: ConstraintRef) {
+        if !self.constraints.iter().any(|k| k.ptr_eq(&c)) {
+            self.constraints.push(c);
+        }
+    }
+
+    fn check_x_size(&self, n: usize, what: &str) -> Result<(), WbcError> {
+        if n != self.x_size() {
+            return Err(WbcError::Dimension {
+                what: format!("x of {what}"),
+                got: n.to_string(),
+                expected: format!("{} (x of the stack)", self.x_size()),
+            });
+        }
+        Ok(())
+    }
+
+    /// The levels, highest priority first.
+    pub fn levels(&self) -> &[TaskRef] {
+        &self.levels
+    }
+
+    /// The global constraints (as given, aggregates not expanded).
+    pub fn global_constraints(&self) -> &[ConstraintRef] {
+        &self.constraints
+    }
+
+    /// Size of `x`.
+    pub fn x_size(&self) -> usize {
+        self.levels[0].x_size()
+    }
+
+    /// The constraint leaves acting on level `i`: the global ones, and the local constraints of
+    /// level `i` and of every level above it (a lower level may not undo what they guarded).
+    pub fn level_constraints(&self, i: usize) -> Vec<ConstraintRef> {
+        let mut leaves = Vec::new();
+        for c in &self.constraints {
+            c.collect_leaves(&mut leaves);
+        }
+        for c in local_constraints(&self.levels[..=i.min(self.levels.len() - 1)]) {
+            if !leaves.iter().any(|k| k.ptr_eq(&c)) {
+                leaves.push(c);
+            }
+        }
+        leaves
+    }
+
+    /// Update every task and constraint once (shared ones too), then assemble composites.
+    pub fn update(&self, model: &Model, data: &mut Data) -> Result<(), WbcError> {
+        let mut order = Vec::new();
+        for level in &self.levels {
+            level.post_order(&mut order);
+        }
+        for node in &order {
+            node.update_node(model, data)?;
+        }
+        for c in self.level_constraints(self.levels.len() - 1) {
+            c.update(model, data)?;
+        }
+        Ok(())
+    }
+
+    /// The task named `name` anywhere in the stack; the error lists the names there are.
+    pub fn get_task(&self, name: &str) -> Result<TaskRef, WbcError> {
+        let mut order = Vec::new();
+        for level in &self.levels {
+            level.post_order(&mut order);
+        }
+        if let Some(t) = order.iter().find(|t| t.name() == name) {
+            return Ok(t.clone());
+        }
+        let known: Vec<String> = order.iter().map(TaskRef::name).collect();
+        Err(WbcError::UnknownName {
+            kind: "task",
+            name: name.into(),
+            known: known.join(", "),
+        })
+    }
+}
+
+impl From<TaskRef> for AutoStack {
+    fn from(t: TaskRef) -> Self {
+        AutoStack::new(t)
+    }
+}
+
+/// The result of an operator of the algebra.
+pub type TaskResult = Result<TaskRef, WbcError>;
+
+impl Add for &TaskRef {
+    type Output = TaskResult;
+    fn add(self, rhs: &TaskRef) -> TaskResult {
+        sum(&[self.clone(), rhs.clone()])
+    }
+}
+
+impl Add<&TaskRef> for TaskResult {
+    type Output = TaskResult;
+    fn add(self, rhs: &TaskRef) -> TaskResult {
+        sum(&[self?, rhs.clone()])
+    }
+}
+
+impl Rem<&[usize]> for &TaskRef {
+    type Output = TaskResult;
+    fn rem(self, rows: &[usize]) -> TaskResult {
+        sub_task(self, rows)
+    }
+}
+
+impl Div for &TaskRef {
+    type Output = Result<AutoStack, WbcError>;
+    fn div(self, rhs: &TaskRef) -> Self::Output {
+        AutoStack::new(self.clone()).hard(AutoStack::new(rhs.clone()))
+    }
+}
+
+impl Div<&TaskRef> for Result<AutoStack, WbcError> {
+    type Output = Result<AutoStack, WbcError>;
+    fn div(self, rhs: &TaskRef) -> Self::Output {
+        self?.hard(AutoStack::new(rhs.clone()))
+    }
+}
+
+/// `b − A x` of a task output at `x` (used by solvers and tests).
+pub fn residual(out: &TaskOutput, x: &DVector<f64>) -> DVector<f64> {
+    &out.b - &out.a * x
+}

@@ -1,0 +1,438 @@
+//! Tasks: `T = {A, b, W, c}`, the cost `‖A x − b‖²_W + cᵀx` on the QP variable `x`.
+//!
+//! A concrete task (Cartesian, Postural, CoM, …) is a [`TaskKernel`]: each update it writes its
+//! rows `A_y`, `b_y` on a variable `y` of its own. [`Task`] wraps a kernel with what every task
+//! has — a name, a weight, a gain `lambda`, an active-joint mask, the affine variable
+//! `y = M x + p` it acts on — and writes `A = A_y M`, `b = b_y − A_y p`.
+//!
+//! Tasks are shared through [`TaskRef`] handles, so that a user keeps setting references and
+//! weights on a task after putting it into stacks (OpenSoT's shared pointers). The algebra
+//! that combines them lives in [`crate::stack`].
+
+pub mod generic;
+
+use std::any::Any;
+use std::sync::{Arc, Mutex, MutexGuard};
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::constraints::ConstraintRef;
+use crate::error::WbcError;
+use crate::model::{Data, Model};
+use crate::stack::{Aggregated, SubTask};
+use crate::variables::{check_finite, AffineHelper};
+
+/// The rows a task kernel writes each update, in the space of its variable `y`.
+pub struct TaskRows<'a> {
+    /// `A_y`, `rows x size(y)`.
+    pub a: &'a mut DMatrix<f64>,
+    /// `b_y`, `rows`.
+    pub b: &'a mut DVector<f64>,
+    /// Linear term `c_y`, `size(y)`; zero on entry.
+    pub c: &'a mut DVector<f64>,
+}
+
+/// What a concrete task computes: its rows on its own variable `y`.
+pub trait TaskKernel: Send + Any {
+    /// A short name of the task type (`"Cartesian"`, `"Postural"`, …).
+    fn kind(&self) -> &'static str;
+    /// Number of rows of `A_y`.
+    fn rows(&self) -> usize;
+    /// Size of the variable `y` the task is written on.
+    fn variable_size(&self) -> usize;
+    /// Write `A_y`, `b_y` (and optionally `c_y`) at the current state, with gain `lambda`.
+    fn compute(
+        &mut self,
+        model: &Model,
+        data: &mut Data,
+        lambda: f64,
+        rows: TaskRows<'_>,
+    ) -> Result<(), WbcError>;
+    /// The kernel as `Any`, to reach type-specific setters (references, gains).
+    fn as_any_mut(&mut self) -> &mut dyn Any;
+}
+
+/// A leaf task: a kernel plus weight, gain, mask and variable.
+pub struct Task {
+    name: String,
+    kernel: Box<dyn TaskKernel>,
+    variable: AffineHelper,
+    lambda: f64,
+    mask: Option<Vec<bool>>,
+    a_y: DMatrix<f64>,
+    b_y: DVector<f64>,
+    c_y: DVector<f64>,
+    out: TaskOutput,
+}
+
+/// `A`, `b`, `W`, `c` of a task (leaf or composite) on the QP variable `x`.
+#[derive(Clone, Debug)]
+pub struct TaskOutput {
+    /// `A`, `rows x n`.
+    pub a: DMatrix<f64>,
+    /// `b`, `rows`.
+    pub b: DVector<f64>,
+    /// `W`, `rows x rows`, symmetric positive definite.
+    pub w: DMatrix<f64>,
+    /// `c`, `n`.
+    pub c: DVector<f64>,
+}
+
+impl TaskOutput {
+    /// Zero rows and identity weight.
+    pub fn new(rows: usize, n: usize) -> Self {
+        Self {
+            a: DMatrix::zeros(rows, n),
+            b: DVector::zeros(rows),
+            w: DMatrix::identity(rows, rows),
+            c: DVector::zeros(n),
+        }
+    }
+
+    /// The cost `‖A x − b‖²_W + cᵀx` at `x`.
+    pub fn cost(&self, x: &DVector<f64>) -> f64 {
+        let r = &self.a * x - &self.b;
+        (r.transpose() * &self.w * &r)[(0, 0)] + self.c.dot(x)
+    }
+}
+
+impl Task {
+    /// A task named `name` running `kernel` on the variable `variable`, weight `I`, `lambda = 1`.
+    pub fn new(
+        name: impl Into<String>,
+        kernel: Box<dyn TaskKernel>,
+        variable: AffineHelper,
+    ) -> Result<Self, WbcError> {
+        let name = name.into();
+        if variable.output_size() != kernel.variable_size() {
+            return Err(WbcError::Dimension {
+                what: format!("variable of task '{name}'"),
+                got: variable.output_size().to_string(),
+                expected: format!("{} ({} task)", kernel.variable_size(), kernel.kind()),
+            });
+        }
+        let (rows, ny, n) = (kernel.rows(), kernel.variable_size(), variable.input_size());
+        Ok(Self {
+            name,
+            kernel,
+            variable,
+            lambda: 1.0,
+            mask: None,
+            a_y: DMatrix::zeros(rows, ny),
+            b_y: DVector::zeros(rows),
+            c_y: DVector::zeros(ny),
+            out: TaskOutput::new(rows, n),
+        })
+    }
+
+    /// Re-read the model and recompute `A`, `b`, `c`.
+    pub fn update(&mut self, model: &Model, data: &mut Data) -> Result<(), WbcError> {
+        self.c_y.fill(0.0);
+        let rows = TaskRows {
+            a: &mut self.a_y,
+            b: &mut self.b_y,
+            c: &mut self.c_y,
+        };
+        self.kernel.compute(model, data, self.lambda, rows)?;
+        if let Some(mask) = &self.mask {
+            for (j, _) in mask.iter().enumerate().filter(|(_, active)| !**active) {
+                self.a_y.column_mut(j).fill(0.0);
+                self.c_y[j] = 0.0;
+            }
+        }
+        self.variable
+            .pull_back(&self.a_y, &self.b_y, &mut self.out.a, &mut self.out.b);
+        self.out
+            .c
+            .gemv_tr(1.0, self.variable.matrix(), &self.c_y, 0.0);
+        Ok(())
+    }
+
+    /// The kernel, to reach type-specific setters.
+    pub fn kernel_mut(&mut self) -> &mut dyn TaskKernel {
+        self.kernel.as_mut()
+    }
+
+    /// The kernel downcast to its concrete type, or `None`.
+    pub fn kernel_as<K: TaskKernel>(&mut self) -> Option<&mut K> {
+        self.kernel.as_any_mut().downcast_mut::<K>()
+    }
+
+    /// The gain `lambda`.
+    pub fn lambda(&self) -> f64 {
+        self.lambda
+    }
+
+    /// Set the gain `lambda` (finite, `≥ 0`).
+    pub fn set_lambda(&mut self, lambda: f64) -> Result<(), WbcError> {
+        if !(lambda.is_finite() && lambda >= 0.0) {
+            return Err(WbcError::InvalidArgument(format!(
+                "lambda of task '{}' must be finite and >= 0, got {lambda}",
+                self.name
+            )));
+        }
+        self.lambda = lambda;
+        Ok(())
+    }
+
+    /// Restrict the task to the joints marked `true` (columns of `A_y` of the others are zero).
+    pub fn set_active_joints_mask(&mut self, mask: &[bool]) -> Result<(), WbcError> {
+        if mask.len() != self.kernel.variable_size() {
+            return Err(WbcError::Dimension {
+                what: format!("active joints mask of task '{}'", self.name),
+                got: mask.len().to_string(),
+                expected: self.kernel.variable_size().to_string(),
+            });
+        }
+        self.mask = Some(mask.to_vec());
+        Ok(())
+    }
+
+    /// The active-joint mask (all `true` when none was set).
+    pub fn active_joints_mask(&self) -> Vec<bool> {
+        self.mask
+            .clone()
+            .unwrap_or_else(|| vec![true; self.kernel.variable_size()])
+    }
+
+    /// The variable `y = M x + p` the task acts on.
+    pub fn variable(&self) -> &AffineHelper {
+        &self.variable
+    }
+}
+
+/// A node of the task algebra: a leaf task or a composite of the operator table.
+pub enum TaskNode {
+    /// A concrete task.
+    Leaf(Task),
+    /// `T1 + T2 + …` (soft priority).
+    Sum(Aggregated),
+    /// `T % [rows]`.
+    Sub(SubTask),
+}
+
+struct Shared {
+    node: TaskNode,
+    constraints: Vec<ConstraintRef>,
+}
+
+/// A shared handle on a task node. Cloning the handle shares the task.
+#[derive(Clone)]
+pub struct TaskRef(Arc<Mutex<Shared>>);
+
+/// A locked task node.
+pub struct TaskGuard<'a>(MutexGuard<'a, Shared>);
+
+impl TaskGuard<'_> {
+    /// The node.
+    pub fn node(&self) -> &TaskNode {
+        &self.0.node
+    }
+
+    /// The node, mutably.
+    pub fn node_mut(&mut self) -> &mut TaskNode {
+        &mut self.0.node
+    }
+}
+
+impl TaskRef {
+    /// Share a leaf task.
+    pub fn new(task: Task) -> Self {
+        Self::from_node(TaskNode::Leaf(task))
+    }
+
+    pub(crate) fn from_node(node: TaskNode) -> Self {
+        Self(Arc::new(Mutex::new(Shared {
+            node,
+            constraints: Vec::new(),
+        })))
+    }
+
+    /// Lock the node (a poisoned lock is recovered: tasks hold no invariants across panics).
+    pub fn lock(&self) -> TaskGuard<'_> {
+        TaskGuard(self.0.lock().unwrap_or_else(|e| e.into_inner()))
+    }
+
+    /// Whether two handles share the same task.
+    pub fn ptr_eq(&self, other: &TaskRef) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
+    }
+
+    /// Run `f` on the leaf task; error if this is a composite.
+    pub fn with_leaf<R>(&self, f: impl FnOnce(&mut Task) -> R) -> Result<R, WbcError> {
+        let mut guard = self.lock();
+        match guard.node_mut() {
+            TaskNode::Leaf(task) => Ok(f(task)),
+            _ => Err(WbcError::InvalidArgument(format!(
+                "'{}' is a composite task; this needs a single task",
+                self.name()
+            ))),
+        }
+    }
+
+    /// The task's name (composites are named after their parts).
+    pub fn name(&self) -> String {
+        match self.lock().node() {
+            TaskNode::Leaf(t) => t.name.clone(),
+            TaskNode::Sum(s) => s.name(),
+            TaskNode::Sub(s) => s.name(),
+        }
+    }
+
+    /// Number of rows.
+    pub fn rows(&self) -> usize {
+        self.with_output(|o| o.b.len())
+    }
+
+    /// Size of the QP variable `x`.
+    pub fn x_size(&self) -> usize {
+        self.with_output(|o| o.c.len())
+    }
+
+    /// Run `f` on the current `A, b, W, c`.
+    pub fn with_output<R>(&self, f: impl FnOnce(&TaskOutput) -> R) -> R {
+        let guard = self.lock();
+        match guard.node() {
+            TaskNode::Leaf(t) => f(&t.out),
+            TaskNode::Sum(s) => f(s.output()),
+            TaskNode::Sub(s) => f(s.output()),
+        }
+    }
+
+    /// A copy of the current `A, b, W, c`.
+    pub fn output(&self) -> TaskOutput {
+        self.with_output(TaskOutput::clone)
+    }
+
+    /// The weight `W`.
+    pub fn weight(&self) -> DMatrix<f64> {
+        self.with_output(|o| o.w.clone())
+    }
+
+    /// Set the weight to `w` (symmetric positive definite, `rows x rows`).
+    pub fn set_weight(&self, w: &DMatrix<f64>) -> Result<(), WbcError> {
+        let name = self.name();
+        check_weight(&name, w, self.rows())?;
+        let mut guard = self.lock();
+        match guard.node_mut() {
+            TaskNode::Leaf(t) => {
+                t.out.w.copy_from(w);
+                Ok(())
+            }
+            TaskNode::Sum(s) => s.set_weight(w),
+            TaskNode::Sub(s) => s.set_weight(w),
+        }
+    }
+
+    /// Set the weight to `w·I`.
+    pub fn set_scalar_weight(&self, w: f64) -> Result<(), WbcError> {
+        let rows = self.rows();
+        self.set_weight(&DMatrix::from_diagonal_element(rows, rows, w))
+    }
+
+    /// Multiply the weight by `a > 0` (OpenSoT's `a * T`; on a sum it scales every part).
+    pub fn scale_weight(&self, a: f64) -> Result<(), WbcError> {
+        if !(a.is_finite() && a > 0.0) {
+            return Err(WbcError::InvalidWeight {
+                task: self.name(),
+                reason: format!("a scalar weight must be finite and > 0, got {a}"),
+            });
+        }
+        let mut guard = self.lock();
+        match guard.node_mut() {
+            TaskNode::Leaf(t) => {
+                t.out.w *= a;
+                Ok(())
+            }
+            TaskNode::Sum(s) => s.scale_weight(a),
+            TaskNode::Sub(s) => {
+                s.scale_weight(a);
+                Ok(())
+            }
+        }
+    }
+
+    /// Add a local constraint (OpenSoT's `T << C`).
+    pub fn add_constraint(&self, c: &ConstraintRef) {
+        let mut guard = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        if !guard.constraints.iter().any(|k| k.ptr_eq(c)) {
+            guard.constraints.push(c.clone());
+        }
+    }
+
+    /// The local constraints of this node (not of its parts).
+    pub fn own_constraints(&self) -> Vec<ConstraintRef> {
+        self.0
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .constraints
+            .clone()
+    }
+
+    /// The direct parts of a composite (empty for a leaf).
+    pub fn children(&self) -> Vec<TaskRef> {
+        match self.lock().node() {
+            TaskNode::Leaf(_) => Vec::new(),
+            TaskNode::Sum(s) => s.children().to_vec(),
+            TaskNode::Sub(s) => vec![s.parent().clone()],
+        }
+    }
+
+    /// Update a leaf from the model, or re-assemble a composite from its (updated) parts.
+    pub fn update_node(&self, model: &Model, data: &mut Data) -> Result<(), WbcError> {
+        let mut guard = self.lock();
+        match guard.node_mut() {
+            TaskNode::Leaf(t) => t.update(model, data),
+            TaskNode::Sum(s) => s.assemble(),
+            TaskNode::Sub(s) => s.assemble(),
+        }
+    }
+
+    /// Update this task and everything below it, each part once.
+    pub fn update(&self, model: &Model, data: &mut Data) -> Result<(), WbcError> {
+        let mut order = Vec::new();
+        self.post_order(&mut order);
+        for node in &order {
+            node.update_node(model, data)?;
+        }
+        for c in crate::stack::local_constraints(std::slice::from_ref(self)) {
+            c.update(model, data)?;
+        }
+        Ok(())
+    }
+
+    /// Append the nodes below and including `self` in post-order (parts first), each once.
+    pub fn post_order(&self, out: &mut Vec<TaskRef>) {
+        if out.iter().any(|t| t.ptr_eq(self)) {
+            return;
+        }
+        for child in self.children() {
+            child.post_order(out);
+        }
+        out.push(self.clone());
+    }
+}
+
+/// Check that `w` is a valid `rows x rows` weight: finite, symmetric, positive definite.
+pub fn check_weight(task: &str, w: &DMatrix<f64>, rows: usize) -> Result<(), WbcError> {
+    let invalid = |reason: String| WbcError::InvalidWeight {
+        task: task.into(),
+        reason,
+    };
+    if w.shape() != (rows, rows) {
+        return Err(invalid(format!(
+            "shape {}x{}, expected {rows}x{rows}",
+            w.nrows(),
+            w.ncols()
+        )));
+    }
+    check_finite(&format!("weight of '{task}'"), w.as_slice())?;
+    let asym = (w - w.transpose()).amax();
+    if asym > 1e-12 * w.amax().max(1.0) {
+        return Err(invalid(format!("not symmetric (max |W - Wᵀ| = {asym:e})")));
+    }
+    if w.clone().cholesky().is_none() {
+        return Err(invalid("not positive definite".into()));
+    }
+    Ok(())
+}

@@ -1,0 +1,305 @@
+//! Optimisation variables: affine maps of the QP variable `x` ([`AffineHelper`]) and named
+//! slices of `x` ([`OptvarHelper`]), as in OpenSoT.
+//!
+//! A task or constraint is written on a variable `y = M x + p` of its own (a joint velocity, a
+//! joint acceleration, one contact force, `J qddot + Jdot v`, …). The same task then works
+//! whatever else `x` holds: only `M` and `p` change.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::error::WbcError;
+
+/// An affine map `y = M x + p` of the QP variable `x`.
+///
+/// When `M` is a plain selection `[0 I 0]` (a named slice of `x`), the helper remembers the
+/// slice so that tasks on it are assembled by copying columns instead of a matrix product.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AffineHelper {
+    m: DMatrix<f64>,
+    p: DVector<f64>,
+    slice: Option<usize>,
+}
+
+impl AffineHelper {
+    /// `y = M x + p`. Errors when `M` has not as many rows as `p`, or holds NaN/inf.
+    pub fn new(m: DMatrix<f64>, p: DVector<f64>) -> Result<Self, WbcError> {
+        if m.nrows() != p.len() {
+            return Err(WbcError::Dimension {
+                what: "AffineHelper offset p".into(),
+                got: p.len().to_string(),
+                expected: format!("{} (rows of M)", m.nrows()),
+            });
+        }
+        check_finite("AffineHelper matrix M", m.as_slice())?;
+        check_finite("AffineHelper offset p", p.as_slice())?;
+        let slice = detect_slice(&m, &p);
+        Ok(Self { m, p, slice })
+    }
+
+    /// `y = x` on an `n`-vector `x`.
+    pub fn identity(n: usize) -> Self {
+        Self::slice(0, n, n)
+    }
+
+    /// `y = x[offset .. offset + len]` on an `n`-vector `x`.
+    pub fn slice(offset: usize, len: usize, n: usize) -> Self {
+        let mut m = DMatrix::zeros(len, n);
+        m.view_mut((0, offset), (len, len)).fill_with_identity();
+        Self {
+            m,
+            p: DVector::zeros(len),
+            slice: Some(offset),
+        }
+    }
+
+    /// `y = 0` with `rows` entries on an `n`-vector `x`.
+    pub fn zero(rows: usize, n: usize) -> Self {
+        Self {
+            m: DMatrix::zeros(rows, n),
+            p: DVector::zeros(rows),
+            slice: None,
+        }
+    }
+
+    /// The matrix `M`.
+    pub fn matrix(&self) -> &DMatrix<f64> {
+        &self.m
+    }
+
+    /// The offset `p`.
+    pub fn offset(&self) -> &DVector<f64> {
+        &self.p
+    }
+
+    /// Size of `x`.
+    pub fn input_size(&self) -> usize {
+        self.m.ncols()
+    }
+
+    /// Size of `y`.
+    pub fn output_size(&self) -> usize {
+        self.p.len()
+    }
+
+    /// Where `y` starts in `x` when `y` is a plain slice of `x`.
+    pub fn slice_offset(&self) -> Option<usize> {
+        self.slice
+    }
+
+    /// `y = M x + p` at a given `x`.
+    pub fn value(&self, x: &DVector<f64>) -> Result<DVector<f64>, WbcError> {
+        self.check_input(x.len(), "x")?;
+        Ok(&self.m * x + &self.p)
+    }
+
+    /// `A_x = A_y M` and `b_x = b_y - A_y p`: a linear expression `A_y y - b_y` written on `x`.
+    ///
+    /// `a_x` must be `rows(a_y) x input_size()`; no allocation.
+    pub fn pull_back(
+        &self,
+        a_y: &DMatrix<f64>,
+        b_y: &DVector<f64>,
+        a_x: &mut DMatrix<f64>,
+        b_x: &mut DVector<f64>,
+    ) {
+        match self.slice {
+            Some(offset) => {
+                a_x.fill(0.0);
+                a_x.view_mut((0, offset), a_y.shape()).copy_from(a_y);
+                b_x.copy_from(b_y);
+            }
+            None => {
+                a_x.gemm(1.0, a_y, &self.m, 0.0);
+                b_x.copy_from(b_y);
+                b_x.gemv(-1.0, a_y, &self.p, 1.0);
+            }
+        }
+    }
+
+    /// Stack `self` over `other` (the same `x`).
+    pub fn vstack(&self, other: &AffineHelper) -> Result<AffineHelper, WbcError> {
+        self.check_input(other.input_size(), "the stacked helper's x")?;
+        let (r1, r2, n) = (self.output_size(), other.output_size(), self.input_size());
+        let mut m = DMatrix::zeros(r1 + r2, n);
+        m.rows_mut(0, r1).copy_from(&self.m);
+        m.rows_mut(r1, r2).copy_from(&other.m);
+        let mut p = DVector::zeros(r1 + r2);
+        p.rows_mut(0, r1).copy_from(&self.p);
+        p.rows_mut(r1, r2).copy_from(&other.p);
+        AffineHelper::new(m, p)
+    }
+
+    /// `self + other` (same sizes).
+    pub fn try_add(&self, other: &AffineHelper) -> Result<AffineHelper, WbcError> {
+        self.check_same_shape(other)?;
+        AffineHelper::new(&self.m + &other.m, &self.p + &other.p)
+    }
+
+    /// `self - other` (same sizes).
+    pub fn try_sub(&self, other: &AffineHelper) -> Result<AffineHelper, WbcError> {
+        self.check_same_shape(other)?;
+        AffineHelper::new(&self.m - &other.m, &self.p - &other.p)
+    }
+
+    /// `K y = (K M) x + K p`.
+    pub fn premultiply(&self, k: &DMatrix<f64>) -> Result<AffineHelper, WbcError> {
+        if k.ncols() != self.output_size() {
+            return Err(WbcError::Dimension {
+                what: "matrix multiplying an AffineHelper".into(),
+                got: format!("{}x{}", k.nrows(), k.ncols()),
+                expected: format!("? x {}", self.output_size()),
+            });
+        }
+        AffineHelper::new(k * &self.m, k * &self.p)
+    }
+
+    /// `y + v` for a constant vector `v`.
+    pub fn add_constant(&self, v: &DVector<f64>) -> Result<AffineHelper, WbcError> {
+        if v.len() != self.output_size() {
+            return Err(WbcError::Dimension {
+                what: "constant added to an AffineHelper".into(),
+                got: v.len().to_string(),
+                expected: self.output_size().to_string(),
+            });
+        }
+        AffineHelper::new(self.m.clone(), &self.p + v)
+    }
+
+    /// Error unless `x` has `input_size()` entries.
+    pub fn check_input(&self, len: usize, what: &str) -> Result<(), WbcError> {
+        if len != self.input_size() {
+            return Err(WbcError::Dimension {
+                what: what.into(),
+                got: len.to_string(),
+                expected: format!("{} (size of x)", self.input_size()),
+            });
+        }
+        Ok(())
+    }
+
+    fn check_same_shape(&self, other: &AffineHelper) -> Result<(), WbcError> {
+        if self.m.shape() != other.m.shape() {
+            return Err(WbcError::Dimension {
+                what: "AffineHelper operand".into(),
+                got: format!("{}x{}", other.m.nrows(), other.m.ncols()),
+                expected: format!("{}x{}", self.m.nrows(), self.m.ncols()),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// `Some(offset)` when `M = [0 I 0]` with the identity starting at column `offset` and `p = 0`.
+fn detect_slice(m: &DMatrix<f64>, p: &DVector<f64>) -> Option<usize> {
+    let (rows, cols) = m.shape();
+    if rows > cols || p.iter().any(|&v| v != 0.0) {
+        return None;
+    }
+    let offset = (0..cols).find(|&j| m[(0, j)] != 0.0).unwrap_or(0);
+    if offset + rows > cols {
+        return None;
+    }
+    let is_slice = (0..rows).all(|i| {
+        (0..cols).all(|j| {
+            let expected = if j == offset + i { 1.0 } else { 0.0 };
+            m[(i, j)] == expected
+        })
+    });
+    is_slice.then_some(offset)
+}
+
+/// Error naming the first non-finite entry of `values`.
+pub(crate) fn check_finite(what: &str, values: &[f64]) -> Result<(), WbcError> {
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(index) => Err(WbcError::NotFinite {
+            what: what.into(),
+            index,
+            value: values[index],
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Named, ordered slices of the QP variable `x` (OpenSoT's `OptvarHelper`).
+///
+/// `OptvarHelper::new(&[("qddot", 35), ("left_foot", 3)])` gives `x = [qddot; left_foot]`
+/// and `get_variable("left_foot")` the [`AffineHelper`] selecting its three entries.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OptvarHelper {
+    names: Vec<String>,
+    offsets: Vec<usize>,
+    sizes: Vec<usize>,
+    size: usize,
+}
+
+impl OptvarHelper {
+    /// Variables in the given order. Errors on an empty list, a duplicated name or a zero size.
+    pub fn new<S: AsRef<str>>(variables: &[(S, usize)]) -> Result<Self, WbcError> {
+        if variables.is_empty() {
+            return Err(WbcError::InvalidArgument(
+                "OptvarHelper needs at least one variable".into(),
+            ));
+        }
+        let (mut names, mut offsets, mut sizes, mut size) = (vec![], vec![], vec![], 0);
+        for (name, len) in variables {
+            let name = name.as_ref();
+            if names.iter().any(|n: &String| n == name) {
+                return Err(WbcError::InvalidArgument(format!(
+                    "OptvarHelper: variable '{name}' is defined twice"
+                )));
+            }
+            if *len == 0 {
+                return Err(WbcError::InvalidArgument(format!(
+                    "OptvarHelper: variable '{name}' has size 0"
+                )));
+            }
+            names.push(name.to_string());
+            offsets.push(size);
+            sizes.push(*len);
+            size += len;
+        }
+        Ok(Self {
+            names,
+            offsets,
+            sizes,
+            size,
+        })
+    }
+
+    /// Total size of `x`.
+    pub fn size(&self) -> usize {
+        self.size
+    }
+
+    /// Variable names, in the order they appear in `x`.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// The variable `name` as an affine map of `x`; the error lists the known names.
+    pub fn get_variable(&self, name: &str) -> Result<AffineHelper, WbcError> {
+        let i = self.index(name)?;
+        Ok(AffineHelper::slice(
+            self.offsets[i],
+            self.sizes[i],
+            self.size,
+        ))
+    }
+
+    /// `(offset, size)` of the variable `name` in `x`.
+    pub fn range(&self, name: &str) -> Result<(usize, usize), WbcError> {
+        let i = self.index(name)?;
+        Ok((self.offsets[i], self.sizes[i]))
+    }
+
+    fn index(&self, name: &str) -> Result<usize, WbcError> {
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .ok_or_else(|| WbcError::UnknownName {
+                kind: "variable",
+                name: name.into(),
+                known: self.names.join(", "),
+            })
+    }
+}
