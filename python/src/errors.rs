@@ -12,6 +12,13 @@ create_exception!(
     "Base class of every error raised by wbc (a ValueError)."
 );
 
+create_exception!(
+    _wbc,
+    SolverError,
+    WbcError,
+    "A priority level of a hierarchical solver could not be solved (infeasible, iteration limit, numerical failure)."
+);
+
 /// Convert any displayable Rust error into a `WbcError` with its message.
 pub fn to_py_err(e: impl std::fmt::Display) -> PyErr {
     WbcError::new_err(e.to_string())
@@ -19,5 +26,6 @@ pub fn to_py_err(e: impl std::fmt::Display) -> PyErr {
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("WbcError", m.py().get_type::<WbcError>())?;
+    m.add("SolverError", m.py().get_type::<SolverError>())?;
     Ok(())
 }

@@ -2,9 +2,11 @@
 
 use pyo3::prelude::*;
 
+mod convert;
 mod errors;
 mod model;
 mod qp;
+mod stack;
 
 /// The compiled core of the `wbc` package.
 #[pymodule]
@@ -12,5 +14,6 @@ fn _wbc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     model::register(m)?;
     qp::register(m)?;
+    stack::register(m)?;
     Ok(())
 }
