@@ -707,7 +707,7 @@ fn as_stack(py: Python<'_>, stack: &Bound<'_, PyAny>) -> PyResult<PyAutoStack> {
 }
 
 /// `iHQP(stack, backend="active_set", eps_regularisation=1e-9)`: one QP per priority level.
-#[pyclass(name = "iHQP", module = "wbc")]
+#[pyclass(name = "iHQP", module = "wbc", unsendable)]
 pub struct PyIHqp {
     inner: IHqp,
     stack: PyAutoStack,

@@ -20,14 +20,14 @@ use crate::solvers::backend::{QpBackend, QpError, QpProblem, QpStatus};
 use crate::stack::AutoStack;
 
 /// Makes a back-end for a QP of `n` variables and `m` general rows.
-pub type BackendFactory = dyn Fn(usize, usize) -> Box<dyn QpBackend + Send + Sync> + Send + Sync;
+pub type BackendFactory = dyn Fn(usize, usize) -> Box<dyn QpBackend + Send> + Send + Sync;
 
 /// Default regularisation `ε` of `ε‖x‖²`: small enough not to move a well-posed optimum
 /// beyond 1e-8, large enough to make every level's Hessian positive definite.
 pub const DEFAULT_EPS_REGULARISATION: f64 = 1e-9;
 
 struct Level {
-    backend: Box<dyn QpBackend + Send + Sync>,
+    backend: Box<dyn QpBackend + Send>,
     problem: QpProblem,
     constraints: Vec<ConstraintRef>,
     wa: DMatrix<f64>,

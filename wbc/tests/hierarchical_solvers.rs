@@ -1,0 +1,190 @@
+//! iHQP checked level by level against the same cascade solved by Clarabel, and eHQP against
+//! iHQP on equality-only stacks.
+
+use nalgebra::{DMatrix, DVector};
+use wbc::constraints::generic::{Bounds, GenericConstraint};
+use wbc::constraints::{Constraint, ConstraintRef};
+use wbc::model::{Data, Model, ModelOptions};
+use wbc::solvers::backend::{create_backend, BackendKind};
+use wbc::solvers::ehqp::EHqp;
+use wbc::solvers::ihqp::IHqp;
+use wbc::stack::AutoStack;
+use wbc::tasks::generic::GenericTask;
+use wbc::tasks::{Task, TaskRef};
+use wbc::variables::AffineHelper;
+use wbc::WbcError;
+
+/// A small deterministic generator (splitmix64), so failures replay exactly.
+struct Rng(u64);
+
+impl Rng {
+    fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn int(&mut self, lo: usize, hi: usize) -> usize {
+        lo + (self.next_u64() % (hi - lo + 1) as u64) as usize
+    }
+    fn mat(&mut self, r: usize, c: usize) -> DMatrix<f64> {
+        DMatrix::from_fn(r, c, |_, _| self.uniform(-1.0, 1.0))
+    }
+    fn vec(&mut self, r: usize, lo: f64, hi: f64) -> DVector<f64> {
+        DVector::from_fn(r, |_, _| self.uniform(lo, hi))
+    }
+}
+
+fn robot() -> (Model, Data) {
+    let model = Model::from_urdf_str(
+        r#"<robot name="none"><link name="world"/></robot>"#,
+        &ModelOptions::default(),
+    )
+    .unwrap();
+    let data = Data::new(&model);
+    (model, data)
+}
+
+fn generic_task(name: String, a: DMatrix<f64>, b: DVector<f64>) -> TaskRef {
+    let n = a.ncols();
+    let kernel = GenericTask::new(a, b).unwrap();
+    TaskRef::new(Task::new(name, Box::new(kernel), AffineHelper::identity(n)).unwrap())
+}
+
+/// A random stack of 2–4 levels on `n` variables, with a box and general rows that a random
+/// point satisfies (so every level is feasible).
+fn random_stack(rng: &mut Rng, n: usize, with_constraints: bool) -> AutoStack {
+    let levels = rng.int(2, 4);
+    let tasks: Vec<TaskRef> = (0..levels)
+        .map(|i| {
+            let rows = rng.int(1, n);
+            let t = generic_task(format!("level{i}"), rng.mat(rows, n), rng.vec(rows, -3.0, 3.0));
+            if rng.int(0, 1) == 1 {
+                let w = rng.vec(rows, 0.1, 10.0);
+                t.set_weight(&DMatrix::from_diagonal(&w)).unwrap();
+            }
+            t
+        })
+        .collect();
+    let mut stack = AutoStack::new(tasks[0].clone());
+    for t in &tasks[1..] {
+        stack = stack.hard(AutoStack::new(t.clone())).unwrap();
+    }
+    if with_constraints {
+        let x0 = rng.vec(n, -0.5, 0.5);
+        let bounds = Bounds::new(DVector::from_element(n, -1.0), DVector::from_element(n, 1.0)).unwrap();
+        let g = rng.mat(n / 2 + 1, n);
+        let gx0 = &g * &x0;
+        let slack = rng.vec(g.nrows(), 0.05, 0.5);
+        let rows = GenericConstraint::new(g, &gx0 - &slack, &gx0 + &slack).unwrap();
+        for (name, kernel) in [
+            ("box", Box::new(bounds) as Box<dyn wbc::constraints::ConstraintKernel>),
+            ("rows", Box::new(rows)),
+        ] {
+            let c = ConstraintRef::new(Constraint::new(name, kernel, AffineHelper::identity(n)).unwrap());
+            stack.add_constraint(&c).unwrap();
+        }
+    }
+    stack
+}
+
+fn solve_with(stack: &AutoStack, kind: BackendKind, eps: f64) -> Result<DVector<f64>, WbcError> {
+    let factory = move |n, m| create_backend(kind, n, m);
+    let mut solver = IHqp::new(stack.clone(), eps, &factory)?;
+    solver.solve().cloned()
+}
+
+fn level_costs(stack: &AutoStack, x: &DVector<f64>) -> Vec<f64> {
+    stack.levels().iter().map(|t| t.with_output(|o| o.cost(x))).collect()
+}
+
+#[test]
+fn ihqp_is_lexicographically_optimal_level_by_level() {
+    let mut rng = Rng(42);
+    let (model, mut data) = robot();
+    for case in 0..60 {
+        let n = rng.int(3, 12);
+        let stack = random_stack(&mut rng, n, true);
+        stack.update(&model, &mut data).unwrap();
+        let x_as = solve_with(&stack, BackendKind::ActiveSet, 1e-10).unwrap();
+        let x_cl = solve_with(&stack, BackendKind::Clarabel, 1e-10).unwrap();
+        let (c_as, c_cl) = (level_costs(&stack, &x_as), level_costs(&stack, &x_cl));
+        for (i, (a, c)) in c_as.iter().zip(&c_cl).enumerate() {
+            assert!(
+                (a - c).abs() <= 1e-6 * c.abs().max(1.0),
+                "case {case}, level {i}: active_set cost {a}, clarabel cost {c}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_lower_level_never_degrades_a_higher_one() {
+    let mut rng = Rng(7);
+    let (model, mut data) = robot();
+    for _ in 0..30 {
+        let n = rng.int(3, 10);
+        let stack = random_stack(&mut rng, n, true);
+        stack.update(&model, &mut data).unwrap();
+        let full = solve_with(&stack, BackendKind::ActiveSet, 1e-10).unwrap();
+        let top_only = AutoStack::new(stack.levels()[0].clone());
+        let mut top_only = top_only;
+        for c in stack.global_constraints() {
+            top_only.add_constraint(c).unwrap();
+        }
+        let x_top = solve_with(&top_only, BackendKind::Clarabel, 1e-10).unwrap();
+        let (c_full, c_top) = (level_costs(&stack, &full)[0], level_costs(&top_only, &x_top)[0]);
+        assert!((c_full - c_top).abs() <= 1e-6 * c_top.abs().max(1.0), "{c_full} vs {c_top}");
+    }
+}
+
+#[test]
+fn ehqp_equals_ihqp_on_equality_only_stacks() {
+    let mut rng = Rng(3);
+    let (model, mut data) = robot();
+    for case in 0..40 {
+        let n = rng.int(3, 12);
+        let stack = random_stack(&mut rng, n, false);
+        stack.update(&model, &mut data).unwrap();
+        let x_i = solve_with(&stack, BackendKind::ActiveSet, 1e-12).unwrap();
+        let x_e = EHqp::new(stack.clone(), 0.0).unwrap().solve().unwrap().clone();
+        let (ci, ce) = (level_costs(&stack, &x_i), level_costs(&stack, &x_e));
+        for (i, (a, e)) in ci.iter().zip(&ce).enumerate() {
+            assert!((a - e).abs() <= 1e-6 * e.abs().max(1.0), "case {case} level {i}: {a} vs {e}");
+        }
+        assert!((&x_i - &x_e).amax() <= 1e-6 * x_e.amax().max(1.0), "case {case}: x differs");
+    }
+}
+
+#[test]
+fn infeasible_constraints_are_reported_with_the_level() {
+    let (model, mut data) = robot();
+    let t = generic_task("t".into(), DMatrix::identity(2, 2), DVector::zeros(2));
+    let mut stack = AutoStack::new(t);
+    let c = |lo: f64, hi: f64| {
+        let k = GenericConstraint::new(DMatrix::from_row_slice(1, 2, &[1.0, 1.0]), DVector::from_element(1, lo), DVector::from_element(1, hi)).unwrap();
+        ConstraintRef::new(Constraint::new("c", Box::new(k), AffineHelper::identity(2)).unwrap())
+    };
+    stack.add_constraint(&c(1.0, 2.0)).unwrap();
+    stack.add_constraint(&c(-2.0, -1.0)).unwrap();
+    stack.update(&model, &mut data).unwrap();
+    for kind in [BackendKind::ActiveSet, BackendKind::Clarabel] {
+        let err = solve_with(&stack, kind, 1e-9).unwrap_err();
+        assert!(matches!(err, WbcError::SolverFailed { level: 0, .. }), "{kind:?}: {err}");
+        assert!(err.to_string().contains("Infeasible"), "{err}");
+    }
+}
+
+#[test]
+fn ehqp_refuses_inequalities() {
+    let mut rng = Rng(5);
+    let (model, mut data) = robot();
+    let stack = random_stack(&mut rng, 4, true);
+    stack.update(&model, &mut data).unwrap();
+    let err = EHqp::new(stack, 0.0).unwrap().solve().unwrap_err();
+    assert!(err.to_string().contains("equality constraints only"), "{err}");
+}
