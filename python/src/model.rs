@@ -1,6 +1,358 @@
-//! Placeholder.
+//! `wbc.Model`: the rigid-body model and its workspace, with NumPy float64 arrays in and out.
+
+use std::borrow::Cow;
+use std::collections::HashMap;
+use std::path::PathBuf;
+
+use nalgebra::{Dyn, MatrixViewMut};
+use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArrayLike1, PyArrayMethods};
 use pyo3::prelude::*;
 
-pub fn register(_m: &Bound<'_, PyModule>) -> PyResult<()> {
-    Ok(())
+use crate::errors::{to_py_err, WbcError};
+use wbc::model as m;
+
+/// A row-major (C-order) view of a NumPy array's buffer, as an nalgebra matrix.
+type RowMajorView<'a> = MatrixViewMut<'a, f64, Dyn, Dyn, Dyn, Dyn>;
+
+/// A rigid-body model read from URDF, with its state (MuJoCo's conventions).
+///
+/// Call `set_state(q, v)` once per state, then any query. With a floating base
+/// `q = [p(3), quat(w, x, y, z), joints]` and `v = [linear velocity of the base origin (world
+/// axes), angular velocity (base axes), joint rates]`, so MuJoCo's `qpos`/`qvel` pass
+/// straight in. Jacobians are `[linear; angular]` in world axes, of the frame origin.
+#[pyclass(name = "Model", module = "wbc")]
+pub struct PyModel {
+    /// The kinematic tree.
+    pub model: m::Model,
+    /// Its workspace, holding the state of the last `set_state`.
+    pub data: m::Data,
+}
+
+impl PyModel {
+    fn build(model: Result<m::Model, m::ModelError>) -> PyResult<PyModel> {
+        let model = model.map_err(to_py_err)?;
+        let data = m::Data::new(&model);
+        Ok(PyModel { model, data })
+    }
+
+    fn frame(&self, name: &str) -> PyResult<m::FrameId> {
+        self.model.frame_id(name).map_err(to_py_err)
+    }
+}
+
+/// Options from the Python arguments.
+fn options(floating_base: bool, locked_joints: Option<HashMap<String, f64>>) -> m::ModelOptions {
+    let mut locked: Vec<(String, f64)> = locked_joints.unwrap_or_default().into_iter().collect();
+    locked.sort_by(|a, b| a.0.cmp(&b.0));
+    m::ModelOptions {
+        floating_base,
+        locked_joints: locked,
+    }
+}
+
+/// The contents of a 1-D array, borrowed when contiguous.
+fn slice_of<'a>(x: &'a PyArrayLike1<'_, f64, AllowTypeChange>) -> Cow<'a, [f64]> {
+    match x.as_slice() {
+        Ok(slice) => Cow::Borrowed(slice),
+        Err(_) => Cow::Owned(x.as_array().to_vec()),
+    }
+}
+
+/// A new C-order `rows x cols` array filled by `fill`.
+fn matrix<'py>(
+    py: Python<'py>,
+    rows: usize,
+    cols: usize,
+    fill: impl FnOnce(&mut RowMajorView<'_>),
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let array = PyArray2::<f64>::zeros(py, [rows, cols], false);
+    {
+        let mut buffer = array.readwrite();
+        let slice = buffer
+            .as_slice_mut()
+            .map_err(|e| WbcError::new_err(e.to_string()))?;
+        let mut view = RowMajorView::from_slice_with_strides_mut(slice, rows, cols, cols, 1);
+        fill(&mut view);
+    }
+    Ok(array)
+}
+
+fn vector<'py>(py: Python<'py>, x: &[f64]) -> Bound<'py, PyArray1<f64>> {
+    PyArray1::from_slice(py, x)
+}
+
+#[pymethods]
+impl PyModel {
+    /// Read a URDF file. `locked_joints` maps joint names to the positions at which they
+    /// become fixed joints (a reduced model). Raises `WbcError` on bad input.
+    #[staticmethod]
+    #[pyo3(signature = (path, floating_base = false, locked_joints = None))]
+    fn from_urdf(
+        path: PathBuf,
+        floating_base: bool,
+        locked_joints: Option<HashMap<String, f64>>,
+    ) -> PyResult<PyModel> {
+        PyModel::build(m::Model::from_urdf_file(
+            &path,
+            &options(floating_base, locked_joints),
+        ))
+    }
+
+    /// Read a URDF from its text (see `from_urdf`).
+    #[staticmethod]
+    #[pyo3(signature = (xml, floating_base = false, locked_joints = None))]
+    fn from_urdf_string(
+        xml: &str,
+        floating_base: bool,
+        locked_joints: Option<HashMap<String, f64>>,
+    ) -> PyResult<PyModel> {
+        PyModel::build(m::Model::from_urdf_str(
+            xml,
+            &options(floating_base, locked_joints),
+        ))
+    }
+
+    /// Number of position coordinates.
+    #[getter]
+    fn nq(&self) -> usize {
+        self.model.nq()
+    }
+
+    /// Number of velocity coordinates.
+    #[getter]
+    fn nv(&self) -> usize {
+        self.model.nv()
+    }
+
+    /// Whether the root link has a free joint.
+    #[getter]
+    fn floating_base(&self) -> bool {
+        self.model.is_floating_base()
+    }
+
+    /// Movable joints (not the free joint), in q order (MuJoCo's order).
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.model.joint_names().to_vec()
+    }
+
+    /// Every URDF link, in MuJoCo's body order.
+    #[getter]
+    fn frame_names(&self) -> Vec<String> {
+        self.model.frame_names().to_vec()
+    }
+
+    /// Total mass.
+    #[getter]
+    fn total_mass(&self) -> f64 {
+        self.model.total_mass()
+    }
+
+    /// Lower position limits per movable joint (-inf if unlimited).
+    #[getter]
+    fn q_min<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vector(py, self.model.q_min().as_slice())
+    }
+
+    /// Upper position limits per movable joint (inf if unlimited).
+    #[getter]
+    fn q_max<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vector(py, self.model.q_max().as_slice())
+    }
+
+    /// Velocity limits per movable joint (inf if absent).
+    #[getter]
+    fn v_max<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vector(py, self.model.v_max().as_slice())
+    }
+
+    /// Effort limits per movable joint (inf if absent).
+    #[getter]
+    fn effort_max<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vector(py, self.model.effort_max().as_slice())
+    }
+
+    /// Armature per movable joint.
+    #[getter]
+    fn armature<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vector(py, self.model.armature().as_slice())
+    }
+
+    /// Zero joint positions, identity base quaternion.
+    fn neutral_configuration<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vector(py, self.model.neutral_configuration().as_slice())
+    }
+
+    /// Set the armature (rotor inertia on the diagonal of M) of every movable joint.
+    fn set_armature(&mut self, values: PyArrayLike1<'_, f64, AllowTypeChange>) -> PyResult<()> {
+        self.model
+            .set_armature(&slice_of(&values))
+            .map_err(to_py_err)?;
+        // Cached dynamics depend on the armature: recompute at the current state.
+        let (q, v) = (self.data.q().clone(), self.data.v().clone());
+        m::set_state(&self.model, &mut self.data, q.as_slice(), v.as_slice()).map_err(to_py_err)
+    }
+
+    /// Set the state (q: nq, v: nv) and run the forward kinematics. A base quaternion within
+    /// 1e-3 of unit norm is normalised; others, wrong lengths and NaN/inf raise `WbcError`.
+    fn set_state(
+        &mut self,
+        q: PyArrayLike1<'_, f64, AllowTypeChange>,
+        v: PyArrayLike1<'_, f64, AllowTypeChange>,
+    ) -> PyResult<()> {
+        m::set_state(&self.model, &mut self.data, &slice_of(&q), &slice_of(&v)).map_err(to_py_err)
+    }
+
+    /// The state of the last `set_state` (q, v), quaternion normalised.
+    fn state<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>) {
+        (
+            vector(py, self.data.q().as_slice()),
+            vector(py, self.data.v().as_slice()),
+        )
+    }
+
+    /// World pose of a frame: (position [3], rotation matrix [3, 3]).
+    fn frame_pose<'py>(
+        &self,
+        py: Python<'py>,
+        name: &str,
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
+        let pose = self.data.frame_pose(self.frame(name)?);
+        let rotation = pose.rotation.to_rotation_matrix();
+        let rot = matrix(py, 3, 3, |out| out.copy_from(rotation.matrix()))?;
+        Ok((vector(py, pose.translation.vector.as_slice()), rot))
+    }
+
+    /// Jacobian [6, nv] (`[linear; angular]`, world axes) of a frame's origin.
+    fn frame_jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        name: &str,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let f = self.frame(name)?;
+        let offset = nalgebra::Vector3::zeros();
+        matrix(py, 6, self.model.nv(), |out| {
+            m::frame_jacobian_into(&self.model, &self.data, f, &offset, out)
+        })
+    }
+
+    /// Velocity [6] (`[linear; angular]`, world axes) of a frame's origin.
+    fn frame_velocity<'py>(
+        &self,
+        py: Python<'py>,
+        name: &str,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let f = self.frame(name)?;
+        Ok(vector(
+            py,
+            m::frame_velocity(&self.model, &self.data, f).as_slice(),
+        ))
+    }
+
+    /// `Jdot v` [6] of a frame's origin (its acceleration at zero joint acceleration).
+    fn frame_jdot_v<'py>(
+        &self,
+        py: Python<'py>,
+        name: &str,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let f = self.frame(name)?;
+        Ok(vector(
+            py,
+            m::frame_jdot_v(&self.model, &self.data, f).as_slice(),
+        ))
+    }
+
+    /// Centre of mass [3] in world coordinates.
+    fn com<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vector(py, m::center_of_mass(&self.model, &self.data).as_slice())
+    }
+
+    /// Jacobian [3, nv] of the centre of mass.
+    fn com_jacobian<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let (model, data) = (&self.model, &mut self.data);
+        matrix(py, 3, model.nv(), |out| {
+            m::com_jacobian_into(model, data, out)
+        })
+    }
+
+    /// `Jdot v` [3] of the centre of mass.
+    fn com_jdot_v<'py>(&mut self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vector(py, m::com_jdot_v(&self.model, &mut self.data).as_slice())
+    }
+
+    /// Joint-space mass matrix [nv, nv] (armature on the diagonal), as MuJoCo's `mj_fullM`.
+    fn mass_matrix<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let nv = self.model.nv();
+        let mass = m::mass_matrix(&self.model, &mut self.data);
+        // M is symmetric: its column-major buffer is also its row-major buffer.
+        let array = PyArray2::<f64>::zeros(py, [nv, nv], false);
+        array
+            .readwrite()
+            .as_slice_mut()
+            .map_err(|e| WbcError::new_err(e.to_string()))?
+            .copy_from_slice(mass.as_slice());
+        Ok(array)
+    }
+
+    /// Bias forces [nv] `C(q, v) v + g(q)`, as MuJoCo's `qfrc_bias`.
+    fn bias_forces<'py>(&mut self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vector(py, m::bias_forces(&self.model, &mut self.data).as_slice())
+    }
+
+    /// Gravity forces [nv] `g(q)`.
+    fn gravity_forces<'py>(&mut self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vector(
+            py,
+            m::gravity_forces(&self.model, &mut self.data).as_slice(),
+        )
+    }
+
+    /// Joint forces [nv] `M(q) qdd + h(q, v)` for the acceleration `qdd` [nv].
+    fn inverse_dynamics<'py>(
+        &mut self,
+        py: Python<'py>,
+        qdd: PyArrayLike1<'_, f64, AllowTypeChange>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let tau =
+            m::inverse_dynamics(&self.model, &mut self.data, &slice_of(&qdd)).map_err(to_py_err)?;
+        Ok(vector(py, tau.as_slice()))
+    }
+
+    /// Centroidal momentum [6]: `[linear; angular about the CoM]`, world axes.
+    fn centroidal_momentum<'py>(&mut self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vector(
+            py,
+            m::centroidal_momentum(&self.model, &mut self.data).as_slice(),
+        )
+    }
+
+    /// Centroidal momentum matrix [6, nv] (`h = A v`).
+    fn centroidal_momentum_matrix<'py>(
+        &mut self,
+        py: Python<'py>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let (model, data) = (&self.model, &mut self.data);
+        matrix(py, 6, model.nv(), |out| {
+            m::centroidal_momentum_matrix_into(model, data, out)
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Model(nq={}, nv={}, floating_base={}, joints={}, frames={})",
+            self.model.nq(),
+            self.model.nv(),
+            self.model.is_floating_base(),
+            self.model.joint_names().len(),
+            self.model.frame_names().len()
+        )
+    }
+}
+
+/// Add `Model` to the extension module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyModel>()
 }

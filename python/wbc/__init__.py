@@ -1,5 +1,10 @@
-"""wbc: hierarchical whole-body control in Rust, for Python."""
+"""wbc: hierarchical whole-body control in Rust, for Python.
 
-from wbc._wbc import WbcError
+``wbc.Model`` is the rigid-body model (URDF -> kinematics and dynamics in MuJoCo's
+conventions); ``wbc.robots`` gives the URDFs of the example-robot-data robots.
+"""
 
-__all__ = ["WbcError"]
+from wbc import robots
+from wbc._wbc import Model, WbcError
+
+__all__ = ["Model", "WbcError", "robots"]
