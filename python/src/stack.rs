@@ -405,7 +405,7 @@ fn with_robot<R>(
 }
 
 /// A robot with one link and no joint: what generic, model-free tasks are updated with.
-const EMPTY_ROBOT: &str = r#"<robot name="none"><link name="world"/></robot>"#;
+const EMPTY_ROBOT: &str = r#"<robot name="none"><link name="base"><inertial><mass value="1"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link></robot>"#;
 
 /// `GenericTask(A, b, variable=None)`: the constant cost ‖A y − b‖² on `y` (default y = x).
 #[pyclass(name = "GenericTask", module = "wbc.tasks", extends = PyTask)]

@@ -161,8 +161,9 @@ pub fn sum(parts: &[TaskRef]) -> Result<TaskRef, WbcError> {
     // A sum of sums is flattened: + is associative.
     let mut children = Vec::new();
     for p in parts {
+        let unconstrained = p.own_constraints().is_empty();
         match p.lock().node() {
-            TaskNode::Sum(s) if s.weight_override.is_none() && p.own_constraints().is_empty() => {
+            TaskNode::Sum(s) if s.weight_override.is_none() && unconstrained => {
                 children.extend(s.children.iter().cloned())
             }
             _ => children.push(p.clone()),

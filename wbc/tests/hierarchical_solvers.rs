@@ -41,7 +41,7 @@ impl Rng {
 
 fn robot() -> (Model, Data) {
     let model = Model::from_urdf_str(
-        r#"<robot name="none"><link name="world"/></robot>"#,
+        r#"<robot name="none"><link name="base"><inertial><mass value="1"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link></robot>"#,
         &ModelOptions::default(),
     )
     .unwrap();

@@ -259,3 +259,9 @@ impl ConstraintRef {
         Ok(())
     }
 }
+
+impl std::fmt::Debug for ConstraintRef {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Constraint({:?})", self.name())
+    }
+}

@@ -260,14 +260,16 @@ impl TaskRef {
 
     /// Run `f` on the leaf task; error if this is a composite.
     pub fn with_leaf<R>(&self, f: impl FnOnce(&mut Task) -> R) -> Result<R, WbcError> {
-        let mut guard = self.lock();
-        match guard.node_mut() {
-            TaskNode::Leaf(task) => Ok(f(task)),
-            _ => Err(WbcError::InvalidArgument(format!(
-                "'{}' is a composite task; this needs a single task",
-                self.name()
-            ))),
+        {
+            let mut guard = self.lock();
+            if let TaskNode::Leaf(task) = guard.node_mut() {
+                return Ok(f(task));
+            }
         }
+        Err(WbcError::InvalidArgument(format!(
+            "'{}' is a composite task; this needs a single task",
+            self.name()
+        )))
     }
 
     /// The task's name (composites are named after their parts).
@@ -410,6 +412,12 @@ impl TaskRef {
             child.post_order(out);
         }
         out.push(self.clone());
+    }
+}
+
+impl std::fmt::Debug for TaskRef {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Task({:?}, rows={})", self.name(), self.rows())
     }
 }
 
