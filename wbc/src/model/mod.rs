@@ -1,8 +1,41 @@
-//! TEMPORARY stand-ins (replaced by the model branch on merge).
-#[derive(Clone, Debug)]
-pub struct Model;
-#[derive(Clone, Debug)]
-pub struct Data;
-#[derive(Debug, thiserror::Error)]
-#[error("model")]
-pub struct ModelError;
+//! Rigid-body model read from URDF: kinematics and dynamics in MuJoCo's conventions.
+//!
+//! [`Model`] is the immutable kinematic tree, [`Data`] its workspace (Pinocchio's split): call
+//! [`set_state`] once per state, then any algorithm. All quantities are in world axes;
+//! Jacobians are `[linear; angular]`; a floating base uses MuJoCo's free-joint coordinates.
+//!
+//! Internally the algorithms (Featherstone's recursive RNEA and CRBA over a parent array, and
+//! Jacobians by walking the path to the world) work with spatial vectors at the world origin
+//! (see `spatial`), so every result is directly the world-frame quantity MuJoCo reports.
+//!
+//! MuJoCo agreement: compile the same URDF with
+//! `<mujoco><compiler fusestatic="false" discardvisual="true" inertiafromgeom="false"/></mujoco>`
+//! (so that every link stays a body and MuJoCo uses the URDF inertias unchanged; links without
+//! `<inertial>` are massless in both), add a free joint to the root body for a floating base,
+//! and set the same armature in both.
+
+mod centroidal;
+mod com;
+mod crba;
+mod data;
+mod error;
+mod jacobian;
+mod kinematics;
+#[allow(clippy::module_inception)] // `model::model` holds the `Model` type, one file per concept.
+mod model;
+mod rnea;
+pub mod spatial;
+mod urdf;
+
+pub use centroidal::{centroidal_momentum, centroidal_momentum_matrix, centroidal_momentum_matrix_into};
+pub use com::{center_of_mass, com_jacobian, com_jacobian_into, com_jdot_v};
+pub use crba::mass_matrix;
+pub use data::Data;
+pub use error::ModelError;
+pub use jacobian::{
+    frame_jacobian, frame_jacobian_at, frame_jacobian_into, frame_jdot_v, frame_jdot_v_at,
+    frame_velocity,
+};
+pub use kinematics::{set_state, QUATERNION_NORM_TOLERANCE};
+pub use model::{FrameId, Model, ModelOptions};
+pub use rnea::{bias_forces, gravity_forces, inverse_dynamics};

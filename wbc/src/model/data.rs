@@ -1,0 +1,79 @@
+//! The per-model workspace: the state and everything computed from it, allocated once.
+
+use nalgebra::{DMatrix, DVector, Isometry3};
+
+use super::model::{FrameId, Model};
+use super::spatial::{Force, Inertia, Motion};
+
+/// Workspace of one [`Model`]: the current state `(q, v)`, the kinematics computed by
+/// [`set_state`](super::set_state), and the buffers of the dynamics algorithms.
+///
+/// Every buffer is allocated by [`Data::new`]; the algorithms never allocate.
+#[derive(Clone, Debug)]
+pub struct Data {
+    pub(crate) q: DVector<f64>,
+    pub(crate) v: DVector<f64>,
+    /// World pose of every body.
+    pub(crate) body_pose: Vec<Isometry3<f64>>,
+    /// World pose of every frame.
+    pub(crate) frame_pose: Vec<Isometry3<f64>>,
+    /// Spatial velocity of every body.
+    pub(crate) body_velocity: Vec<Motion>,
+    /// Spatial acceleration of every body at zero joint acceleration and without gravity
+    /// (the velocity-product terms `sum Sdot qdot` along the path from the world).
+    pub(crate) body_bias_acceleration: Vec<Motion>,
+    /// Motion of every dof (the columns of the body Jacobians), at the current q.
+    pub(crate) dof_motion: Vec<Motion>,
+    /// World spatial inertia of every body, valid when `inertia_valid`.
+    pub(crate) inertia: Vec<Inertia>,
+    /// Inertia of the subtree of every body, valid when `composite_valid`.
+    pub(crate) composite: Vec<Inertia>,
+    pub(crate) inertia_valid: bool,
+    pub(crate) composite_valid: bool,
+    /// RNEA buffers.
+    pub(crate) acceleration: Vec<Motion>,
+    pub(crate) force: Vec<Force>,
+    pub(crate) mass_matrix: DMatrix<f64>,
+    pub(crate) tau: DVector<f64>,
+}
+
+impl Data {
+    /// A workspace for `model`, at the neutral configuration with zero velocity.
+    pub fn new(model: &Model) -> Data {
+        let nb = model.bodies.len();
+        let mut data = Data {
+            q: model.neutral_configuration(),
+            v: DVector::zeros(model.nv),
+            body_pose: vec![Isometry3::identity(); nb],
+            frame_pose: vec![Isometry3::identity(); model.frames.len()],
+            body_velocity: vec![Motion::zero(); nb],
+            body_bias_acceleration: vec![Motion::zero(); nb],
+            dof_motion: vec![Motion::zero(); model.nv],
+            inertia: vec![Inertia::default(); nb],
+            composite: vec![Inertia::default(); nb],
+            inertia_valid: false,
+            composite_valid: false,
+            acceleration: vec![Motion::zero(); nb],
+            force: vec![Force::default(); nb],
+            mass_matrix: DMatrix::zeros(model.nv, model.nv),
+            tau: DVector::zeros(model.nv),
+        };
+        super::kinematics::forward_kinematics(model, &mut data);
+        data
+    }
+
+    /// The configuration of the last [`set_state`](super::set_state) (quaternion normalised).
+    pub fn q(&self) -> &DVector<f64> {
+        &self.q
+    }
+
+    /// The velocity of the last [`set_state`](super::set_state).
+    pub fn v(&self) -> &DVector<f64> {
+        &self.v
+    }
+
+    /// World pose of frame `f` (panics if `f` is not a frame of the model).
+    pub fn frame_pose(&self, f: FrameId) -> &Isometry3<f64> {
+        &self.frame_pose[f]
+    }
+}

@@ -1,0 +1,72 @@
+//! Recursive Newton-Euler inverse dynamics in world axes: bias forces, gravity forces, `M qdd + h`.
+
+use nalgebra::DVector;
+
+use super::crba::update_inertias;
+use super::data::Data;
+use super::error::ModelError;
+use super::model::{check_finite, check_length, Model};
+use super::spatial::Motion;
+
+/// Bias forces `h(q, v) = C(q, v) v + g(q)` (equals MuJoCo's `qfrc_bias`).
+pub fn bias_forces<'a>(model: &Model, data: &'a mut Data) -> &'a DVector<f64> {
+    rnea(model, data, None, true);
+    &data.tau
+}
+
+/// Gravity forces `g(q)` (the bias forces at zero velocity).
+pub fn gravity_forces<'a>(model: &Model, data: &'a mut Data) -> &'a DVector<f64> {
+    rnea(model, data, None, false);
+    &data.tau
+}
+
+/// Joint forces `M(q) qdd + h(q, v)` (armature included) that produce the acceleration `qdd`.
+pub fn inverse_dynamics<'a>(
+    model: &Model,
+    data: &'a mut Data,
+    qdd: &[f64],
+) -> Result<&'a DVector<f64>, ModelError> {
+    check_length("qdd", qdd, model.nv)?;
+    check_finite("qdd", qdd)?;
+    rnea(model, data, Some(qdd), true);
+    Ok(&data.tau)
+}
+
+/// RNEA with gravity; `qdd = None` means zero acceleration, `velocity = false` zero velocity.
+fn rnea(model: &Model, data: &mut Data, qdd: Option<&[f64]>, velocity: bool) {
+    update_inertias(model, data);
+    // Gravity enters as an upward acceleration of the world.
+    let world = Motion { ang: nalgebra::Vector3::zeros(), lin: -model.gravity };
+    for (b, body) in model.bodies.iter().enumerate() {
+        let mut a = if b == 0 { world } else { data.acceleration[body.parent] };
+        if let Some(qdd) = qdd {
+            for d in body.first_dof..body.first_dof + body.ndof {
+                a = a + data.dof_motion[d] * qdd[d];
+            }
+        }
+        data.acceleration[b] = a;
+        let inertia = &data.inertia[b];
+        data.force[b] = if velocity {
+            let v = &data.body_velocity[b];
+            let total = a + data.body_bias_acceleration[b];
+            inertia.momentum(&total) + v.cross_force(&inertia.momentum(v))
+        } else {
+            inertia.momentum(&a)
+        };
+    }
+    for (b, body) in model.bodies.iter().enumerate().rev() {
+        let force = data.force[b];
+        for d in body.first_dof..body.first_dof + body.ndof {
+            data.tau[d] = data.dof_motion[d].dot(&force);
+        }
+        if b > 0 {
+            data.force[body.parent] += force;
+        }
+    }
+    if let Some(qdd) = qdd {
+        for (j, a) in model.armature.iter().enumerate() {
+            let d = model.joint_v_index(j);
+            data.tau[d] += a * qdd[d];
+        }
+    }
+}
