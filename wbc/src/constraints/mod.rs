@@ -7,6 +7,7 @@
 //! [`ConstraintRef`] handles share constraints; `C_a << C_b` aggregates them.
 
 pub mod generic;
+pub mod velocity;
 
 use std::any::Any;
 use std::sync::{Arc, Mutex, MutexGuard};

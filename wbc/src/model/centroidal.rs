@@ -16,7 +16,14 @@ pub fn centroidal_momentum(model: &Model, data: &mut Data) -> Vector6<f64> {
     }
     let com = super::com::center_of_mass(model, data);
     let angular = total.ang - com.cross(&total.lin);
-    Vector6::new(total.lin.x, total.lin.y, total.lin.z, angular.x, angular.y, angular.z)
+    Vector6::new(
+        total.lin.x,
+        total.lin.y,
+        total.lin.z,
+        angular.x,
+        angular.y,
+        angular.z,
+    )
 }
 
 /// Centroidal momentum matrix `A` (6 x nv) with `h = A v`.

@@ -44,7 +44,11 @@ pub fn com_jdot_v(model: &Model, data: &mut Data) -> Vector3<f64> {
     update_inertias(model, data);
     let mut sum = Vector3::zeros();
     for b in 0..model.bodies.len() {
-        let (a, v, inertia) = (&data.body_bias_acceleration[b], &data.body_velocity[b], &data.inertia[b]);
+        let (a, v, inertia) = (
+            &data.body_bias_acceleration[b],
+            &data.body_velocity[b],
+            &data.inertia[b],
+        );
         // m a_c = m a_O + alpha x h + w x (m v_c), with m v_c = m v_O + w x h.
         let momentum = v.lin * inertia.mass + v.ang.cross(&inertia.h);
         sum += a.lin * inertia.mass + a.ang.cross(&inertia.h) + v.ang.cross(&momentum);

@@ -138,7 +138,11 @@ pub(crate) fn closest_names(name: &str, candidates: &[String], count: usize) -> 
         .map(|c| (edit_distance(&name.to_lowercase(), &c.to_lowercase()), c))
         .collect();
     scored.sort();
-    scored.into_iter().take(count).map(|(_, c)| c.clone()).collect()
+    scored
+        .into_iter()
+        .take(count)
+        .map(|(_, c)| c.clone())
+        .collect()
 }
 
 /// Levenshtein distance over chars (insertions, deletions, substitutions all cost 1).
@@ -170,7 +174,12 @@ mod tests {
 
     #[test]
     fn closest_names_are_sorted_by_distance() {
-        let names = ["base".to_string(), "link1".into(), "link2".into(), "tool".into()];
+        let names = [
+            "base".to_string(),
+            "link1".into(),
+            "link2".into(),
+            "tool".into(),
+        ];
         assert_eq!(closest_names("lnk1", &names, 2), vec!["link1", "link2"]);
     }
 }

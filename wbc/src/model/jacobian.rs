@@ -70,9 +70,17 @@ pub fn frame_jdot_v(model: &Model, data: &Data, f: FrameId) -> Vector6<f64> {
 }
 
 /// `Jdot v` of the point at `offset` (frame axes) fixed in frame `f`.
-pub fn frame_jdot_v_at(model: &Model, data: &Data, f: FrameId, offset: &Vector3<f64>) -> Vector6<f64> {
+pub fn frame_jdot_v_at(
+    model: &Model,
+    data: &Data,
+    f: FrameId,
+    offset: &Vector3<f64>,
+) -> Vector6<f64> {
     let body = model.frames[f].body;
-    let (a, v) = (&data.body_bias_acceleration[body], &data.body_velocity[body]);
+    let (a, v) = (
+        &data.body_bias_acceleration[body],
+        &data.body_velocity[body],
+    );
     let p = point(data, f, offset);
     // Classical acceleration of a body point: spatial acceleration + w x (velocity of the point).
     let lin = a.velocity_at(&p) + v.ang.cross(&v.velocity_at(&p));

@@ -25,7 +25,11 @@ pub fn set_state(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result
     check_length("v", v, model.nv)?;
     check_finite("q", q)?;
     check_finite("v", v)?;
-    let norm = if model.floating_base { quaternion_norm(q)? } else { 1.0 };
+    let norm = if model.floating_base {
+        quaternion_norm(q)?
+    } else {
+        1.0
+    };
     data.q.as_mut_slice().copy_from_slice(q);
     data.v.as_mut_slice().copy_from_slice(v);
     if model.floating_base {
@@ -75,14 +79,26 @@ fn free_joint(data: &mut Data, b: usize) {
     let r = rotation.to_rotation_matrix();
     for k in 0..3 {
         let axis = r.matrix().column(k).into_owned();
-        data.dof_motion[k] = Motion { ang: Vector3::zeros(), lin: Vector3::ith(k, 1.0) };
-        data.dof_motion[3 + k] = Motion { ang: axis, lin: p.cross(&axis) };
+        data.dof_motion[k] = Motion {
+            ang: Vector3::zeros(),
+            lin: Vector3::ith(k, 1.0),
+        };
+        data.dof_motion[3 + k] = Motion {
+            ang: axis,
+            lin: p.cross(&axis),
+        };
     }
     let linear = Vector3::new(data.v[0], data.v[1], data.v[2]);
     let w = rotation * Vector3::new(data.v[3], data.v[4], data.v[5]);
-    data.body_velocity[b] = Motion { ang: w, lin: linear + p.cross(&w) };
+    data.body_velocity[b] = Motion {
+        ang: w,
+        lin: linear + p.cross(&w),
+    };
     // Rotation dofs move with the body, translation dofs do not: sum Sdot qdot = (0, v x w).
-    data.body_bias_acceleration[b] = Motion { ang: Vector3::zeros(), lin: linear.cross(&w) };
+    data.body_bias_acceleration[b] = Motion {
+        ang: Vector3::zeros(),
+        lin: linear.cross(&w),
+    };
 }
 
 /// A revolute or prismatic joint: the child pose, its dof motion, velocity and bias acceleration.
@@ -93,14 +109,21 @@ fn one_dof_joint(data: &mut Data, body: &Body, b: usize, axis: Vector3<f64>, rev
     let a = pose.rotation * axis;
     let s = if revolute {
         // Rotation about the axis through the body origin.
-        Motion { ang: a, lin: pose.translation.vector.cross(&a) }
+        Motion {
+            ang: a,
+            lin: pose.translation.vector.cross(&a),
+        }
     } else {
-        Motion { ang: Vector3::zeros(), lin: a }
+        Motion {
+            ang: Vector3::zeros(),
+            lin: a,
+        }
     };
     let rate = s * data.v[body.first_dof];
     let parent_velocity = data.body_velocity[parent];
     data.body_pose[b] = pose;
     data.dof_motion[body.first_dof] = s;
     data.body_velocity[b] = parent_velocity + rate;
-    data.body_bias_acceleration[b] = data.body_bias_acceleration[parent] + parent_velocity.cross(&rate);
+    data.body_bias_acceleration[b] =
+        data.body_bias_acceleration[parent] + parent_velocity.cross(&rate);
 }

@@ -27,7 +27,9 @@ mod rnea;
 pub mod spatial;
 mod urdf;
 
-pub use centroidal::{centroidal_momentum, centroidal_momentum_matrix, centroidal_momentum_matrix_into};
+pub use centroidal::{
+    centroidal_momentum, centroidal_momentum_matrix, centroidal_momentum_matrix_into,
+};
 pub use com::{center_of_mass, com_jacobian, com_jacobian_into, com_jdot_v};
 pub use crba::mass_matrix;
 pub use data::Data;

@@ -149,10 +149,13 @@ impl Model {
 
     /// Index of a movable joint by name.
     pub fn joint_id(&self, name: &str) -> Result<usize, ModelError> {
-        self.joint_names.iter().position(|n| n == name).ok_or_else(|| ModelError::UnknownJoint {
-            name: name.to_string(),
-            closest: closest_names(name, &self.joint_names, 3),
-        })
+        self.joint_names
+            .iter()
+            .position(|n| n == name)
+            .ok_or_else(|| ModelError::UnknownJoint {
+                name: name.to_string(),
+                closest: closest_names(name, &self.joint_names, 3),
+            })
     }
 
     /// Names of every frame: one per URDF link, in MuJoCo's body order.
@@ -162,10 +165,13 @@ impl Model {
 
     /// The frame of the link `name`; the error lists the closest names.
     pub fn frame_id(&self, name: &str) -> Result<FrameId, ModelError> {
-        self.frame_lookup.get(name).copied().ok_or_else(|| ModelError::UnknownFrame {
-            name: name.to_string(),
-            closest: closest_names(name, &self.frame_names, 3),
-        })
+        self.frame_lookup
+            .get(name)
+            .copied()
+            .ok_or_else(|| ModelError::UnknownFrame {
+                name: name.to_string(),
+                closest: closest_names(name, &self.frame_names, 3),
+            })
     }
 
     /// The frame of the parent link of frame `f` (None for the root link).
@@ -208,7 +214,10 @@ impl Model {
         check_length("armature", values, self.joint_names.len())?;
         check_finite("armature", values)?;
         if let Some(index) = values.iter().position(|&a| a < 0.0) {
-            return Err(ModelError::InvalidArmature { index, value: values[index] });
+            return Err(ModelError::InvalidArmature {
+                index,
+                value: values[index],
+            });
         }
         self.armature.as_mut_slice().copy_from_slice(values);
         Ok(())
@@ -246,18 +255,30 @@ impl Model {
 }
 
 /// Reject a vector whose length is not `expected`.
-pub(crate) fn check_length(what: &'static str, x: &[f64], expected: usize) -> Result<(), ModelError> {
+pub(crate) fn check_length(
+    what: &'static str,
+    x: &[f64],
+    expected: usize,
+) -> Result<(), ModelError> {
     if x.len() == expected {
         Ok(())
     } else {
-        Err(ModelError::DimensionMismatch { what, expected, got: x.len() })
+        Err(ModelError::DimensionMismatch {
+            what,
+            expected,
+            got: x.len(),
+        })
     }
 }
 
 /// Reject a vector with a NaN or infinite entry.
 pub(crate) fn check_finite(what: &'static str, x: &[f64]) -> Result<(), ModelError> {
     match x.iter().position(|e| !e.is_finite()) {
-        Some(index) => Err(ModelError::NonFinite { what, index, value: x[index] }),
+        Some(index) => Err(ModelError::NonFinite {
+            what,
+            index,
+            value: x[index],
+        }),
         None => Ok(()),
     }
 }

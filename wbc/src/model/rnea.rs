@@ -36,9 +36,16 @@ pub fn inverse_dynamics<'a>(
 fn rnea(model: &Model, data: &mut Data, qdd: Option<&[f64]>, velocity: bool) {
     update_inertias(model, data);
     // Gravity enters as an upward acceleration of the world.
-    let world = Motion { ang: nalgebra::Vector3::zeros(), lin: -model.gravity };
+    let world = Motion {
+        ang: nalgebra::Vector3::zeros(),
+        lin: -model.gravity,
+    };
     for (b, body) in model.bodies.iter().enumerate() {
-        let mut a = if b == 0 { world } else { data.acceleration[body.parent] };
+        let mut a = if b == 0 {
+            world
+        } else {
+            data.acceleration[body.parent]
+        };
         if let Some(qdd) = qdd {
             for d in body.first_dof..body.first_dof + body.ndof {
                 a = a + data.dof_motion[d] * qdd[d];

@@ -81,7 +81,10 @@ impl Add for Motion {
     type Output = Motion;
     #[inline]
     fn add(self, o: Motion) -> Motion {
-        Motion { ang: self.ang + o.ang, lin: self.lin + o.lin }
+        Motion {
+            ang: self.ang + o.ang,
+            lin: self.lin + o.lin,
+        }
     }
 }
 
@@ -89,7 +92,10 @@ impl Sub for Motion {
     type Output = Motion;
     #[inline]
     fn sub(self, o: Motion) -> Motion {
-        Motion { ang: self.ang - o.ang, lin: self.lin - o.lin }
+        Motion {
+            ang: self.ang - o.ang,
+            lin: self.lin - o.lin,
+        }
     }
 }
 
@@ -97,7 +103,10 @@ impl Mul<f64> for Motion {
     type Output = Motion;
     #[inline]
     fn mul(self, s: f64) -> Motion {
-        Motion { ang: self.ang * s, lin: self.lin * s }
+        Motion {
+            ang: self.ang * s,
+            lin: self.lin * s,
+        }
     }
 }
 
@@ -113,7 +122,10 @@ impl Add for Force {
     type Output = Force;
     #[inline]
     fn add(self, o: Force) -> Force {
-        Force { ang: self.ang + o.ang, lin: self.lin + o.lin }
+        Force {
+            ang: self.ang + o.ang,
+            lin: self.lin + o.lin,
+        }
     }
 }
 
@@ -123,7 +135,11 @@ impl Inertia {
     pub fn from_com(mass: f64, com: &Vector3<f64>, inertia_com: &Matrix3<f64>) -> Inertia {
         // Parallel-axis theorem: I_O = I_c + m (|c|² 1 - c cᵀ).
         let shift = Matrix3::identity() * com.norm_squared() - com * com.transpose();
-        Inertia { mass, h: com * mass, rot: inertia_com + shift * mass }
+        Inertia {
+            mass,
+            h: com * mass,
+            rot: inertia_com + shift * mass,
+        }
     }
 
     /// The momentum `I m` of the body moving with `m`.
@@ -163,7 +179,10 @@ mod tests {
     fn momentum_of_a_point_mass_is_m_v_and_c_cross_m_v() {
         let c = Vector3::new(1.0, 2.0, 3.0);
         let body = Inertia::from_com(2.0, &c, &Matrix3::zeros());
-        let m = Motion { ang: Vector3::new(0.1, -0.2, 0.3), lin: Vector3::new(1.0, 0.0, -1.0) };
+        let m = Motion {
+            ang: Vector3::new(0.1, -0.2, 0.3),
+            lin: Vector3::new(1.0, 0.0, -1.0),
+        };
         let vc = m.velocity_at(&c);
         let p = body.momentum(&m);
         assert!((p.lin - vc * 2.0).norm() < 1e-14);

@@ -45,10 +45,13 @@ impl Tree {
         let mut children: Vec<Vec<usize>> = vec![Vec::new(); n];
         for (j, joint) in robot.joints.iter().enumerate() {
             let link = |name: &str| {
-                links.get(name).copied().ok_or_else(|| ModelError::UnknownLink {
-                    joint: joint.name.clone(),
-                    link: name.to_string(),
-                })
+                links
+                    .get(name)
+                    .copied()
+                    .ok_or_else(|| ModelError::UnknownLink {
+                        joint: joint.name.clone(),
+                        link: name.to_string(),
+                    })
             };
             let (parent, child) = (link(&joint.parent.link)?, link(&joint.child.link)?);
             if let Some(other) = parent_joint[child] {
@@ -79,15 +82,21 @@ impl Tree {
         if order.len() < n {
             let mut reached = vec![false; n];
             order.iter().for_each(|&l| reached[l] = true);
-            let lost: Vec<&str> =
-                (0..n).filter(|&l| !reached[l]).map(|l| robot.links[l].name.as_str()).collect();
+            let lost: Vec<&str> = (0..n)
+                .filter(|&l| !reached[l])
+                .map(|l| robot.links[l].name.as_str())
+                .collect();
             return Err(ModelError::NotATree(format!(
                 "the joints between links {} form a loop (they are not connected to the root link `{}`)",
                 lost.join(", "),
                 robot.links[root].name
             )));
         }
-        Ok(Tree { parent_joint, parent_link, order })
+        Ok(Tree {
+            parent_joint,
+            parent_link,
+            order,
+        })
     }
 }
 
@@ -99,7 +108,10 @@ fn name_index<'a>(
     let mut index = HashMap::new();
     for (i, name) in names.enumerate() {
         if index.insert(name, i).is_some() {
-            return Err(ModelError::DuplicateName { kind, name: name.to_string() });
+            return Err(ModelError::DuplicateName {
+                kind,
+                name: name.to_string(),
+            });
         }
     }
     Ok(index)
@@ -129,9 +141,14 @@ fn locked_joints(
         .collect();
     let mut locked = HashMap::new();
     for (name, value) in &options.locked_joints {
-        let j = robot.joints.iter().position(|j| &j.name == name).ok_or_else(|| {
-            ModelError::UnknownJoint { name: name.clone(), closest: closest_names(name, &movable, 3) }
-        })?;
+        let j = robot
+            .joints
+            .iter()
+            .position(|j| &j.name == name)
+            .ok_or_else(|| ModelError::UnknownJoint {
+                name: name.clone(),
+                closest: closest_names(name, &movable, 3),
+            })?;
         let reason = if robot.joints[j].joint_type == urdf_rs::JointType::Fixed {
             Some("it is a fixed joint".to_string())
         } else if !value.is_finite() {
@@ -140,7 +157,10 @@ fn locked_joints(
             None
         };
         if let Some(reason) = reason {
-            return Err(ModelError::InvalidLockedJoint { name: name.clone(), reason });
+            return Err(ModelError::InvalidLockedJoint {
+                name: name.clone(),
+                reason,
+            });
         }
         locked.insert(j, *value);
     }
@@ -161,9 +181,19 @@ impl Limits {
         // URDF < 1.2 has no way to say "unlimited" but to omit <limit>, which reads as 0..0.
         let unlimited = joint.joint_type == urdf_rs::JointType::Continuous
             || (l.lower == 0.0 && l.upper == 0.0);
-        let positive_or_inf = |x: f64| if x > 0.0 && x.is_finite() { x } else { f64::INFINITY };
+        let positive_or_inf = |x: f64| {
+            if x > 0.0 && x.is_finite() {
+                x
+            } else {
+                f64::INFINITY
+            }
+        };
         Limits {
-            lower: if unlimited { f64::NEG_INFINITY } else { l.lower },
+            lower: if unlimited {
+                f64::NEG_INFINITY
+            } else {
+                l.lower
+            },
             upper: if unlimited { f64::INFINITY } else { l.upper },
             velocity: positive_or_inf(l.velocity),
             effort: positive_or_inf(l.effort),
@@ -177,10 +207,7 @@ enum Attachment {
     Rigid(Isometry3<f64>),
 }
 
-fn attachment(
-    joint: &urdf_rs::Joint,
-    locked: Option<f64>,
-) -> Result<Attachment, ModelError> {
+fn attachment(joint: &urdf_rs::Joint, locked: Option<f64>) -> Result<Attachment, ModelError> {
     use urdf_rs::JointType as T;
     let kind = match joint.joint_type {
         T::Fixed => return Ok(Attachment::Rigid(Isometry3::identity())),
@@ -206,7 +233,10 @@ fn unit_axis(joint: &urdf_rs::Joint) -> Result<Vector3<f64>, ModelError> {
     if norm.is_finite() && norm > 1e-12 {
         Ok(axis / norm)
     } else {
-        Err(ModelError::InvalidAxis { joint: joint.name.clone(), axis: joint.axis.xyz.0 })
+        Err(ModelError::InvalidAxis {
+            joint: joint.name.clone(),
+            axis: joint.axis.xyz.0,
+        })
     }
 }
 
@@ -238,18 +268,27 @@ fn link_inertia(link: &urdf_rs::Link) -> Result<Inertia, ModelError> {
     let inertial = &link.inertial;
     let mass = inertial.mass.value;
     let i = &inertial.inertia;
-    let tensor = Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
-    let invalid = |reason: String| ModelError::InvalidInertia { link: link.name.clone(), reason };
+    let tensor = Matrix3::new(
+        i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
+    );
+    let invalid = |reason: String| ModelError::InvalidInertia {
+        link: link.name.clone(),
+        reason,
+    };
     if !mass.is_finite() || mass < 0.0 {
         return Err(invalid(format!("mass {mass} is negative or not finite")));
     }
     if tensor.iter().any(|x| !x.is_finite()) {
-        return Err(invalid("the inertia tensor has non-finite entries".to_string()));
+        return Err(invalid(
+            "the inertia tensor has non-finite entries".to_string(),
+        ));
     }
     if mass == 0.0 {
         // A massless link (also what a link without <inertial> reads as) is a pure frame.
         if tensor.iter().any(|&x| x != 0.0) {
-            return Err(invalid("zero mass with a non-zero inertia tensor".to_string()));
+            return Err(invalid(
+                "zero mass with a non-zero inertia tensor".to_string(),
+            ));
         }
         return Ok(Inertia::default());
     }
@@ -263,7 +302,11 @@ fn link_inertia(link: &urdf_rs::Link) -> Result<Inertia, ModelError> {
     let frame = pose(&inertial.origin);
     let rotation = frame.rotation.to_rotation_matrix();
     let inertia_com = rotation.matrix() * tensor * rotation.matrix().transpose();
-    Ok(Inertia::from_com(mass, &frame.translation.vector, &inertia_com))
+    Ok(Inertia::from_com(
+        mass,
+        &frame.translation.vector,
+        &inertia_com,
+    ))
 }
 
 /// Express a body's inertia, given about its frame origin, in the frame `to_body` maps from.
@@ -307,8 +350,11 @@ impl<'a> Builder<'a> {
     fn new(robot: &'a urdf_rs::Robot, tree: &'a Tree, floating_base: bool) -> Builder<'a> {
         let n = robot.links.len();
         let root = tree.order[0];
-        let (joint, ndof, last) =
-            if floating_base { (JointKind::Free, 6, Some(5)) } else { (JointKind::Welded, 0, None) };
+        let (joint, ndof, last) = if floating_base {
+            (JointKind::Free, 6, Some(5))
+        } else {
+            (JointKind::Welded, 0, None)
+        };
         let root_body = Body {
             parent: 0,
             placement: Isometry3::identity(),
@@ -350,12 +396,22 @@ impl<'a> Builder<'a> {
             }
             Attachment::Movable(kind, limits) => self.add_body(link, j, origin, kind, limits),
         }
-        let inertia = transform_inertia(&link_inertia(&self.robot.links[link])?, &self.link_in_body[link]);
+        let inertia = transform_inertia(
+            &link_inertia(&self.robot.links[link])?,
+            &self.link_in_body[link],
+        );
         self.body_inertia[self.link_body[link]] += inertia;
         Ok(())
     }
 
-    fn add_body(&mut self, link: usize, j: usize, placement: Isometry3<f64>, kind: JointKind, limits: Limits) {
+    fn add_body(
+        &mut self,
+        link: usize,
+        j: usize,
+        placement: Isometry3<f64>,
+        kind: JointKind,
+        limits: Limits,
+    ) {
         let (base_nq, base_nv) = if self.floating_base { (7, 6) } else { (0, 0) };
         let index = self.joint_names.len();
         let parent = self.link_body[self.tree.parent_link[link]];
@@ -389,11 +445,21 @@ impl<'a> Builder<'a> {
         }
         self.check_moving_masses()?;
         let frames = self.frames();
-        let frame_names: Vec<String> =
-            self.tree.order.iter().map(|&l| self.robot.links[l].name.clone()).collect();
-        let frame_lookup = frame_names.iter().enumerate().map(|(f, n)| (n.clone(), f)).collect();
+        let frame_names: Vec<String> = self
+            .tree
+            .order
+            .iter()
+            .map(|&l| self.robot.links[l].name.clone())
+            .collect();
+        let frame_lookup = frame_names
+            .iter()
+            .enumerate()
+            .map(|(f, n)| (n.clone(), f))
+            .collect();
         let (dof_body, dof_parent) = dof_tree(&self.bodies);
-        let column = |f: fn(&Limits) -> f64| DVector::from_iterator(self.limits.len(), self.limits.iter().map(f));
+        let column = |f: fn(&Limits) -> f64| {
+            DVector::from_iterator(self.limits.len(), self.limits.iter().map(f))
+        };
         let n = self.joint_names.len();
         let (base_nq, base_nv) = if self.floating_base { (7, 6) } else { (0, 0) };
         Ok(Model {
@@ -443,7 +509,11 @@ impl<'a> Builder<'a> {
 
     fn frames(&self) -> Vec<Frame> {
         let mut frame_of_link = vec![0; self.robot.links.len()];
-        self.tree.order.iter().enumerate().for_each(|(f, &l)| frame_of_link[l] = f);
+        self.tree
+            .order
+            .iter()
+            .enumerate()
+            .for_each(|(f, &l)| frame_of_link[l] = f);
         self.tree
             .order
             .iter()

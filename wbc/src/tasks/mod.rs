@@ -10,6 +10,7 @@
 //! that combines them lives in [`crate::stack`].
 
 pub mod generic;
+pub mod velocity;
 
 use std::any::Any;
 use std::sync::{Arc, Mutex, MutexGuard};
