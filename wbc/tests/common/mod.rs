@@ -1,0 +1,227 @@
+//! Shared helpers of the velocity-level tests: small URDFs with known answers, a seeded random
+//! generator, state perturbation along a velocity direction, and task/constraint plumbing.
+#![allow(dead_code)]
+
+use nalgebra::{DMatrix, DVector, Quaternion, UnitQuaternion, Vector3};
+use wbc::constraints::{Constraint, ConstraintKernel, ConstraintOutput};
+use wbc::model::{set_state, Data, Model, ModelOptions};
+use wbc::tasks::{Task, TaskKernel, TaskOutput, TaskRef};
+use wbc::variables::AffineHelper;
+
+/// Link lengths of the planar chain.
+pub const L: [f64; 3] = [1.0, 0.8, 0.5];
+
+fn link(name: &str, mass: f64, com_x: f64) -> String {
+    format!(
+        r#"<link name="{name}"><inertial><origin xyz="{com_x} 0 0"/><mass value="{mass}"/>
+        <inertia ixx="0.01" iyy="0.02" izz="0.03" ixy="0" ixz="0" iyz="0"/></inertial></link>"#
+    )
+}
+
+fn joint(name: &str, kind: &str, parent: &str, child: &str, xyz: &str, axis: &str) -> String {
+    format!(
+        r#"<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>
+        <origin xyz="{xyz}" rpy="0 0 0"/><axis xyz="{axis}"/>
+        <limit lower="-2.5" upper="2.5" velocity="2.0" effort="{effort}"/></joint>"#,
+        effort = 40.0
+    )
+}
+
+/// A planar 3R chain in the x-y plane (axes z), links along x of lengths [`L`], and a tool
+/// frame `ee` at the tip. Joint limits ±2.5 rad, 2 rad/s, 40 Nm.
+pub fn planar_urdf() -> String {
+    let mut s = String::from(r#"<robot name="planar">"#);
+    s += &link("base", 2.0, 0.0);
+    s += &link("link1", 1.0, L[0] / 2.0);
+    s += &link("link2", 0.8, L[1] / 2.0);
+    s += &link("link3", 0.5, L[2] / 2.0);
+    s += r#"<link name="ee"/>"#;
+    s += &joint("j1", "revolute", "base", "link1", "0 0 0", "0 0 1");
+    s += &joint(
+        "j2",
+        "revolute",
+        "link1",
+        "link2",
+        &format!("{} 0 0", L[0]),
+        "0 0 1",
+    );
+    s += &joint(
+        "j3",
+        "revolute",
+        "link2",
+        "link3",
+        &format!("{} 0 0", L[1]),
+        "0 0 1",
+    );
+    s += &format!(
+        r#"<joint name="tool" type="fixed"><parent link="link3"/><child link="ee"/>
+        <origin xyz="{} 0 0"/></joint>"#,
+        L[2]
+    );
+    s + "</robot>"
+}
+
+/// A 7-DoF spatial chain (axes z y z y z y z with lateral offsets), tool frame `tool`.
+pub fn spatial_urdf() -> String {
+    let axes = [
+        "0 0 1", "0 1 0", "0 0 1", "0 1 0", "0 0 1", "0 1 0", "0 0 1",
+    ];
+    let offsets = [
+        "0 0 0.1",
+        "0 0 0.3",
+        "0.05 0 0.25",
+        "0 0.04 0.3",
+        "0.03 0 0.2",
+        "0 0 0.2",
+        "0.02 0.01 0.1",
+    ];
+    let mut s = String::from(r#"<robot name="spatial">"#);
+    s += &link("base", 3.0, 0.0);
+    for i in 1..=7 {
+        s += &link(&format!("l{i}"), 1.0 - 0.1 * i as f64, 0.05);
+    }
+    s += r#"<link name="tool"/>"#;
+    for i in 1..=7 {
+        let parent = if i == 1 {
+            "base".to_string()
+        } else {
+            format!("l{}", i - 1)
+        };
+        s += &joint(
+            &format!("j{i}"),
+            "revolute",
+            &parent,
+            &format!("l{i}"),
+            offsets[i - 1],
+            axes[i - 1],
+        );
+    }
+    s += r#"<joint name="tool_joint" type="fixed"><parent link="l7"/><child link="tool"/>
+        <origin xyz="0.1 0 0.05" rpy="0.3 -0.2 0.5"/></joint>"#;
+    s + "</robot>"
+}
+
+/// The planar chain, fixed base.
+pub fn planar() -> Model {
+    Model::from_urdf_str(&planar_urdf(), &ModelOptions::default()).expect("planar URDF")
+}
+
+/// The spatial chain, fixed or floating base.
+pub fn spatial(floating_base: bool) -> Model {
+    let options = ModelOptions {
+        floating_base,
+        ..ModelOptions::default()
+    };
+    Model::from_urdf_str(&spatial_urdf(), &options).expect("spatial URDF")
+}
+
+/// Seeded xorshift generator (tests must be reproducible).
+pub struct Rng(u64);
+
+impl Rng {
+    pub fn new(seed: u64) -> Self {
+        Self(seed.max(1))
+    }
+
+    /// Uniform in [lo, hi).
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
+    }
+
+    pub fn vector(&mut self, n: usize, lo: f64, hi: f64) -> DVector<f64> {
+        DVector::from_fn(n, |_, _| self.uniform(lo, hi))
+    }
+
+    pub fn vec3(&mut self, lo: f64, hi: f64) -> Vector3<f64> {
+        Vector3::from_fn(|_, _| self.uniform(lo, hi))
+    }
+
+    /// A random configuration: joints within ±2, base anywhere near the origin.
+    pub fn configuration(&mut self, model: &Model) -> DVector<f64> {
+        let mut q = self.vector(model.nq(), -2.0, 2.0);
+        if model.is_floating_base() {
+            let quat = UnitQuaternion::from_scaled_axis(self.vec3(-1.0, 1.0));
+            q[3] = quat.w;
+            q[4] = quat.i;
+            q[5] = quat.j;
+            q[6] = quat.k;
+        }
+        q
+    }
+}
+
+/// `q ⊕ h·dv`: joints and base position moved by `h·dv`, the base quaternion rotated by the
+/// angular part (base axes), as MuJoCo integrates a free joint.
+pub fn integrate(model: &Model, q: &DVector<f64>, dv: &DVector<f64>, h: f64) -> DVector<f64> {
+    let mut out = q.clone();
+    if !model.is_floating_base() {
+        out += dv * h;
+        return out;
+    }
+    for i in 0..3 {
+        out[i] += h * dv[i];
+    }
+    let quat = UnitQuaternion::from_quaternion(Quaternion::new(q[3], q[4], q[5], q[6]));
+    let w = Vector3::new(dv[3], dv[4], dv[5]) * h;
+    let turned = quat * UnitQuaternion::from_scaled_axis(w);
+    out[3] = turned.w;
+    out[4] = turned.i;
+    out[5] = turned.j;
+    out[6] = turned.k;
+    for j in 0..model.joint_names().len() {
+        out[model.joint_q_index(j)] += h * dv[model.joint_v_index(j)];
+    }
+    out
+}
+
+/// A fresh workspace at `q`, zero velocity.
+pub fn data_at(model: &Model, q: &DVector<f64>) -> Data {
+    let mut data = Data::new(model);
+    set_state(model, &mut data, q.as_slice(), &vec![0.0; model.nv()]).expect("state");
+    data
+}
+
+/// Move `data` to `q` (zero velocity).
+pub fn set_q(model: &Model, data: &mut Data, q: &DVector<f64>) {
+    set_state(model, data, q.as_slice(), &vec![0.0; model.nv()]).expect("state");
+}
+
+/// A shared task on `x = qdot`.
+pub fn task(model: &Model, name: &str, kernel: impl TaskKernel) -> TaskRef {
+    let task = Task::new(name, Box::new(kernel), AffineHelper::identity(model.nv())).expect("task");
+    TaskRef::new(task)
+}
+
+/// Update `task` at the state of `data` and return its rows.
+pub fn task_rows(task: &TaskRef, model: &Model, data: &mut Data) -> TaskOutput {
+    task.update(model, data).expect("update");
+    task.output()
+}
+
+/// A constraint on `x = qdot`.
+pub fn constraint(model: &Model, name: &str, kernel: impl ConstraintKernel) -> Constraint {
+    Constraint::new(name, Box::new(kernel), AffineHelper::identity(model.nv())).expect("constraint")
+}
+
+/// Update `c` at the state of `data` and return its rows.
+pub fn constraint_rows(c: &mut Constraint, model: &Model, data: &mut Data) -> ConstraintOutput {
+    c.update(model, data).expect("update");
+    c.output().clone()
+}
+
+/// Assert `|a − b|∞ ≤ tol` with a readable message.
+pub fn assert_close(a: &DVector<f64>, b: &DVector<f64>, tol: f64, what: &str) {
+    let err = (a - b).amax();
+    assert!(
+        err <= tol,
+        "{what}: |a - b| = {err:e} > {tol:e}\na = {a}\nb = {b}"
+    );
+}
+
+/// `A δ` for a matrix and a direction.
+pub fn apply(a: &DMatrix<f64>, d: &DVector<f64>) -> DVector<f64> {
+    a * d
+}
