@@ -73,6 +73,111 @@ impl QpProblem {
     pub fn m(&self) -> usize {
         self.l.len()
     }
+
+    /// Check sizes against a back-end set up for `n` variables and `m` rows, and the values:
+    /// `H`, `g`, `A` and the cone data finite; `l, u, lb, ub` not NaN (±inf allowed, but a
+    /// lower bound of `+inf` or an upper bound of `-inf` is rejected); `l ≤ u`, `lb ≤ ub`.
+    pub fn validate(&self, n: usize, m: usize) -> Result<(), QpError> {
+        check_shape("H", self.h.shape(), (n, n))?;
+        check_shape("g", (self.g.len(), 1), (n, 1))?;
+        check_shape("A", self.a.shape(), (m, n))?;
+        check_shape("l", (self.l.len(), 1), (m, 1))?;
+        check_shape("u", (self.u.len(), 1), (m, 1))?;
+        check_shape("lb", (self.lb.len(), 1), (n, 1))?;
+        check_shape("ub", (self.ub.len(), 1), (n, 1))?;
+        check_finite("H", self.h.as_slice())?;
+        check_finite("g", self.g.as_slice())?;
+        check_finite("A", self.a.as_slice())?;
+        check_limits("l/u", "l", "u", self.l.as_slice(), self.u.as_slice())?;
+        check_limits("lb/ub", "lb", "ub", self.lb.as_slice(), self.ub.as_slice())?;
+        for c in &self.cones {
+            if c.f.ncols() != n || c.f.nrows() == 0 {
+                return Err(QpError::Dimension {
+                    name: "cone F",
+                    got: format!("{}x{}", c.f.nrows(), c.f.ncols()),
+                    expected: format!("(k+1)x{n} with k+1 >= 1"),
+                });
+            }
+            check_shape("cone f", (c.f0.len(), 1), (c.f.nrows(), 1))?;
+            check_finite("cone F", c.f.as_slice())?;
+            check_finite("cone f", c.f0.as_slice())?;
+            if !(c.mu.is_finite() && c.mu > 0.0) {
+                return Err(QpError::NotFinite {
+                    name: "cone mu (must be finite and > 0)",
+                    index: 0,
+                    value: c.mu,
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+fn check_shape(
+    name: &'static str,
+    got: (usize, usize),
+    expected: (usize, usize),
+) -> Result<(), QpError> {
+    if got == expected {
+        return Ok(());
+    }
+    let fmt = |(r, c): (usize, usize)| {
+        if c == 1 && name != "H" && name != "A" {
+            format!("{r}")
+        } else {
+            format!("{r}x{c}")
+        }
+    };
+    Err(QpError::Dimension {
+        name,
+        got: fmt(got),
+        expected: fmt(expected),
+    })
+}
+
+fn check_finite(name: &'static str, values: &[f64]) -> Result<(), QpError> {
+    match values.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(index) => Err(QpError::NotFinite {
+            name,
+            index,
+            value: values[index],
+        }),
+    }
+}
+
+fn check_limits(
+    pair: &'static str,
+    lo_name: &'static str,
+    hi_name: &'static str,
+    lo: &[f64],
+    hi: &[f64],
+) -> Result<(), QpError> {
+    for (index, (&l, &u)) in lo.iter().zip(hi).enumerate() {
+        if l.is_nan() || l == f64::INFINITY {
+            return Err(QpError::NotFinite {
+                name: lo_name,
+                index,
+                value: l,
+            });
+        }
+        if u.is_nan() || u == f64::NEG_INFINITY {
+            return Err(QpError::NotFinite {
+                name: hi_name,
+                index,
+                value: u,
+            });
+        }
+        if l > u {
+            return Err(QpError::InvertedBounds {
+                name: pair,
+                index,
+                lower: l,
+                upper: u,
+            });
+        }
+    }
+    Ok(())
 }
 
 /// How a solve ended. A non-`Optimal` status never comes with an `x` presented as a solution.
@@ -192,4 +297,55 @@ pub trait QpBackend {
     fn solve(&mut self, problem: &QpProblem) -> Result<&QpSolution, QpError>;
     /// Forget the warm start: the next solve starts cold.
     fn reset(&mut self);
+}
+
+/// The back-ends this crate provides.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum BackendKind {
+    /// The dense dual active-set solver (default, hot path).
+    ActiveSet,
+    /// The Clarabel interior-point solver (robust, second-order cones, the test reference).
+    Clarabel,
+}
+
+impl BackendKind {
+    /// Every kind, in the order of [`BackendKind::NAMES`].
+    pub const ALL: [BackendKind; 2] = [BackendKind::ActiveSet, BackendKind::Clarabel];
+    /// The names accepted by [`BackendKind::from_name`].
+    pub const NAMES: [&'static str; 2] = ["active_set", "clarabel"];
+
+    /// The back-end's name (as returned by [`QpBackend::name`]).
+    pub fn name(self) -> &'static str {
+        match self {
+            BackendKind::ActiveSet => "active_set",
+            BackendKind::Clarabel => "clarabel",
+        }
+    }
+
+    /// Parse a name; an unknown one is a [`QpError::Setting`] listing the known names.
+    pub fn from_name(name: &str) -> Result<Self, QpError> {
+        Self::ALL
+            .into_iter()
+            .find(|k| k.name() == name)
+            .ok_or_else(|| {
+                QpError::Setting(format!(
+                    "unknown QP back-end {name:?}; known back-ends: {}",
+                    Self::NAMES.join(", ")
+                ))
+            })
+    }
+}
+
+impl Default for BackendKind {
+    fn default() -> Self {
+        BackendKind::ActiveSet
+    }
+}
+
+/// A back-end of the given kind, with default settings, for `n` variables and `m` rows.
+pub fn create_backend(kind: BackendKind, n: usize, m: usize) -> Box<dyn QpBackend + Send> {
+    match kind {
+        BackendKind::ActiveSet => Box::new(super::active_set::ActiveSet::new(n, m)),
+        BackendKind::Clarabel => Box::new(super::clarabel_backend::ClarabelBackend::new(n, m)),
+    }
 }

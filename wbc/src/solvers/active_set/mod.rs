@@ -1,0 +1,691 @@
+//! `active_set`: a dense dual active-set QP back-end with warm start (the default, hot path).
+//!
+//! # Method
+//! With `H = L Lᵀ` (Cholesky) and `u = Lᵀ x + L⁻¹ g`, the QP becomes the least-distance problem
+//! `min ½‖u‖²` subject to the constraints mapped through `x = L⁻ᵀ(u − L⁻¹g)`; its dual is solved
+//! by a primal-infeasible, dual-feasible active-set method in the style of DAQP (Arnström,
+//! Bemporad, Axehill, IEEE TAC 2022): the working set's Gram matrix `M_W M_Wᵀ` is kept as an
+//! LDLᵀ factorisation updated by one row at a time ([`gram`]). Each iteration either takes a
+//! dual step towards the working set's dual optimum (dropping a blocking constraint), or adds
+//! the most violated constraint. A constraint that is linearly dependent on the working set is
+//! never added directly: the method first moves the duals along the dependency direction until
+//! a working constraint's multiplier reaches zero and drops that one; if none can, the dual is
+//! unbounded and the problem is reported [`QpStatus::Infeasible`].
+//!
+//! * **Bounds are bounds**: a bound never becomes a dense row of `A`; its violation check is a
+//!   comparison of `x_i`, and its transformed normal `L⁻¹eᵢ` (zero above row `i`) is only
+//!   computed when the bound enters the working set.
+//! * **Two-sided rows** `l ≤ a x ≤ u` are one constraint with at most one side active.
+//!   **Equalities** (`l = u`, also `lb = ub`) start every solve in the working set and never
+//!   leave it; dependent (duplicated) equalities are left out and checked like any other row.
+//! * **Warm start**: the inequalities active at the previous solution seed the next working set
+//!   (their multipliers start at zero, which is dual feasible, so a wrong guess only costs dual
+//!   steps). The Cholesky factor is reused when `H` did not change (checked exactly, O(n²)).
+//! * **Semidefinite `H`**: when the Cholesky factorisation finds a pivot below
+//!   `chol_tol · max diag`, the back-end factors `H + ρI` (`ρ = prox_rho · max(1, max diag)`)
+//!   and runs proximal-point iterations `xₖ₊₁ = argmin f(x) + ρ/2‖x − xₖ‖²` on the same
+//!   factorisation, each warm-started from the previous working set, until the stationarity
+//!   residual of the *original* problem is below `kkt_tol`.
+//! * **Never a wrong `Optimal`**: before returning `Optimal` the back-end checks primal
+//!   feasibility of every constraint and the stationarity `Hx + g + Aᵀy + z = 0` of the
+//!   original problem; if that fails it reports [`QpStatus::NumericalFailure`].
+//! * **No allocation in `solve`**: every buffer is sized in [`ActiveSet::new`].
+
+mod dense;
+mod gram;
+
+use nalgebra::{DMatrix, DVector};
+
+use super::backend::{ActiveSide, QpBackend, QpError, QpProblem, QpSolution, QpStatus};
+use dense::{backward_solve_transposed, cholesky_in_place, dot, forward_solve};
+use gram::{Append, GramLdl};
+
+/// Tuning of the `active_set` back-end (the defaults suit problems scaled around 1).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ActiveSetSettings {
+    /// Cap on active-set changes per solve; `0` means `5 (n + m) + 50`.
+    pub max_iter: usize,
+    /// A constraint counts as violated when it is off by more than `primal_tol · max(1, |bound|)`.
+    pub primal_tol: f64,
+    /// A multiplier below `-dual_tol` is dual infeasible.
+    pub dual_tol: f64,
+    /// A constraint is dependent on the working set when its LDLᵀ pivot is below
+    /// `dependency_tol` times its squared transformed norm.
+    pub dependency_tol: f64,
+    /// Relative stationarity tolerance of the final check (and of the proximal iterations).
+    pub kkt_tol: f64,
+    /// A Cholesky pivot below `chol_tol · max diag(H)` means `H` is treated as semidefinite.
+    pub chol_tol: f64,
+    /// Relative proximal weight used when `H` is semidefinite.
+    pub prox_rho: f64,
+    /// Cap on proximal-point iterations.
+    pub max_prox_iter: usize,
+}
+
+impl Default for ActiveSetSettings {
+    fn default() -> Self {
+        Self {
+            max_iter: 0,
+            primal_tol: 1e-9,
+            dual_tol: 1e-12,
+            dependency_tol: 1e-11,
+            kkt_tol: 1e-9,
+            chol_tol: 1e-10,
+            prox_rho: 1e-4,
+            max_prox_iter: 1000,
+        }
+    }
+}
+
+impl ActiveSetSettings {
+    fn check(&self) -> Result<(), QpError> {
+        let pos = [
+            ("primal_tol", self.primal_tol),
+            ("dependency_tol", self.dependency_tol),
+            ("kkt_tol", self.kkt_tol),
+            ("chol_tol", self.chol_tol),
+            ("prox_rho", self.prox_rho),
+        ];
+        for (name, v) in pos {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(QpError::Setting(format!(
+                    "{name} must be finite and > 0, got {v}"
+                )));
+            }
+        }
+        if !(self.dual_tol.is_finite() && self.dual_tol >= 0.0) {
+            return Err(QpError::Setting(format!(
+                "dual_tol must be finite and >= 0, got {}",
+                self.dual_tol
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// One member of the working set.
+#[derive(Clone, Copy, Debug)]
+struct Entry {
+    /// Constraint index: `0..n` are the variable bounds, `n..n+m` the general rows.
+    con: usize,
+    /// `+1` for the upper side (and equalities), `-1` for the lower side.
+    sign: f64,
+    /// Equality: always kept, multiplier of free sign.
+    eq: bool,
+    /// Column of `normals` holding `L⁻¹ c` for this constraint (unsigned).
+    slot: usize,
+    /// Right-hand side of the dual: `sign · (bound + tᵀ L⁻¹g)`.
+    d: f64,
+}
+
+/// The dense dual active-set back-end (see the module docs).
+#[derive(Clone, Debug)]
+pub struct ActiveSet {
+    n: usize,
+    m: usize,
+    settings: ActiveSetSettings,
+    max_iter: usize,
+    sol: QpSolution,
+    /// Cholesky factor of `H` (or `H + ρI`) in the lower triangle.
+    chol: DMatrix<f64>,
+    /// The `H` that `chol` factors (to detect an unchanged Hessian).
+    h_key: DMatrix<f64>,
+    factor_ok: bool,
+    /// Proximal weight (0 when `H` itself was factored).
+    rho: f64,
+    /// Effective linear term (`g − ρ xₖ` in proximal mode).
+    geff: DVector<f64>,
+    /// `L⁻¹ geff`.
+    v: DVector<f64>,
+    x: DVector<f64>,
+    /// Proximal centre.
+    xk: DVector<f64>,
+    ax: DVector<f64>,
+    work: DVector<f64>,
+    aty: DVector<f64>,
+    ws: Vec<Entry>,
+    lam: Vec<f64>,
+    lam_star: Vec<f64>,
+    normals: DMatrix<f64>,
+    free_slots: Vec<usize>,
+    in_ws: Vec<bool>,
+    gram: GramLdl,
+    cbuf: Vec<f64>,
+    /// Inequalities active at the previous solution: `(constraint, sign)`.
+    warm: Vec<(usize, f64)>,
+    has_warm_x: bool,
+}
+
+/// Outcome of an attempt to add a violated constraint.
+enum AddOutcome {
+    Added,
+    Infeasible,
+}
+
+impl ActiveSet {
+    /// A back-end for problems with `n` variables and `m` general rows, default settings.
+    pub fn new(n: usize, m: usize) -> Self {
+        Self::with_settings(n, m, ActiveSetSettings::default()).expect("default settings are valid")
+    }
+
+    /// A back-end with the given settings (rejected if out of range).
+    pub fn with_settings(n: usize, m: usize, settings: ActiveSetSettings) -> Result<Self, QpError> {
+        settings.check()?;
+        let max_iter = if settings.max_iter == 0 {
+            5 * (n + m) + 50
+        } else {
+            settings.max_iter
+        };
+        Ok(Self {
+            n,
+            m,
+            settings,
+            max_iter,
+            sol: QpSolution::new(n, m),
+            chol: DMatrix::zeros(n, n),
+            h_key: DMatrix::zeros(n, n),
+            factor_ok: false,
+            rho: 0.0,
+            geff: DVector::zeros(n),
+            v: DVector::zeros(n),
+            x: DVector::zeros(n),
+            xk: DVector::zeros(n),
+            ax: DVector::zeros(m),
+            work: DVector::zeros(n),
+            aty: DVector::zeros(n),
+            ws: Vec::with_capacity(n + 1),
+            lam: Vec::with_capacity(n + 1),
+            lam_star: vec![0.0; n + 1],
+            normals: DMatrix::zeros(n, n + 1),
+            free_slots: Vec::with_capacity(n + 1),
+            in_ws: vec![false; n + m],
+            gram: GramLdl::new(n + 1),
+            cbuf: vec![0.0; n + 1],
+            warm: Vec::with_capacity(n + 1),
+            has_warm_x: false,
+        })
+    }
+
+    /// The settings in use.
+    pub fn settings(&self) -> &ActiveSetSettings {
+        &self.settings
+    }
+
+    /// Factor `H` (symmetric part), or `H + ρI` when `H` is semidefinite; reuse when unchanged.
+    fn factor(&mut self, h: &DMatrix<f64>) -> bool {
+        if self.factor_ok && self.h_key == *h {
+            return true;
+        }
+        self.factor_ok = false;
+        self.load_sym(h);
+        self.rho = 0.0;
+        if !cholesky_in_place(&mut self.chol, 0.0, self.settings.chol_tol) {
+            self.load_sym(h);
+            let max_diag = (0..self.n).map(|i| h[(i, i)].abs()).fold(1.0, f64::max);
+            self.rho = self.settings.prox_rho * max_diag;
+            if !cholesky_in_place(&mut self.chol, self.rho, 0.0) {
+                return false;
+            }
+        }
+        self.h_key.copy_from(h);
+        self.factor_ok = true;
+        true
+    }
+
+    /// Copy `(H + Hᵀ)/2` into the lower triangle of `chol`.
+    fn load_sym(&mut self, h: &DMatrix<f64>) {
+        for j in 0..self.n {
+            for i in j..self.n {
+                self.chol[(i, j)] = 0.5 * (h[(i, j)] + h[(j, i)]);
+            }
+        }
+    }
+
+    /// `(lower, upper)` of constraint `k`.
+    fn limits(&self, p: &QpProblem, k: usize) -> (f64, f64) {
+        if k < self.n {
+            (p.lb[k], p.ub[k])
+        } else {
+            (p.l[k - self.n], p.u[k - self.n])
+        }
+    }
+
+    /// `c_k x` for the current `x` (and `ax`).
+    fn value(&self, k: usize) -> f64 {
+        if k < self.n {
+            self.x[k]
+        } else {
+            self.ax[k - self.n]
+        }
+    }
+
+    /// Write `L⁻¹ c_k` into column `slot` of `normals`; return its squared norm.
+    fn compute_normal(&mut self, p: &QpProblem, k: usize, slot: usize) -> f64 {
+        let n = self.n;
+        let mut col = self.normals.column_mut(slot);
+        let first = if k < n {
+            col.fill(0.0);
+            col[k] = 1.0;
+            k
+        } else {
+            let r = k - n;
+            for j in 0..n {
+                col[j] = p.a[(r, j)];
+            }
+            0
+        };
+        forward_solve(&self.chol, col.as_mut_slice(), first);
+        let s = col.as_slice();
+        dot(s, s)
+    }
+
+    /// Dual right-hand side of constraint `k` on side `sign`, with normal in `slot`.
+    fn dual_rhs(&self, p: &QpProblem, k: usize, sign: f64, slot: usize) -> f64 {
+        let (lo, hi) = self.limits(p, k);
+        let b = if sign > 0.0 { hi } else { lo };
+        sign * (b + dot(self.normals.column(slot).as_slice(), self.v.as_slice()))
+    }
+
+    /// Try to append constraint `k` to the working set with multiplier `lam0`.
+    /// Returns `false` when it is dependent; `cbuf[..q]` then holds `D⁻¹L⁻¹c`.
+    fn try_add(&mut self, p: &QpProblem, k: usize, sign: f64, eq: bool, lam0: f64) -> bool {
+        let q = self.ws.len();
+        let Some(slot) = self.free_slots.pop() else {
+            return false;
+        };
+        let nn = self.compute_normal(p, k, slot);
+        let t = self.normals.column(slot);
+        for (i, e) in self.ws.iter().enumerate() {
+            let ti = self.normals.column(e.slot);
+            self.cbuf[i] = sign * e.sign * dot(ti.as_slice(), t.as_slice());
+        }
+        // n independent rows already span the space: anything more is dependent.
+        let tol = if q == self.n {
+            f64::INFINITY
+        } else {
+            self.settings.dependency_tol
+        };
+        match self.gram.append(&mut self.cbuf[..q + 1], nn, tol) {
+            Append::Added(_) => {
+                let d = self.dual_rhs(p, k, sign, slot);
+                self.ws.push(Entry {
+                    con: k,
+                    sign,
+                    eq,
+                    slot,
+                    d,
+                });
+                self.lam.push(lam0);
+                self.in_ws[k] = true;
+                true
+            }
+            Append::Dependent => {
+                self.free_slots.push(slot);
+                false
+            }
+        }
+    }
+
+    /// Remove working-set member `pos`.
+    fn remove(&mut self, pos: usize) {
+        let e = self.ws.remove(pos);
+        self.lam.remove(pos);
+        self.gram.remove(pos);
+        self.free_slots.push(e.slot);
+        self.in_ws[e.con] = false;
+    }
+
+    /// `x = L⁻ᵀ(u − v)` with `u = −Σ λᵢ sᵢ tᵢ`.
+    fn primal_from_dual(&mut self) {
+        self.work.fill(0.0);
+        for (e, &l) in self.ws.iter().zip(&self.lam) {
+            let c = -l * e.sign;
+            if c != 0.0 {
+                self.work.axpy(c, &self.normals.column(e.slot), 1.0);
+            }
+        }
+        self.x.copy_from(&self.work);
+        self.x -= &self.v;
+        backward_solve_transposed(&self.chol, &mut self.x);
+    }
+
+    /// The most violated constraint outside the working set: `(k, sign, is_equality)`.
+    fn most_violated(&mut self, p: &QpProblem) -> Option<(usize, f64, bool)> {
+        if self.m > 0 {
+            self.ax.gemv(1.0, &p.a, &self.x, 0.0);
+        }
+        let tol = self.settings.primal_tol;
+        let mut best: Option<(usize, f64, bool)> = None;
+        let mut worst = 0.0;
+        for k in 0..self.n + self.m {
+            if self.in_ws[k] {
+                continue;
+            }
+            let (lo, hi) = self.limits(p, k);
+            let val = self.value(k);
+            let eq = lo == hi;
+            let over = val - hi;
+            if over > tol * hi.abs().max(1.0) && over > worst {
+                worst = over;
+                best = Some((k, 1.0, eq));
+            }
+            let under = lo - val;
+            if under > tol * lo.abs().max(1.0) && under > worst {
+                worst = under;
+                best = Some((k, -1.0, eq));
+            }
+        }
+        best
+    }
+
+    /// Iterative refinement of the multipliers on the working set, so that the active
+    /// constraints hold to working precision in the original space (the Gram matrix squares
+    /// the condition number; a few cheap passes win back the lost digits).
+    fn refine(&mut self, p: &QpProblem) {
+        let q = self.ws.len();
+        if q == 0 {
+            return;
+        }
+        for _pass in 0..4 {
+            let mut worst = 0.0_f64;
+            for i in 0..q {
+                let e = self.ws[i];
+                let (lo, hi) = self.limits(p, e.con);
+                let b = if e.sign > 0.0 { hi } else { lo };
+                let r = e.sign * (self.value(e.con) - b);
+                worst = worst.max(r.abs() / b.abs().max(1.0));
+                self.lam_star[i] = r;
+            }
+            if std::env::var("QPDBG").is_ok() {
+                eprintln!("refine pass {_pass} worst {worst:e} q {q}");
+            }
+            if worst <= 1e-3 * self.settings.primal_tol {
+                return;
+            }
+            self.gram.solve(&mut self.lam_star[..q]);
+            for i in 0..q {
+                self.lam[i] += self.lam_star[i];
+            }
+            self.primal_from_dual();
+            if self.m > 0 {
+                self.ax.gemv(1.0, &p.a, &self.x, 0.0);
+            }
+        }
+    }
+
+    /// Add the violated constraint `k` (side `sign`), stepping along the dependency direction
+    /// first when it is linearly dependent on the working set.
+    fn add_violated(
+        &mut self,
+        p: &QpProblem,
+        k: usize,
+        sign: f64,
+        eq: bool,
+        iters: &mut usize,
+    ) -> AddOutcome {
+        let mut lam_k = 0.0;
+        loop {
+            if self.try_add(p, k, sign, eq, lam_k) {
+                return AddOutcome::Added;
+            }
+            *iters += 1;
+            if *iters > self.max_iter {
+                return AddOutcome::Infeasible;
+            }
+            // Direction: Δλ_W = −G⁻¹ c, Δλ_k = 1 (keeps u fixed, decreases the dual objective).
+            let q = self.ws.len();
+            self.gram.solve_unit_upper(&mut self.cbuf[..q]);
+            let mut step = f64::INFINITY;
+            let mut block = None;
+            for i in 0..q {
+                let dir = -self.cbuf[i];
+                if !self.ws[i].eq && dir < 0.0 {
+                    let t = self.lam[i] / -dir;
+                    if t < step {
+                        step = t;
+                        block = Some(i);
+                    }
+                }
+            }
+            let Some(b) = block else {
+                return AddOutcome::Infeasible;
+            };
+            for i in 0..q {
+                self.lam[i] -= step * self.cbuf[i];
+            }
+            lam_k += step;
+            self.lam[b] = 0.0;
+            self.remove(b);
+        }
+    }
+
+    /// Dual active-set iterations from the current working set and multipliers.
+    fn iterate(&mut self, p: &QpProblem, iters: &mut usize) -> QpStatus {
+        loop {
+            if *iters >= self.max_iter {
+                return QpStatus::IterationLimit;
+            }
+            let q = self.ws.len();
+            for i in 0..q {
+                self.lam_star[i] = -self.ws[i].d;
+            }
+            self.gram.solve(&mut self.lam_star[..q]);
+            if let Some((b, alpha)) = self.blocking() {
+                for i in 0..q {
+                    self.lam[i] += alpha * (self.lam_star[i] - self.lam[i]);
+                }
+                self.lam[b] = 0.0;
+                self.remove(b);
+                *iters += 1;
+                continue;
+            }
+            self.lam[..q].copy_from_slice(&self.lam_star[..q]);
+            self.primal_from_dual();
+            let mut violated = self.most_violated(p);
+            if violated.is_none() {
+                // Polish the multipliers once, then re-check with the polished x.
+                self.refine(p);
+                violated = self.most_violated(p);
+            }
+            match violated {
+                None => return QpStatus::Optimal,
+                Some((k, sign, eq)) => {
+                    *iters += 1;
+                    if let AddOutcome::Infeasible = self.add_violated(p, k, sign, eq, iters) {
+                        return if *iters > self.max_iter {
+                            QpStatus::IterationLimit
+                        } else {
+                            QpStatus::Infeasible
+                        };
+                    }
+                }
+            }
+        }
+    }
+
+    /// The blocking member of a dual step towards `lam_star`, if any: `(position, step)`.
+    fn blocking(&self) -> Option<(usize, f64)> {
+        let mut best = None;
+        let mut alpha = f64::INFINITY;
+        for (i, e) in self.ws.iter().enumerate() {
+            let ls = self.lam_star[i];
+            if !e.eq && ls < -self.settings.dual_tol {
+                let a = self.lam[i] / (self.lam[i] - ls);
+                if a < alpha {
+                    alpha = a;
+                    best = Some(i);
+                }
+            }
+        }
+        best.map(|b| (b, alpha.clamp(0.0, 1.0)))
+    }
+
+    /// Empty the working set, then seed it with the equalities and the warm-start guess.
+    fn seed_working_set(&mut self, p: &QpProblem) {
+        self.ws.clear();
+        self.lam.clear();
+        self.gram.clear();
+        self.free_slots.clear();
+        self.free_slots.extend((0..=self.n).rev());
+        self.in_ws.fill(false);
+        for k in 0..self.n + self.m {
+            let (lo, hi) = self.limits(p, k);
+            if lo == hi && !self.in_ws[k] {
+                let _ = self.try_add(p, k, 1.0, true, 0.0);
+            }
+        }
+        for w in 0..self.warm.len() {
+            let (k, sign) = self.warm[w];
+            let (lo, hi) = self.limits(p, k);
+            let side_ok = if sign > 0.0 {
+                hi.is_finite()
+            } else {
+                lo.is_finite()
+            };
+            if side_ok && lo != hi && !self.in_ws[k] {
+                let _ = self.try_add(p, k, sign, false, 0.0);
+            }
+        }
+    }
+
+    /// Recompute `v = L⁻¹ geff` and every working-set member's dual right-hand side.
+    fn refresh_linear_term(&mut self, p: &QpProblem) {
+        self.v.copy_from(&self.geff);
+        forward_solve(&self.chol, self.v.as_mut_slice(), 0);
+        for i in 0..self.ws.len() {
+            let e = self.ws[i];
+            self.ws[i].d = self.dual_rhs(p, e.con, e.sign, e.slot);
+        }
+    }
+
+    /// Stationarity residual of the original problem relative to its scale, with the
+    /// multipliers written into the solution.
+    fn stationarity(&mut self, p: &QpProblem) -> f64 {
+        self.fill_multipliers();
+        // work = H x + g + Aᵀ y + z
+        self.work.gemv(1.0, &p.h, &self.x, 0.0);
+        let mut scale = self.work.amax().max(p.g.amax()).max(1.0);
+        self.work += &p.g;
+        if self.m > 0 {
+            self.aty.gemv_tr(1.0, &p.a, &self.sol.y, 0.0);
+            scale = scale.max(self.aty.amax());
+            self.work += &self.aty;
+        }
+        self.work += &self.sol.z;
+        scale = scale.max(self.sol.z.amax());
+        self.work.amax() / scale
+    }
+
+    /// Multipliers in the crate's sign convention from the working set.
+    fn fill_multipliers(&mut self) {
+        self.sol.y.fill(0.0);
+        self.sol.z.fill(0.0);
+        for (e, &l) in self.ws.iter().zip(&self.lam) {
+            let val = e.sign * l;
+            if e.con < self.n {
+                self.sol.z[e.con] = val;
+            } else {
+                self.sol.y[e.con - self.n] = val;
+            }
+        }
+    }
+
+    /// Copy the outcome into the solution and remember the working set for the next solve.
+    fn finish(&mut self, status: QpStatus, iters: usize) {
+        self.sol.status = status;
+        self.sol.iterations = iters;
+        self.sol.x.copy_from(&self.x);
+        self.sol.active_rows.clear();
+        self.sol.active_bounds.clear();
+        self.warm.clear();
+        if status != QpStatus::Optimal {
+            self.has_warm_x = false;
+            return;
+        }
+        self.has_warm_x = true;
+        for (e, &l) in self.ws.iter().zip(&self.lam) {
+            let side = if e.eq {
+                ActiveSide::Equality
+            } else if e.sign > 0.0 {
+                ActiveSide::Upper
+            } else {
+                ActiveSide::Lower
+            };
+            if e.con < self.n {
+                self.sol.active_bounds.push((e.con, side));
+            } else {
+                self.sol.active_rows.push((e.con - self.n, side));
+            }
+            if !e.eq && l > 0.0 {
+                self.warm.push((e.con, e.sign));
+            }
+        }
+    }
+
+    /// The solve proper, after validation.
+    fn run(&mut self, p: &QpProblem) -> QpStatus {
+        let mut iters = 0;
+        if !self.factor(&p.h) {
+            self.finish(QpStatus::NumericalFailure, 0);
+            return QpStatus::NumericalFailure;
+        }
+        self.geff.copy_from(&p.g);
+        if self.rho > 0.0 {
+            if !self.has_warm_x {
+                self.xk.fill(0.0);
+            } else {
+                self.xk.copy_from(&self.x);
+            }
+            self.geff.axpy(-self.rho, &self.xk, 1.0);
+        }
+        self.v.copy_from(&self.geff);
+        forward_solve(&self.chol, self.v.as_mut_slice(), 0);
+        self.seed_working_set(p);
+        let mut status = self.iterate(p, &mut iters);
+        let mut prox = 0;
+        while status == QpStatus::Optimal && self.rho > 0.0 {
+            if self.stationarity(p) <= self.settings.kkt_tol {
+                break;
+            }
+            prox += 1;
+            if prox > self.settings.max_prox_iter {
+                status = QpStatus::IterationLimit;
+                break;
+            }
+            self.xk.copy_from(&self.x);
+            self.geff.copy_from(&p.g);
+            self.geff.axpy(-self.rho, &self.xk, 1.0);
+            self.refresh_linear_term(p);
+            status = self.iterate(p, &mut iters);
+        }
+        if status == QpStatus::Optimal && self.stationarity(p) > 10.0 * self.settings.kkt_tol {
+            status = QpStatus::NumericalFailure;
+        }
+        self.finish(status, iters);
+        status
+    }
+}
+
+impl QpBackend for ActiveSet {
+    fn name(&self) -> &'static str {
+        "active_set"
+    }
+
+    fn solve(&mut self, problem: &QpProblem) -> Result<&QpSolution, QpError> {
+        problem.validate(self.n, self.m)?;
+        if !problem.cones.is_empty() {
+            return Err(QpError::Unsupported {
+                backend: "active_set",
+                what: "second-order cone rows (linearise them)",
+            });
+        }
+        self.run(problem);
+        Ok(&self.sol)
+    }
+
+    fn reset(&mut self) {
+        self.warm.clear();
+        self.has_warm_x = false;
+        self.factor_ok = false;
+    }
+}
