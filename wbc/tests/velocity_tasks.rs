@@ -371,7 +371,6 @@ fn minimum_effort_gradient_matches_finite_differences_of_the_effort() {
             "{grad} vs {fd}"
         );
         assert_eq!(out.a, nalgebra::DMatrix::identity(7, 7));
-        let _ = &mut probe;
     }
 }
 

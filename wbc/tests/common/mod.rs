@@ -2,7 +2,7 @@
 //! generator, state perturbation along a velocity direction, and task/constraint plumbing.
 #![allow(dead_code)]
 
-use nalgebra::{DMatrix, DVector, Quaternion, UnitQuaternion, Vector3};
+use nalgebra::{DVector, Quaternion, UnitQuaternion, Vector3};
 use wbc::constraints::{Constraint, ConstraintKernel, ConstraintOutput};
 use wbc::model::{set_state, Data, Model, ModelOptions};
 use wbc::tasks::{Task, TaskKernel, TaskOutput, TaskRef};
@@ -219,9 +219,4 @@ pub fn assert_close(a: &DVector<f64>, b: &DVector<f64>, tol: f64, what: &str) {
         err <= tol,
         "{what}: |a - b| = {err:e} > {tol:e}\na = {a}\nb = {b}"
     );
-}
-
-/// `A δ` for a matrix and a direction.
-pub fn apply(a: &DMatrix<f64>, d: &DVector<f64>) -> DVector<f64> {
-    a * d
 }
