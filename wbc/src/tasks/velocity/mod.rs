@@ -6,8 +6,8 @@
 //! error. Rows are `[linear; angular]` where both appear.
 //!
 //! Constructors take the [`Model`] (to resolve frame names, sizes and limits) and, where a
-//! task has a reference, the [`Data`] of the current state, so that a new task holds the
-//! robot where it is. Type-specific setters (`set_reference`, …) are reached through
+//! task has a reference, the [`Data`](crate::model::Data) of the current state, so that a new
+//! task holds the robot where it is. Type-specific setters (`set_reference`, …) are reached through
 //! [`Task::kernel_as`](crate::tasks::Task::kernel_as).
 //!
 //! On a floating base the variable is the full `qdot` (`nv`); tasks on joint space
