@@ -359,7 +359,7 @@ fn minimum_effort_gradient_matches_finite_differences_of_the_effort() {
         let t = task(&model, "effort", MinimumEffort::new(&model).unwrap());
         t.with_leaf(|t| t.set_lambda(0.5).unwrap()).unwrap();
         let out = task_rows(&t, &model, &mut data);
-        let mut probe = MinimumEffort::new(&model).unwrap();
+        let probe = MinimumEffort::new(&model).unwrap();
         let dir = rng.vector(model.nv(), -1.0, 1.0);
         let h = 1e-4;
         let e_plus = probe.effort(&model, &mut data_at(&model, &(&q + &dir * h)));
