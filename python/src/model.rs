@@ -11,6 +11,9 @@ use pyo3::prelude::*;
 use crate::errors::{to_py_err, WbcError};
 use wbc::model as m;
 
+/// A pose for Python: (position [3], rotation matrix [3, 3]).
+type Pose<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
+
 /// A row-major (C-order) view of a NumPy array's buffer, as an nalgebra matrix.
 type RowMajorView<'a> = MatrixViewMut<'a, f64, Dyn, Dyn, Dyn, Dyn>;
 
@@ -215,11 +218,7 @@ impl PyModel {
     }
 
     /// World pose of a frame: (position [3], rotation matrix [3, 3]).
-    fn frame_pose<'py>(
-        &self,
-        py: Python<'py>,
-        name: &str,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
+    fn frame_pose<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Pose<'py>> {
         let pose = self.data.frame_pose(self.frame(name)?);
         let rotation = pose.rotation.to_rotation_matrix();
         let rot = matrix(py, 3, 3, |out| out.copy_from(rotation.matrix()))?;
@@ -345,7 +344,11 @@ impl PyModel {
             "Model(nq={}, nv={}, floating_base={}, joints={}, frames={})",
             self.model.nq(),
             self.model.nv(),
-            self.model.is_floating_base(),
+            if self.model.is_floating_base() {
+                "True"
+            } else {
+                "False"
+            },
             self.model.joint_names().len(),
             self.model.frame_names().len()
         )

@@ -47,8 +47,9 @@ fn rnea(model: &Model, data: &mut Data, qdd: Option<&[f64]>, velocity: bool) {
             data.acceleration[body.parent]
         };
         if let Some(qdd) = qdd {
-            for d in body.first_dof..body.first_dof + body.ndof {
-                a = a + data.dof_motion[d] * qdd[d];
+            let dofs = body.first_dof..body.first_dof + body.ndof;
+            for (s, qdd) in data.dof_motion[dofs.clone()].iter().zip(&qdd[dofs]) {
+                a = a + *s * *qdd;
             }
         }
         data.acceleration[b] = a;
