@@ -1,9 +1,9 @@
 //! Bad input to the velocity-level tasks and constraints: clear `WbcError`s, never a panic or
 //! a silently wrong answer.
 
-mod common;
+mod velocity_common;
 
-use common::*;
+use velocity_common::*;
 use nalgebra::{DMatrix, DVector, Isometry3, Vector3, Vector6};
 use wbc::constraints::velocity::{
     Capsule, CartesianPosition, CollisionAvoidance, DamperParameters, JointLimits, Obstacle,

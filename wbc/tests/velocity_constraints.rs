@@ -1,9 +1,9 @@
 //! Velocity-level constraints: joint and velocity limits as bounds, Cartesian half-spaces and
 //! collision avoidance rows against finite differences, and closed loops through iHQP.
 
-mod common;
+mod velocity_common;
 
-use common::*;
+use velocity_common::*;
 use nalgebra::{DMatrix, DVector, Isometry3, Vector3};
 use wbc::constraints::velocity::{
     Capsule, CartesianPosition, CollisionAvoidance, DamperParameters, JointLimits, Obstacle,

@@ -1,8 +1,8 @@
 //! The distance routines of collision avoidance against brute-force sampling.
 
-mod common;
+mod velocity_common;
 
-use common::Rng;
+use velocity_common::Rng;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use wbc::constraints::velocity::distance::{
     capsule_box, capsule_capsule, closest_on_segment, point_box, segment_box, segment_segment,

@@ -1,9 +1,9 @@
 //! Velocity-level tasks: `A` and `b` against finite differences of each task's error along
 //! the model, analytic answers on a planar chain, and a closed loop through eHQP.
 
-mod common;
+mod velocity_common;
 
-use common::*;
+use velocity_common::*;
 use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion, Vector3, Vector6};
 use wbc::model::{centroidal_momentum, set_state, Data, Model};
 use wbc::solvers::ehqp::EHqp;

@@ -1,222 +1,216 @@
-//! Shared helpers of the velocity-level tests: small URDFs with known answers, a seeded random
-//! generator, state perturbation along a velocity direction, and task/constraint plumbing.
-#![allow(dead_code)]
+//! Shared helpers of the model tests: URDFs the tests write themselves, random states,
+//! configuration integration in MuJoCo's conventions and finite differences.
+#![allow(dead_code)] // each test file uses a subset of the helpers
 
-use nalgebra::{DVector, Quaternion, UnitQuaternion, Vector3};
-use wbc::constraints::{Constraint, ConstraintKernel, ConstraintOutput};
+use nalgebra::{DMatrix, DVector, Isometry3, Quaternion, UnitQuaternion, Vector3};
 use wbc::model::{set_state, Data, Model, ModelOptions};
-use wbc::tasks::{Task, TaskKernel, TaskOutput, TaskRef};
-use wbc::variables::AffineHelper;
 
-/// Link lengths of the planar chain.
-pub const L: [f64; 3] = [1.0, 0.8, 0.5];
+/// Link lengths, masses and rotational inertias (about y, the joint axis) of the planar chain.
+pub const L1: f64 = 0.7;
+pub const L2: f64 = 0.5;
+pub const M1: f64 = 2.0;
+pub const M2: f64 = 1.5;
+pub const I1: f64 = M1 * L1 * L1 / 12.0;
+pub const I2: f64 = M2 * L2 * L2 / 12.0;
+pub const G: f64 = 9.81;
 
-fn link(name: &str, mass: f64, com_x: f64) -> String {
+/// A two-link arm moving in the x-z plane (joints about y), rods with their CoM at mid-length,
+/// and a massless tool frame at the tip.
+pub fn planar_chain_urdf() -> String {
     format!(
-        r#"<link name="{name}"><inertial><origin xyz="{com_x} 0 0"/><mass value="{mass}"/>
-        <inertia ixx="0.01" iyy="0.02" izz="0.03" ixy="0" ixz="0" iyz="0"/></inertial></link>"#
+        r#"<robot name="planar">
+  <link name="base"/>
+  <link name="link1">{}</link>
+  <link name="link2">{}</link>
+  <link name="tool"/>
+  <joint name="j1" type="continuous">
+    <parent link="base"/><child link="link1"/><axis xyz="0 1 0"/>
+  </joint>
+  <joint name="j2" type="revolute">
+    <origin xyz="{L1} 0 0"/>
+    <parent link="link1"/><child link="link2"/><axis xyz="0 1 0"/>
+    <limit lower="-2" upper="2" effort="10" velocity="3"/>
+  </joint>
+  <joint name="tool_joint" type="fixed">
+    <origin xyz="{L2} 0 0"/><parent link="link2"/><child link="tool"/>
+  </joint>
+</robot>"#,
+        rod(M1, L1, I1),
+        rod(M2, L2, I2)
     )
 }
 
-fn joint(name: &str, kind: &str, parent: &str, child: &str, xyz: &str, axis: &str) -> String {
+fn rod(mass: f64, length: f64, inertia: f64) -> String {
     format!(
-        r#"<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>
-        <origin xyz="{xyz}" rpy="0 0 0"/><axis xyz="{axis}"/>
-        <limit lower="-2.5" upper="2.5" velocity="2.0" effort="{effort}"/></joint>"#,
-        effort = 40.0
+        r#"<inertial><origin xyz="{} 0 0"/><mass value="{mass}"/>
+        <inertia ixx="1e-4" ixy="0" ixz="0" iyy="{inertia}" iyz="0" izz="{inertia}"/></inertial>"#,
+        length / 2.0
     )
 }
 
-/// A planar 3R chain in the x-y plane (axes z), links along x of lengths [`L`], and a tool
-/// frame `ee` at the tip. Joint limits ±2.5 rad, 2 rad/s, 40 Nm.
-pub fn planar_urdf() -> String {
-    let mut s = String::from(r#"<robot name="planar">"#);
-    s += &link("base", 2.0, 0.0);
-    s += &link("link1", 1.0, L[0] / 2.0);
-    s += &link("link2", 0.8, L[1] / 2.0);
-    s += &link("link3", 0.5, L[2] / 2.0);
-    s += r#"<link name="ee"/>"#;
-    s += &joint("j1", "revolute", "base", "link1", "0 0 0", "0 0 1");
-    s += &joint(
-        "j2",
-        "revolute",
-        "link1",
-        "link2",
-        &format!("{} 0 0", L[0]),
-        "0 0 1",
-    );
-    s += &joint(
-        "j3",
-        "revolute",
-        "link2",
-        "link3",
-        &format!("{} 0 0", L[1]),
-        "0 0 1",
-    );
-    s += &format!(
-        r#"<joint name="tool" type="fixed"><parent link="link3"/><child link="ee"/>
-        <origin xyz="{} 0 0"/></joint>"#,
-        L[2]
-    );
-    s + "</robot>"
+/// A branching tree with every joint type, tilted axes, offset and rotated inertias, links
+/// merged by fixed joints, and a massless link: meant for a floating base.
+pub fn tree_urdf() -> String {
+    let inertial = |x: f64, m: f64| {
+        format!(
+            r#"<inertial><origin xyz="{x} 0.02 -0.01" rpy="0.3 -0.2 0.1"/><mass value="{m}"/>
+            <inertia ixx="0.02" ixy="0.001" ixz="-0.002" iyy="0.03" iyz="0.0015" izz="0.025"/></inertial>"#
+        )
+    };
+    format!(
+        r#"<robot name="tree">
+  <link name="torso">{}</link>
+  <link name="head">{}</link>
+  <link name="arm">{}</link>
+  <link name="forearm">{}</link>
+  <link name="hand">{}</link>
+  <link name="leg">{}</link>
+  <link name="slider">{}</link>
+  <link name="foot"/>
+  <joint name="neck" type="continuous">
+    <origin xyz="0 0 0.3" rpy="0.1 0 0"/><parent link="torso"/><child link="head"/><axis xyz="0 0 1"/>
+  </joint>
+  <joint name="shoulder" type="revolute">
+    <origin xyz="0.1 0.2 0.25" rpy="0.2 -0.3 0.5"/><parent link="torso"/><child link="arm"/>
+    <axis xyz="1 1 0"/><limit lower="-1.5" upper="1.5" effort="20" velocity="4"/>
+  </joint>
+  <joint name="elbow" type="revolute">
+    <origin xyz="0.3 0 0"/><parent link="arm"/><child link="forearm"/>
+    <axis xyz="0 0.6 0.8"/><limit lower="-2" upper="0.5" effort="10" velocity="5"/>
+  </joint>
+  <joint name="wrist" type="fixed">
+    <origin xyz="0.25 0 0" rpy="0 0.4 0"/><parent link="forearm"/><child link="hand"/>
+  </joint>
+  <joint name="hip" type="revolute">
+    <origin xyz="0 -0.1 -0.2" rpy="-0.4 0 0.2"/><parent link="torso"/><child link="leg"/>
+    <axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="30" velocity="6"/>
+  </joint>
+  <joint name="knee" type="prismatic">
+    <origin xyz="0 0 -0.4"/><parent link="leg"/><child link="slider"/>
+    <axis xyz="0.2 0 -1"/><limit lower="-0.1" upper="0.1" effort="100" velocity="1"/>
+  </joint>
+  <joint name="ankle" type="fixed">
+    <origin xyz="0 0 -0.1"/><parent link="slider"/><child link="foot"/>
+  </joint>
+</robot>"#,
+        inertial(0.0, 5.0),
+        inertial(0.05, 1.0),
+        inertial(0.15, 1.2),
+        inertial(0.12, 0.8),
+        inertial(0.03, 0.3),
+        inertial(-0.05, 2.0),
+        inertial(0.01, 0.5)
+    )
 }
 
-/// A 7-DoF spatial chain (axes z y z y z y z with lateral offsets), tool frame `tool`.
-pub fn spatial_urdf() -> String {
-    let axes = [
-        "0 0 1", "0 1 0", "0 0 1", "0 1 0", "0 0 1", "0 1 0", "0 0 1",
-    ];
-    let offsets = [
-        "0 0 0.1",
-        "0 0 0.3",
-        "0.05 0 0.25",
-        "0 0.04 0.3",
-        "0.03 0 0.2",
-        "0 0 0.2",
-        "0.02 0.01 0.1",
-    ];
-    let mut s = String::from(r#"<robot name="spatial">"#);
-    s += &link("base", 3.0, 0.0);
-    for i in 1..=7 {
-        s += &link(&format!("l{i}"), 1.0 - 0.1 * i as f64, 0.05);
-    }
-    s += r#"<link name="tool"/>"#;
-    for i in 1..=7 {
-        let parent = if i == 1 {
-            "base".to_string()
-        } else {
-            format!("l{}", i - 1)
-        };
-        s += &joint(
-            &format!("j{i}"),
-            "revolute",
-            &parent,
-            &format!("l{i}"),
-            offsets[i - 1],
-            axes[i - 1],
-        );
-    }
-    s += r#"<joint name="tool_joint" type="fixed"><parent link="l7"/><child link="tool"/>
-        <origin xyz="0.1 0 0.05" rpy="0.3 -0.2 0.5"/></joint>"#;
-    s + "</robot>"
-}
-
-/// The planar chain, fixed base.
-pub fn planar() -> Model {
-    Model::from_urdf_str(&planar_urdf(), &ModelOptions::default()).expect("planar URDF")
-}
-
-/// The spatial chain, fixed or floating base.
-pub fn spatial(floating_base: bool) -> Model {
+/// Build a model (panics in tests only).
+pub fn model(urdf: &str, floating_base: bool) -> Model {
     let options = ModelOptions {
         floating_base,
-        ..ModelOptions::default()
+        ..Default::default()
     };
-    Model::from_urdf_str(&spatial_urdf(), &options).expect("spatial URDF")
+    Model::from_urdf_str(urdf, &options).expect("test URDF is valid")
 }
 
-/// Seeded xorshift generator (tests must be reproducible).
+/// A small deterministic generator (no test dependency needed for a few random numbers).
 pub struct Rng(u64);
 
 impl Rng {
-    pub fn new(seed: u64) -> Self {
-        Self(seed.max(1))
+    pub fn new(seed: u64) -> Rng {
+        Rng(seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407))
     }
 
-    /// Uniform in [lo, hi).
-    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
+    /// Uniform in [-1, 1).
+    pub fn uniform(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
     }
 
-    pub fn vector(&mut self, n: usize, lo: f64, hi: f64) -> DVector<f64> {
-        DVector::from_fn(n, |_, _| self.uniform(lo, hi))
-    }
-
-    pub fn vec3(&mut self, lo: f64, hi: f64) -> Vector3<f64> {
-        Vector3::from_fn(|_, _| self.uniform(lo, hi))
-    }
-
-    /// A random configuration: joints within ±2, base anywhere near the origin.
-    pub fn configuration(&mut self, model: &Model) -> DVector<f64> {
-        let mut q = self.vector(model.nq(), -2.0, 2.0);
-        if model.is_floating_base() {
-            let quat = UnitQuaternion::from_scaled_axis(self.vec3(-1.0, 1.0));
-            q[3] = quat.w;
-            q[4] = quat.i;
-            q[5] = quat.j;
-            q[6] = quat.k;
-        }
-        q
+    pub fn vector(&mut self, n: usize, scale: f64) -> DVector<f64> {
+        DVector::from_fn(n, |_, _| scale * self.uniform())
     }
 }
 
-/// `q ⊕ h·dv`: joints and base position moved by `h·dv`, the base quaternion rotated by the
-/// angular part (base axes), as MuJoCo integrates a free joint.
-pub fn integrate(model: &Model, q: &DVector<f64>, dv: &DVector<f64>, h: f64) -> DVector<f64> {
-    let mut out = q.clone();
-    if !model.is_floating_base() {
-        out += dv * h;
-        return out;
+/// A random configuration: unit base quaternion, joints within [-1, 1] and their limits.
+pub fn random_q(model: &Model, rng: &mut Rng) -> DVector<f64> {
+    let mut q = model.neutral_configuration();
+    if model.is_floating_base() {
+        let quat = UnitQuaternion::from_quaternion(Quaternion::new(
+            rng.uniform(),
+            rng.uniform(),
+            rng.uniform(),
+            rng.uniform(),
+        ));
+        q[0] = rng.uniform();
+        q[1] = rng.uniform();
+        q[2] = rng.uniform();
+        q.rows_mut(3, 4)
+            .copy_from_slice(&[quat.w, quat.i, quat.j, quat.k]);
     }
-    for i in 0..3 {
-        out[i] += h * dv[i];
-    }
-    let quat = UnitQuaternion::from_quaternion(Quaternion::new(q[3], q[4], q[5], q[6]));
-    let w = Vector3::new(dv[3], dv[4], dv[5]) * h;
-    let turned = quat * UnitQuaternion::from_scaled_axis(w);
-    out[3] = turned.w;
-    out[4] = turned.i;
-    out[5] = turned.j;
-    out[6] = turned.k;
     for j in 0..model.joint_names().len() {
-        out[model.joint_q_index(j)] += h * dv[model.joint_v_index(j)];
+        let (lo, hi) = (model.q_min()[j].max(-1.0), model.q_max()[j].min(1.0));
+        q[model.joint_q_index(j)] = lo + (hi - lo) * 0.5 * (rng.uniform() + 1.0);
+    }
+    q
+}
+
+/// `q ⊕ v dt` in MuJoCo's convention: base position moves with the world-axes linear velocity,
+/// the base orientation with the body-axes angular velocity (exactly, by the exponential map).
+pub fn integrate(model: &Model, q: &DVector<f64>, v: &DVector<f64>, dt: f64) -> DVector<f64> {
+    let mut out = q.clone();
+    let (qb, vb) = if model.is_floating_base() {
+        (7, 6)
+    } else {
+        (0, 0)
+    };
+    if model.is_floating_base() {
+        for k in 0..3 {
+            out[k] += v[k] * dt;
+        }
+        let quat = UnitQuaternion::from_quaternion(Quaternion::new(q[3], q[4], q[5], q[6]));
+        let turn = UnitQuaternion::from_scaled_axis(Vector3::new(v[3], v[4], v[5]) * dt);
+        let next = quat * turn;
+        out.rows_mut(3, 4)
+            .copy_from_slice(&[next.w, next.i, next.j, next.k]);
+    }
+    for j in 0..model.joint_names().len() {
+        out[qb + j] += v[vb + j] * dt;
     }
     out
 }
 
-/// A fresh workspace at `q`, zero velocity.
-pub fn data_at(model: &Model, q: &DVector<f64>) -> Data {
+/// A fresh workspace at `(q, v)`.
+pub fn data_at(model: &Model, q: &DVector<f64>, v: &DVector<f64>) -> Data {
     let mut data = Data::new(model);
-    set_state(model, &mut data, q.as_slice(), &vec![0.0; model.nv()]).expect("state");
+    set_state(model, &mut data, q.as_slice(), v.as_slice()).expect("valid state");
     data
 }
 
-/// Move `data` to `q` (zero velocity).
-pub fn set_q(model: &Model, data: &mut Data, q: &DVector<f64>) {
-    set_state(model, data, q.as_slice(), &vec![0.0; model.nv()]).expect("state");
+/// Central difference along the motion `q ⊕ v t` of a vector function of the workspace.
+pub fn rate_along(
+    model: &Model,
+    q: &DVector<f64>,
+    v: &DVector<f64>,
+    f: impl Fn(&mut Data) -> DVector<f64>,
+) -> DVector<f64> {
+    let eps = 1e-6;
+    let plus = f(&mut data_at(model, &integrate(model, q, v, eps), v));
+    let minus = f(&mut data_at(model, &integrate(model, q, v, -eps), v));
+    (plus - minus) / (2.0 * eps)
 }
 
-/// A shared task on `x = qdot`.
-pub fn task(model: &Model, name: &str, kernel: impl TaskKernel) -> TaskRef {
-    let task = Task::new(name, Box::new(kernel), AffineHelper::identity(model.nv())).expect("task");
-    TaskRef::new(task)
+/// Angular velocity (world axes) from the change of an orientation, by central difference.
+pub fn angular_rate(before: &Isometry3<f64>, after: &Isometry3<f64>, dt: f64) -> Vector3<f64> {
+    (after.rotation * before.rotation.inverse()).scaled_axis() / dt
 }
 
-/// Update `task` at the state of `data` and return its rows.
-pub fn task_rows(task: &TaskRef, model: &Model, data: &mut Data) -> TaskOutput {
-    task.update(model, data).expect("update");
-    task.output()
-}
-
-/// A constraint on `x = qdot`.
-pub fn constraint(model: &Model, name: &str, kernel: impl ConstraintKernel) -> Constraint {
-    Constraint::new(name, Box::new(kernel), AffineHelper::identity(model.nv())).expect("constraint")
-}
-
-/// Update `c` at the state of `data` and return its rows.
-pub fn constraint_rows(c: &mut Constraint, model: &Model, data: &mut Data) -> ConstraintOutput {
-    c.update(model, data).expect("update");
-    c.output().clone()
-}
-
-/// Assert `|a − b|∞ ≤ tol` with a readable message.
-pub fn assert_close(a: &DVector<f64>, b: &DVector<f64>, tol: f64, what: &str) {
-    let err = (a - b).amax();
-    assert!(
-        err <= tol,
-        "{what}: |a - b| = {err:e} > {tol:e}\na = {a}\nb = {b}"
-    );
+/// Largest absolute difference.
+pub fn max_diff(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
+    assert_eq!(a.shape(), b.shape());
+    (a - b).abs().max()
 }
