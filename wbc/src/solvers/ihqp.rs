@@ -20,7 +20,7 @@ use crate::solvers::backend::{QpBackend, QpError, QpProblem, QpStatus};
 use crate::stack::AutoStack;
 
 /// Makes a back-end for a QP of `n` variables and `m` general rows.
-pub type BackendFactory = dyn Fn(usize, usize) -> Box<dyn QpBackend + Send> + Send;
+pub type BackendFactory = dyn Fn(usize, usize) -> Box<dyn QpBackend + Send> + Send + Sync;
 
 /// Default regularisation `ε` of `ε‖x‖²`: small enough not to move a well-posed optimum
 /// beyond 1e-8, large enough to make every level's Hessian positive definite.
