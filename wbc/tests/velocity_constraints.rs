@@ -3,8 +3,8 @@
 
 mod velocity_common;
 
-use velocity_common::*;
 use nalgebra::{DMatrix, DVector, Isometry3, Vector3};
+use velocity_common::*;
 use wbc::constraints::velocity::{
     Capsule, CartesianPosition, CollisionAvoidance, DamperParameters, JointLimits, Obstacle,
     VelocityLimits,

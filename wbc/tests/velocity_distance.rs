@@ -2,8 +2,8 @@
 
 mod velocity_common;
 
-use velocity_common::Rng;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use velocity_common::Rng;
 use wbc::constraints::velocity::distance::{
     capsule_box, capsule_capsule, closest_on_segment, point_box, segment_box, segment_segment,
     Capsule,

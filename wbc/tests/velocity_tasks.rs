@@ -3,8 +3,8 @@
 
 mod velocity_common;
 
-use velocity_common::*;
 use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion, Vector3, Vector6};
+use velocity_common::*;
 use wbc::model::{centroidal_momentum, set_state, Data, Model};
 use wbc::solvers::ehqp::EHqp;
 use wbc::stack::AutoStack;
