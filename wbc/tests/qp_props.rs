@@ -218,10 +218,13 @@ fn check_feasible(kind: Kind, n: usize, seed: u64, unique: bool) -> Result<(), T
         seed
     );
     let sc = clarabel_reference(&p);
-    prop_assert_eq!(
+    // Clarabel sometimes stops at `AlmostSolved` (mapped to NumericalFailure) on semidefinite
+    // problems whose optimal set is not a point; its point must still be near-optimal.
+    let clarabel_ok = sc.status == QpStatus::Optimal || (!unique && kkt(&p, &sc).max() <= 1e-6);
+    prop_assert!(
+        clarabel_ok,
+        "clarabel failed ({:?}) on {:?} n={} seed={}",
         sc.status,
-        QpStatus::Optimal,
-        "clarabel failed on {:?} n={} seed={}",
         kind,
         n,
         seed
@@ -256,8 +259,12 @@ fn check_feasible(kind: Kind, n: usize, seed: u64, unique: bool) -> Result<(), T
 }
 
 fn config() -> ProptestConfig {
+    let cases = std::env::var("QP_PROPTEST_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(40);
     ProptestConfig {
-        cases: 40,
+        cases,
         failure_persistence: None,
         ..ProptestConfig::default()
     }

@@ -6,11 +6,11 @@ use nalgebra::{DMatrix, DVector};
 use wbc::solvers::backend::{QpBackend, QpProblem, QpSolution, QpStatus};
 use wbc::solvers::clarabel_backend::ClarabelBackend;
 
-/// Clarabel as the reference: gap and feasibility 1e-12, else 1e-10, else 1e-8 when the
+/// Clarabel as the reference: gap and feasibility 1e-14, else 1e-12, 1e-10, 1e-8 when the
 /// tighter run stalls (Clarabel's `AlmostSolved` on some semidefinite problems).
 pub fn clarabel_reference(p: &QpProblem) -> QpSolution {
     let mut last = None;
-    for tol in [1e-12, 1e-10, 1e-8] {
+    for tol in [1e-14, 1e-12, 1e-10, 1e-8] {
         let mut c = ClarabelBackend::tight(p.n(), p.m(), tol);
         let s = c.solve(p).unwrap().clone();
         if s.status == QpStatus::Optimal || s.status == QpStatus::Infeasible {
