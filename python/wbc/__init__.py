@@ -1,5 +1,5 @@
 """wbc: hierarchical whole-body control in Rust, for Python."""
 
-from wbc._wbc import WbcError
+from wbc._wbc import QP, WbcError
 
-__all__ = ["WbcError"]
+__all__ = ["QP", "WbcError"]

@@ -300,9 +300,10 @@ pub trait QpBackend {
 }
 
 /// The back-ends this crate provides.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum BackendKind {
     /// The dense dual active-set solver (default, hot path).
+    #[default]
     ActiveSet,
     /// The Clarabel interior-point solver (robust, second-order cones, the test reference).
     Clarabel,
@@ -333,12 +334,6 @@ impl BackendKind {
                     Self::NAMES.join(", ")
                 ))
             })
-    }
-}
-
-impl Default for BackendKind {
-    fn default() -> Self {
-        BackendKind::ActiveSet
     }
 }
 

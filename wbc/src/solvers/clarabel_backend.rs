@@ -203,12 +203,7 @@ fn map_status(s: SolverStatus) -> QpStatus {
             QpStatus::Infeasible
         }
         SolverStatus::MaxIterations | SolverStatus::MaxTime => QpStatus::IterationLimit,
-        other => {
-            if std::env::var("QPDBG").is_ok() {
-                eprintln!("clarabel status {other:?}");
-            }
-            QpStatus::NumericalFailure
-        }
+        _ => QpStatus::NumericalFailure,
     }
 }
 

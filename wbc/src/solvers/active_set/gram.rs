@@ -57,7 +57,8 @@ impl GramLdl {
             pivot -= yj * rj;
             c[j] = rj;
         }
-        if !(pivot > tol * nn) {
+        // Written so that a NaN pivot (or `tol = inf`, `nn = 0`) also counts as dependent.
+        if pivot.partial_cmp(&(tol * nn)) != Some(std::cmp::Ordering::Greater) {
             return Append::Dependent;
         }
         for (j, &rj) in c.iter().enumerate().take(q) {

@@ -140,6 +140,8 @@ pub struct ActiveSet {
     x: DVector<f64>,
     /// Proximal centre.
     xk: DVector<f64>,
+    /// Previous proximal iterate (for the momentum).
+    xprev: DVector<f64>,
     ax: DVector<f64>,
     work: DVector<f64>,
     aty: DVector<f64>,
@@ -190,6 +192,7 @@ impl ActiveSet {
             v: DVector::zeros(n),
             x: DVector::zeros(n),
             xk: DVector::zeros(n),
+            xprev: DVector::zeros(n),
             ax: DVector::zeros(m),
             work: DVector::zeros(n),
             aty: DVector::zeros(n),
@@ -395,9 +398,6 @@ impl ActiveSet {
                 let r = e.sign * (self.value(e.con) - b);
                 worst = worst.max(r.abs() / b.abs().max(1.0));
                 self.lam_star[i] = r;
-            }
-            if std::env::var("QPDBG").is_ok() {
-                eprintln!("refine pass {_pass} worst {worst:e} q {q}");
             }
             if worst <= 1e-3 * self.settings.primal_tol {
                 return;
@@ -622,6 +622,49 @@ impl ActiveSet {
         }
     }
 
+    /// Proximal-point iterations for semidefinite `H` (same factorisation of `H + ρI`),
+    /// accelerated with Nesterov/FISTA momentum on the centre; the momentum restarts whenever
+    /// the working set changes or the residual grows, so a changing active set stays safe.
+    fn proximal_loop(&mut self, p: &QpProblem, iters: &mut usize) -> QpStatus {
+        let mut t = 1.0_f64;
+        let mut last = f64::INFINITY;
+        self.xprev.copy_from(&self.x);
+        for _ in 0..self.settings.max_prox_iter {
+            let st = self.stationarity(p);
+            if st <= self.settings.kkt_tol {
+                return QpStatus::Optimal;
+            }
+            if st > last {
+                t = 1.0;
+            }
+            let t_next = 0.5 * (1.0 + (1.0 + 4.0 * t * t).sqrt());
+            let beta = (t - 1.0) / t_next;
+            t = t_next;
+            last = st;
+            // centre = x + β (x − x_prev)
+            self.xk.copy_from(&self.x);
+            self.xk *= 1.0 + beta;
+            self.xk.axpy(-beta, &self.xprev, 1.0);
+            self.xprev.copy_from(&self.x);
+            self.geff.copy_from(&p.g);
+            self.geff.axpy(-self.rho, &self.xk, 1.0);
+            self.refresh_linear_term(p);
+            let before = *iters;
+            let status = self.iterate(p, iters);
+            if status != QpStatus::Optimal {
+                return status;
+            }
+            if *iters != before {
+                t = 1.0;
+            }
+        }
+        if self.stationarity(p) <= self.settings.kkt_tol {
+            QpStatus::Optimal
+        } else {
+            QpStatus::IterationLimit
+        }
+    }
+
     /// The solve proper, after validation.
     fn run(&mut self, p: &QpProblem) -> QpStatus {
         let mut iters = 0;
@@ -642,21 +685,8 @@ impl ActiveSet {
         forward_solve(&self.chol, self.v.as_mut_slice(), 0);
         self.seed_working_set(p);
         let mut status = self.iterate(p, &mut iters);
-        let mut prox = 0;
-        while status == QpStatus::Optimal && self.rho > 0.0 {
-            if self.stationarity(p) <= self.settings.kkt_tol {
-                break;
-            }
-            prox += 1;
-            if prox > self.settings.max_prox_iter {
-                status = QpStatus::IterationLimit;
-                break;
-            }
-            self.xk.copy_from(&self.x);
-            self.geff.copy_from(&p.g);
-            self.geff.axpy(-self.rho, &self.xk, 1.0);
-            self.refresh_linear_term(p);
-            status = self.iterate(p, &mut iters);
+        if status == QpStatus::Optimal && self.rho > 0.0 {
+            status = self.proximal_loop(p, &mut iters);
         }
         if status == QpStatus::Optimal && self.stationarity(p) > 10.0 * self.settings.kkt_tol {
             status = QpStatus::NumericalFailure;
