@@ -71,7 +71,7 @@ impl Default for ActiveSetSettings {
             dependency_tol: 1e-11,
             kkt_tol: 1e-9,
             chol_tol: 1e-10,
-            prox_rho: 1e-4,
+            prox_rho: 1e-7,
             max_prox_iter: 1000,
         }
     }
@@ -156,6 +156,12 @@ pub struct ActiveSet {
     /// Inequalities active at the previous solution: `(constraint, sign)`.
     warm: Vec<(usize, f64)>,
     has_warm_x: bool,
+    /// Proximal iterations of the last solve.
+    prox_count: usize,
+    /// Relative proximal weight in use (starts at `settings.prox_rho`, grows on failure).
+    rho_rel: f64,
+    /// `rho_rel` of the current factorisation (0 when `H` itself was factored).
+    factor_rho_rel: f64,
 }
 
 /// Outcome of an attempt to add a violated constraint.
@@ -173,6 +179,7 @@ impl ActiveSet {
     /// A back-end with the given settings (rejected if out of range).
     pub fn with_settings(n: usize, m: usize, settings: ActiveSetSettings) -> Result<Self, QpError> {
         settings.check()?;
+        let prox_rho = settings.prox_rho;
         let max_iter = if settings.max_iter == 0 {
             5 * (n + m) + 50
         } else {
@@ -183,6 +190,7 @@ impl ActiveSet {
             m,
             settings,
             max_iter,
+            rho_rel: prox_rho,
             sol: QpSolution::new(n, m),
             chol: DMatrix::zeros(n, n),
             h_key: DMatrix::zeros(n, n),
@@ -206,6 +214,8 @@ impl ActiveSet {
             cbuf: vec![0.0; n + 1],
             warm: Vec::with_capacity(n + 1),
             has_warm_x: false,
+            prox_count: 0,
+            factor_rho_rel: 0.0,
         })
     }
 
@@ -216,21 +226,30 @@ impl ActiveSet {
 
     /// Factor `H` (symmetric part), or `H + ρI` when `H` is semidefinite; reuse when unchanged.
     fn factor(&mut self, h: &DMatrix<f64>) -> bool {
-        if self.factor_ok && self.h_key == *h {
+        if self.factor_ok && self.h_key == *h && self.factor_rho_rel == self.rho_rel {
             return true;
         }
         self.factor_ok = false;
-        self.load_sym(h);
         self.rho = 0.0;
-        if !cholesky_in_place(&mut self.chol, 0.0, self.settings.chol_tol) {
+        // A semidefinite H seen before goes straight to the regularised factorisation.
+        let plain = self.factor_rho_rel == 0.0 || self.h_key != *h;
+        if plain {
             self.load_sym(h);
-            let max_diag = (0..self.n).map(|i| h[(i, i)].abs()).fold(1.0, f64::max);
-            self.rho = self.settings.prox_rho * max_diag;
-            if !cholesky_in_place(&mut self.chol, self.rho, 0.0) {
-                return false;
+            if cholesky_in_place(&mut self.chol, 0.0, self.settings.chol_tol) {
+                self.h_key.copy_from(h);
+                self.factor_rho_rel = self.rho_rel;
+                self.factor_ok = true;
+                return true;
             }
         }
+        self.load_sym(h);
+        let max_diag = (0..self.n).map(|i| h[(i, i)].abs()).fold(1.0, f64::max);
+        self.rho = self.rho_rel * max_diag;
+        if !cholesky_in_place(&mut self.chol, self.rho, 0.0) {
+            return false;
+        }
         self.h_key.copy_from(h);
+        self.factor_rho_rel = self.rho_rel;
         self.factor_ok = true;
         true
     }
@@ -650,6 +669,7 @@ impl ActiveSet {
             self.geff.axpy(-self.rho, &self.xk, 1.0);
             self.refresh_linear_term(p);
             let before = *iters;
+            self.prox_count += 1;
             let status = self.iterate(p, iters);
             if status != QpStatus::Optimal {
                 return status;
@@ -667,10 +687,25 @@ impl ActiveSet {
 
     /// The solve proper, after validation.
     fn run(&mut self, p: &QpProblem) -> QpStatus {
+        loop {
+            let (status, iters) = self.attempt(p);
+            // A proximal solve that lost accuracy is retried with a 100x larger (better
+            // conditioned, slower converging) ρ; the larger ρ is kept for the next solves.
+            if status == QpStatus::NumericalFailure && self.rho > 0.0 && self.rho_rel < 1e-2 {
+                self.rho_rel *= 100.0;
+                continue;
+            }
+            self.finish(status, iters);
+            return status;
+        }
+    }
+
+    /// One solve with the current regularisation.
+    fn attempt(&mut self, p: &QpProblem) -> (QpStatus, usize) {
         let mut iters = 0;
+        self.prox_count = 0;
         if !self.factor(&p.h) {
-            self.finish(QpStatus::NumericalFailure, 0);
-            return QpStatus::NumericalFailure;
+            return (QpStatus::NumericalFailure, 0);
         }
         self.geff.copy_from(&p.g);
         if self.rho > 0.0 {
@@ -688,11 +723,29 @@ impl ActiveSet {
         if status == QpStatus::Optimal && self.rho > 0.0 {
             status = self.proximal_loop(p, &mut iters);
         }
-        if status == QpStatus::Optimal && self.stationarity(p) > 10.0 * self.settings.kkt_tol {
+        if status == QpStatus::Optimal
+            && (self.stationarity(p) > 10.0 * self.settings.kkt_tol
+                || self.primal_violation(p) > 10.0 * self.settings.primal_tol)
+        {
             status = QpStatus::NumericalFailure;
         }
-        self.finish(status, iters);
-        status
+        (status, iters + self.prox_count)
+    }
+
+    /// Largest violation of any constraint (working set included), relative to its bound.
+    fn primal_violation(&mut self, p: &QpProblem) -> f64 {
+        if self.m > 0 {
+            self.ax.gemv(1.0, &p.a, &self.x, 0.0);
+        }
+        let mut worst = 0.0_f64;
+        for k in 0..self.n + self.m {
+            let (lo, hi) = self.limits(p, k);
+            let val = self.value(k);
+            worst = worst
+                .max((val - hi) / hi.abs().max(1.0))
+                .max((lo - val) / lo.abs().max(1.0));
+        }
+        worst
     }
 }
 
@@ -717,5 +770,6 @@ impl QpBackend for ActiveSet {
         self.warm.clear();
         self.has_warm_x = false;
         self.factor_ok = false;
+        self.rho_rel = self.settings.prox_rho;
     }
 }
