@@ -226,7 +226,8 @@ impl ActiveSet {
 
     /// Factor `H` (symmetric part), or `H + ρI` when `H` is semidefinite; reuse when unchanged.
     fn factor(&mut self, h: &DMatrix<f64>) -> bool {
-        if self.factor_ok && self.h_key == *h && self.factor_rho_rel == self.rho_rel {
+        let same_rho = self.factor_rho_rel == 0.0 || self.factor_rho_rel == self.rho_rel;
+        if self.factor_ok && same_rho && self.h_key == *h {
             return true;
         }
         self.factor_ok = false;
@@ -237,7 +238,7 @@ impl ActiveSet {
             self.load_sym(h);
             if cholesky_in_place(&mut self.chol, 0.0, self.settings.chol_tol) {
                 self.h_key.copy_from(h);
-                self.factor_rho_rel = self.rho_rel;
+                self.factor_rho_rel = 0.0;
                 self.factor_ok = true;
                 return true;
             }
