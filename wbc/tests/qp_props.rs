@@ -218,17 +218,20 @@ fn check_feasible(kind: Kind, n: usize, seed: u64, unique: bool) -> Result<(), T
         seed
     );
     let sc = clarabel_reference(&p);
-    // Clarabel sometimes stops at `AlmostSolved` (mapped to NumericalFailure) on semidefinite
-    // problems whose optimal set is not a point; its point must still be near-optimal.
-    let clarabel_ok = sc.status == QpStatus::Optimal || (!unique && kkt(&p, &sc).max() <= 1e-6);
+    // On semidefinite problems whose optimal set is not a point, Clarabel sometimes stops
+    // short (`AlmostSolved` or worse, mapped to NumericalFailure). active_set's KKT residuals
+    // above already certify its optimality; then Clarabel's point may not beat it by more
+    // than its own infeasibility allows.
+    let clarabel_solved = sc.status == QpStatus::Optimal;
     prop_assert!(
-        clarabel_ok,
+        clarabel_solved || !unique,
         "clarabel failed ({:?}) on {:?} n={} seed={}",
         sc.status,
         kind,
         n,
         seed
     );
+    let (fa, fc) = (objective(&p, &sa.x), objective(&p, &sc.x));
     if unique {
         let d = rel_diff(&sa.x, &sc.x);
         prop_assert!(
@@ -239,10 +242,17 @@ fn check_feasible(kind: Kind, n: usize, seed: u64, unique: bool) -> Result<(), T
             n,
             seed
         );
-    } else {
-        let (fa, fc) = (objective(&p, &sa.x), objective(&p, &sc.x));
+    } else if clarabel_solved {
         prop_assert!(
             (fa - fc).abs() <= 1e-6 * fa.abs().max(1.0),
+            "objectives {} vs {}",
+            fa,
+            fc
+        );
+    } else {
+        let slack = 1e-6 + kkt(&p, &sc).primal;
+        prop_assert!(
+            fa <= fc + slack * fa.abs().max(1.0),
             "objectives {} vs {}",
             fa,
             fc

@@ -136,6 +136,10 @@ fn check_shape(
 }
 
 fn check_finite(name: &'static str, values: &[f64]) -> Result<(), QpError> {
+    // Fast path without early exit, so that it vectorises; the slow scan finds the index.
+    if values.iter().fold(true, |ok, v| ok & v.is_finite()) {
+        return Ok(());
+    }
     match values.iter().position(|v| !v.is_finite()) {
         None => Ok(()),
         Some(index) => Err(QpError::NotFinite {

@@ -51,11 +51,53 @@ pub fn forward_solve(l: &DMatrix<f64>, b: &mut [f64], first: usize) {
         b[j] = bj;
         if bj != 0.0 {
             let col = l.column(j);
-            let col = col.as_slice();
-            for i in j + 1..n {
-                b[i] -= bj * col[i];
-            }
+            axpy_slice(-bj, &col.as_slice()[j + 1..], &mut b[j + 1..n]);
         }
+    }
+}
+
+/// `G[..c, ..c] = XᵀX` for the first `c` columns of `x`, in 4x4 register blocks: each pass
+/// over the rows feeds 16 accumulators from 8 loads, instead of 2 loads per product for
+/// separate dot products (gemm from matrixmultiply would allocate packing buffers).
+pub fn gram_matrix(x: &DMatrix<f64>, c: usize, g: &mut DMatrix<f64>) {
+    let n = x.nrows();
+    let data = x.as_slice();
+    let col = |j: usize| &data[j * n..(j + 1) * n];
+    let mut jb = 0;
+    while jb < c {
+        let jw = 4.min(c - jb);
+        let mut ib = jb;
+        while ib < c {
+            let iw = 4.min(c - ib);
+            let mut acc = [[0.0_f64; 4]; 4];
+            if iw == 4 && jw == 4 {
+                let (a0, a1, a2, a3) = (col(ib), col(ib + 1), col(ib + 2), col(ib + 3));
+                let (b0, b1, b2, b3) = (col(jb), col(jb + 1), col(jb + 2), col(jb + 3));
+                for k in 0..n {
+                    let a = [a0[k], a1[k], a2[k], a3[k]];
+                    let b = [b0[k], b1[k], b2[k], b3[k]];
+                    for (r, ar) in acc.iter_mut().zip(a) {
+                        for (s, bs) in r.iter_mut().zip(b) {
+                            *s += ar * bs;
+                        }
+                    }
+                }
+            } else {
+                for (r, row) in acc.iter_mut().enumerate().take(iw) {
+                    for (s, v) in row.iter_mut().enumerate().take(jw) {
+                        *v = dot(col(ib + r), col(jb + s));
+                    }
+                }
+            }
+            for r in 0..iw {
+                for s in 0..jw {
+                    g[(ib + r, jb + s)] = acc[r][s];
+                    g[(jb + s, ib + r)] = acc[r][s];
+                }
+            }
+            ib += 4;
+        }
+        jb += 4;
     }
 }
 
@@ -65,18 +107,36 @@ pub fn backward_solve_transposed(l: &DMatrix<f64>, b: &mut DVector<f64>) {
     for j in (0..n).rev() {
         let col = l.column(j);
         let col = col.as_slice();
-        let mut s = b[j];
-        for i in j + 1..n {
-            s -= col[i] * b[i];
-        }
+        let s = b[j] - dot(&col[j + 1..], &b.as_slice()[j + 1..n]);
         b[j] = s / col[j];
     }
 }
 
-/// Dot product of two equal-length slices (kept simple so that LLVM vectorises it).
+/// Dot product of two equal-length slices: four independent accumulators so that LLVM
+/// vectorises it without reassociating one long sum.
 #[inline]
 pub fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0_f64; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        acc[0] += x[0] * y[0];
+        acc[1] += x[1] * y[1];
+        acc[2] += x[2] * y[2];
+        acc[3] += x[3] * y[3];
+    }
+    let tail: f64 = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
+/// `y += alpha * x` on equal-length slices.
+#[inline]
+pub fn axpy_slice(alpha: f64, x: &[f64], y: &mut [f64]) {
+    for (yi, xi) in y.iter_mut().zip(x) {
+        *yi += alpha * xi;
+    }
 }
 
 #[cfg(test)]
@@ -94,6 +154,18 @@ mod tests {
         forward_solve(&l, x.as_mut_slice(), 0);
         backward_solve_transposed(&l, &mut x);
         assert!((&h * &x - &b).amax() < 1e-12);
+    }
+
+    #[test]
+    fn gram_matrix_matches_the_product() {
+        for c in [0, 1, 3, 4, 7, 9] {
+            let x = DMatrix::from_fn(11, 10, |i, k| (((i * 7 + k * 13) % 17) as f64 - 8.0) / 9.0);
+            let mut g = DMatrix::zeros(10, 10);
+            gram_matrix(&x, c, &mut g);
+            let xc = x.columns(0, c);
+            let want = xc.transpose() * xc;
+            assert!((g.view((0, 0), (c, c)) - want).amax() < 1e-12);
+        }
     }
 
     #[test]

@@ -4,6 +4,8 @@
 
 use nalgebra::DMatrix;
 
+use super::dense::{axpy_slice, dot};
+
 /// `G = L D Lᵀ` with unit lower `L` (strict lower triangle of `ld`) and `D` on its diagonal.
 #[derive(Clone, Debug)]
 pub struct GramLdl {
@@ -50,9 +52,7 @@ impl GramLdl {
             let yj = c[j];
             let col = self.ld.column(j);
             let col = col.as_slice();
-            for i in j + 1..q {
-                c[i] -= yj * col[i];
-            }
+            axpy_slice(-yj, &col[j + 1..q], &mut c[j + 1..q]);
             let rj = yj / col[j];
             pivot -= yj * rj;
             c[j] = rj;
@@ -86,10 +86,7 @@ impl GramLdl {
             let bj = b[j];
             if bj != 0.0 {
                 let col = self.ld.column(j);
-                let col = col.as_slice();
-                for i in j + 1..q {
-                    b[i] -= bj * col[i];
-                }
+                axpy_slice(-bj, &col.as_slice()[j + 1..q], &mut b[j + 1..q]);
             }
         }
     }
@@ -99,12 +96,7 @@ impl GramLdl {
         let q = self.q;
         for j in (0..q).rev() {
             let col = self.ld.column(j);
-            let col = col.as_slice();
-            let mut s = b[j];
-            for i in j + 1..q {
-                s -= col[i] * b[i];
-            }
-            b[j] = s;
+            b[j] -= dot(&col.as_slice()[j + 1..q], &b[j + 1..q]);
         }
     }
 

@@ -37,7 +37,7 @@ mod gram;
 use nalgebra::{DMatrix, DVector};
 
 use super::backend::{ActiveSide, QpBackend, QpError, QpProblem, QpSolution, QpStatus};
-use dense::{backward_solve_transposed, cholesky_in_place, dot, forward_solve};
+use dense::{backward_solve_transposed, cholesky_in_place, dot, forward_solve, gram_matrix};
 use gram::{Append, GramLdl};
 
 /// Tuning of the `active_set` back-end (the defaults suit problems scaled around 1).
@@ -153,6 +153,10 @@ pub struct ActiveSet {
     in_ws: Vec<bool>,
     gram: GramLdl,
     cbuf: Vec<f64>,
+    /// Candidates of the initial working set: `(constraint, sign, equality)`.
+    cand: Vec<(usize, f64, bool)>,
+    /// Gram entries of the candidates.
+    gbuf: DMatrix<f64>,
     /// Inequalities active at the previous solution: `(constraint, sign)`.
     warm: Vec<(usize, f64)>,
     has_warm_x: bool,
@@ -213,6 +217,8 @@ impl ActiveSet {
             gram: GramLdl::new(n + 1),
             cbuf: vec![0.0; n + 1],
             warm: Vec::with_capacity(n + 1),
+            cand: Vec::with_capacity(n + 1),
+            gbuf: DMatrix::zeros(n + 1, n + 1),
             has_warm_x: false,
             prox_count: 0,
             factor_rho_rel: 0.0,
@@ -282,21 +288,27 @@ impl ActiveSet {
         }
     }
 
-    /// Write `L⁻¹ c_k` into column `slot` of `normals`; return its squared norm.
-    fn compute_normal(&mut self, p: &QpProblem, k: usize, slot: usize) -> f64 {
+    /// Write `c_k` (a unit vector for a bound, row `k - n` of `A` otherwise) into column
+    /// `slot` of `normals`; return the index of its first nonzero.
+    fn load_normal(&mut self, p: &QpProblem, k: usize, slot: usize) -> usize {
         let n = self.n;
         let mut col = self.normals.column_mut(slot);
-        let first = if k < n {
+        if k < n {
             col.fill(0.0);
             col[k] = 1.0;
             k
         } else {
-            let r = k - n;
-            for j in 0..n {
-                col[j] = p.a[(r, j)];
+            for (j, cj) in col.iter_mut().enumerate() {
+                *cj = p.a[(k - n, j)];
             }
             0
-        };
+        }
+    }
+
+    /// Write `L⁻¹ c_k` into column `slot` of `normals`; return its squared norm.
+    fn compute_normal(&mut self, p: &QpProblem, k: usize, slot: usize) -> f64 {
+        let first = self.load_normal(p, k, slot);
+        let mut col = self.normals.column_mut(slot);
         forward_solve(&self.chol, col.as_mut_slice(), first);
         let s = col.as_slice();
         dot(s, s)
@@ -330,16 +342,7 @@ impl ActiveSet {
         };
         match self.gram.append(&mut self.cbuf[..q + 1], nn, tol) {
             Append::Added(_) => {
-                let d = self.dual_rhs(p, k, sign, slot);
-                self.ws.push(Entry {
-                    con: k,
-                    sign,
-                    eq,
-                    slot,
-                    d,
-                });
-                self.lam.push(lam0);
-                self.in_ws[k] = true;
+                self.push_entry(p, k, sign, eq, slot, lam0);
                 true
             }
             Append::Dependent => {
@@ -347,6 +350,20 @@ impl ActiveSet {
                 false
             }
         }
+    }
+
+    /// Record a constraint whose row was just appended to the Gram factorisation.
+    fn push_entry(&mut self, p: &QpProblem, k: usize, sign: f64, eq: bool, slot: usize, lam0: f64) {
+        let d = self.dual_rhs(p, k, sign, slot);
+        self.ws.push(Entry {
+            con: k,
+            sign,
+            eq,
+            slot,
+            d,
+        });
+        self.lam.push(lam0);
+        self.in_ws[k] = true;
     }
 
     /// Remove working-set member `pos`.
@@ -542,16 +559,18 @@ impl ActiveSet {
 
     /// Empty the working set, then seed it with the equalities and the warm-start guess.
     fn seed_working_set(&mut self, p: &QpProblem) {
+        let n = self.n;
         self.ws.clear();
         self.lam.clear();
         self.gram.clear();
-        self.free_slots.clear();
-        self.free_slots.extend((0..=self.n).rev());
         self.in_ws.fill(false);
-        for k in 0..self.n + self.m {
+        // Candidates: the equalities, then the previous active inequalities (disjoint sets,
+        // no duplicates); at most n + 1, one normal slot each — more cannot be independent.
+        self.cand.clear();
+        for k in 0..n + self.m {
             let (lo, hi) = self.limits(p, k);
-            if lo == hi && !self.in_ws[k] {
-                let _ = self.try_add(p, k, 1.0, true, 0.0);
+            if lo == hi && self.cand.len() <= n {
+                self.cand.push((k, 1.0, true));
             }
         }
         for w in 0..self.warm.len() {
@@ -562,8 +581,35 @@ impl ActiveSet {
             } else {
                 lo.is_finite()
             };
-            if side_ok && lo != hi && !self.in_ws[k] {
-                let _ = self.try_add(p, k, sign, false, 0.0);
+            if side_ok && lo != hi && self.cand.len() <= n {
+                self.cand.push((k, sign, false));
+            }
+        }
+        let c = self.cand.len();
+        for i in 0..c {
+            let k = self.cand[i].0;
+            self.compute_normal(p, k, i);
+        }
+        // All Gram entries of the candidates at once: one gemm (matrixmultiply's SIMD kernels)
+        // instead of c²/2 separate dot products. Xᵀ is a strided view of the same columns.
+        gram_matrix(&self.normals, c, &mut self.gbuf);
+        self.free_slots.clear();
+        self.free_slots.extend((c..=n).rev());
+        for i in 0..c {
+            let (k, sign, eq) = self.cand[i];
+            let q = self.ws.len();
+            for (a, e) in self.ws.iter().enumerate() {
+                self.cbuf[a] = sign * e.sign * self.gbuf[(e.slot, i)];
+            }
+            let tol = if q == n {
+                f64::INFINITY
+            } else {
+                self.settings.dependency_tol
+            };
+            let nn = self.gbuf[(i, i)];
+            match self.gram.append(&mut self.cbuf[..q + 1], nn, tol) {
+                Append::Added(_) => self.push_entry(p, k, sign, eq, i, 0.0),
+                Append::Dependent => self.free_slots.push(i),
             }
         }
     }
