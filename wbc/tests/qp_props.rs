@@ -373,3 +373,24 @@ fn debug_case() {
         rel_diff(&sa.x, &sc.x)
     );
 }
+
+#[test]
+fn unbounded_problem_is_never_optimal() {
+    // H = 0, g ≠ 0, no limits: the proximal iterations drift and stop at the cap.
+    let mut p = QpProblem::new(3, 0);
+    p.g = DVector::from_vec(vec![1.0, 0.0, -1.0]);
+    let mut a = ActiveSet::new(3, 0);
+    let s = a.solve(&p).unwrap();
+    assert_eq!(s.status, QpStatus::IterationLimit);
+    // Bounded by limits, the same problem is solved.
+    p.lb.fill(-2.0);
+    p.ub.fill(2.0);
+    let s = a.solve(&p).unwrap().clone();
+    assert_eq!(s.status, QpStatus::Optimal);
+    assert!(
+        (s.x[0] + 2.0).abs() < 1e-9 && (s.x[2] - 2.0).abs() < 1e-9,
+        "{}",
+        s.x
+    );
+    assert!(kkt(&p, &s).max() < 1e-9);
+}

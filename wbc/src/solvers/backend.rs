@@ -136,8 +136,18 @@ fn check_shape(
 }
 
 fn check_finite(name: &'static str, values: &[f64]) -> Result<(), QpError> {
-    // Fast path without early exit, so that it vectorises; the slow scan finds the index.
-    if values.iter().fold(true, |ok, v| ok & v.is_finite()) {
+    // Fast path without early exit, so that it vectorises: v - v is 0 for finite v and NaN
+    // for NaN or ±inf; four partial sums avoid one long dependency chain. The slow scan below
+    // finds the index.
+    let mut acc = [0.0_f64; 4];
+    let chunks = values.chunks_exact(4);
+    let tail: f64 = chunks.remainder().iter().map(|v| v - v).sum();
+    for c in chunks {
+        for (a, v) in acc.iter_mut().zip(c) {
+            *a += v - v;
+        }
+    }
+    if acc.iter().sum::<f64>() + tail == 0.0 {
         return Ok(());
     }
     match values.iter().position(|v| !v.is_finite()) {
