@@ -13,8 +13,9 @@ use pyo3::types::PyList;
 use wbc::constraints::generic::{Bounds, GenericConstraint};
 use wbc::constraints::{Constraint, ConstraintRef};
 use wbc::model::{Data, Model, ModelOptions};
+use wbc::solvers::backend::{create_backend, BackendKind};
 use wbc::solvers::ehqp::EHqp;
-use wbc::solvers::ihqp::{IHqp, DEFAULT_EPS_REGULARISATION};
+use wbc::solvers::ihqp::{BackendFactory, IHqp, DEFAULT_EPS_REGULARISATION};
 use wbc::stack::{sub_task, sum, AutoStack};
 use wbc::tasks::generic::GenericTask;
 use wbc::tasks::{Task, TaskRef};
@@ -23,7 +24,6 @@ use wbc::variables::{AffineHelper, OptvarHelper};
 use crate::convert::{mat_to_py, py_to_mat, py_to_vec, vec_to_py};
 use crate::errors::{to_py_err, SolverError, WbcError};
 use crate::model::PyModel;
-use crate::qp::backend_factory;
 
 /// `y = M x + p`, an affine map of the QP variable (OpenSoT's AffineHelper).
 #[pyclass(name = "AffineHelper", module = "wbc", from_py_object)]
@@ -695,6 +695,12 @@ impl PyAutoStack {
     }
 }
 
+/// The back-end factory for a back-end name (the error lists the known names).
+fn backend_factory(name: &str) -> PyResult<Box<BackendFactory>> {
+    let kind = BackendKind::from_name(name).map_err(to_py_err)?;
+    Ok(Box::new(move |n, m| create_backend(kind, n, m)))
+}
+
 /// The stack of a solver's argument: a stack, or a single task as a one-level stack.
 fn as_stack(py: Python<'_>, stack: &Bound<'_, PyAny>) -> PyResult<PyAutoStack> {
     if let Ok(s) = stack.cast::<PyAutoStack>() {
@@ -759,7 +765,7 @@ impl PyIHqp {
 
     /// Per level: "optimal", "infeasible", "iteration_limit", "numerical_failure" or None.
     #[getter]
-    fn level_status(&self) -> Vec<Option<String>> {
+    fn level_status(&self) -> Vec<Option<&'static str>> {
         self.inner
             .statuses()
             .into_iter()

@@ -62,7 +62,11 @@ fn random_stack(rng: &mut Rng, n: usize, with_constraints: bool) -> AutoStack {
     let tasks: Vec<TaskRef> = (0..levels)
         .map(|i| {
             let rows = rng.int(1, n);
-            let t = generic_task(format!("level{i}"), rng.mat(rows, n), rng.vec(rows, -3.0, 3.0));
+            let t = generic_task(
+                format!("level{i}"),
+                rng.mat(rows, n),
+                rng.vec(rows, -3.0, 3.0),
+            );
             if rng.int(0, 1) == 1 {
                 let w = rng.vec(rows, 0.1, 10.0);
                 t.set_weight(&DMatrix::from_diagonal(&w)).unwrap();
@@ -76,16 +80,25 @@ fn random_stack(rng: &mut Rng, n: usize, with_constraints: bool) -> AutoStack {
     }
     if with_constraints {
         let x0 = rng.vec(n, -0.5, 0.5);
-        let bounds = Bounds::new(DVector::from_element(n, -1.0), DVector::from_element(n, 1.0)).unwrap();
+        let bounds = Bounds::new(
+            DVector::from_element(n, -1.0),
+            DVector::from_element(n, 1.0),
+        )
+        .unwrap();
         let g = rng.mat(n / 2 + 1, n);
         let gx0 = &g * &x0;
         let slack = rng.vec(g.nrows(), 0.05, 0.5);
         let rows = GenericConstraint::new(g, &gx0 - &slack, &gx0 + &slack).unwrap();
         for (name, kernel) in [
-            ("box", Box::new(bounds) as Box<dyn wbc::constraints::ConstraintKernel>),
+            (
+                "box",
+                Box::new(bounds) as Box<dyn wbc::constraints::ConstraintKernel>,
+            ),
             ("rows", Box::new(rows)),
         ] {
-            let c = ConstraintRef::new(Constraint::new(name, kernel, AffineHelper::identity(n)).unwrap());
+            let c = ConstraintRef::new(
+                Constraint::new(name, kernel, AffineHelper::identity(n)).unwrap(),
+            );
             stack.add_constraint(&c).unwrap();
         }
     }
@@ -99,7 +112,11 @@ fn solve_with(stack: &AutoStack, kind: BackendKind, eps: f64) -> Result<DVector<
 }
 
 fn level_costs(stack: &AutoStack, x: &DVector<f64>) -> Vec<f64> {
-    stack.levels().iter().map(|t| t.with_output(|o| o.cost(x))).collect()
+    stack
+        .levels()
+        .iter()
+        .map(|t| t.with_output(|o| o.cost(x)))
+        .collect()
 }
 
 #[test]
@@ -137,8 +154,14 @@ fn a_lower_level_never_degrades_a_higher_one() {
             top_only.add_constraint(c).unwrap();
         }
         let x_top = solve_with(&top_only, BackendKind::Clarabel, 1e-10).unwrap();
-        let (c_full, c_top) = (level_costs(&stack, &full)[0], level_costs(&top_only, &x_top)[0]);
-        assert!((c_full - c_top).abs() <= 1e-6 * c_top.abs().max(1.0), "{c_full} vs {c_top}");
+        let (c_full, c_top) = (
+            level_costs(&stack, &full)[0],
+            level_costs(&top_only, &x_top)[0],
+        );
+        assert!(
+            (c_full - c_top).abs() <= 1e-6 * c_top.abs().max(1.0),
+            "{c_full} vs {c_top}"
+        );
     }
 }
 
@@ -151,12 +174,22 @@ fn ehqp_equals_ihqp_on_equality_only_stacks() {
         let stack = random_stack(&mut rng, n, false);
         stack.update(&model, &mut data).unwrap();
         let x_i = solve_with(&stack, BackendKind::ActiveSet, 1e-12).unwrap();
-        let x_e = EHqp::new(stack.clone(), 0.0).unwrap().solve().unwrap().clone();
+        let x_e = EHqp::new(stack.clone(), 0.0)
+            .unwrap()
+            .solve()
+            .unwrap()
+            .clone();
         let (ci, ce) = (level_costs(&stack, &x_i), level_costs(&stack, &x_e));
         for (i, (a, e)) in ci.iter().zip(&ce).enumerate() {
-            assert!((a - e).abs() <= 1e-6 * e.abs().max(1.0), "case {case} level {i}: {a} vs {e}");
+            assert!(
+                (a - e).abs() <= 1e-6 * e.abs().max(1.0),
+                "case {case} level {i}: {a} vs {e}"
+            );
         }
-        assert!((&x_i - &x_e).amax() <= 1e-6 * x_e.amax().max(1.0), "case {case}: x differs");
+        assert!(
+            (&x_i - &x_e).amax() <= 1e-6 * x_e.amax().max(1.0),
+            "case {case}: x differs"
+        );
     }
 }
 
@@ -166,7 +199,12 @@ fn infeasible_constraints_are_reported_with_the_level() {
     let t = generic_task("t".into(), DMatrix::identity(2, 2), DVector::zeros(2));
     let mut stack = AutoStack::new(t);
     let c = |lo: f64, hi: f64| {
-        let k = GenericConstraint::new(DMatrix::from_row_slice(1, 2, &[1.0, 1.0]), DVector::from_element(1, lo), DVector::from_element(1, hi)).unwrap();
+        let k = GenericConstraint::new(
+            DMatrix::from_row_slice(1, 2, &[1.0, 1.0]),
+            DVector::from_element(1, lo),
+            DVector::from_element(1, hi),
+        )
+        .unwrap();
         ConstraintRef::new(Constraint::new("c", Box::new(k), AffineHelper::identity(2)).unwrap())
     };
     stack.add_constraint(&c(1.0, 2.0)).unwrap();
@@ -174,7 +212,10 @@ fn infeasible_constraints_are_reported_with_the_level() {
     stack.update(&model, &mut data).unwrap();
     for kind in [BackendKind::ActiveSet, BackendKind::Clarabel] {
         let err = solve_with(&stack, kind, 1e-9).unwrap_err();
-        assert!(matches!(err, WbcError::SolverFailed { level: 0, .. }), "{kind:?}: {err}");
+        assert!(
+            matches!(err, WbcError::SolverFailed { level: 0, .. }),
+            "{kind:?}: {err}"
+        );
         assert!(err.to_string().contains("Infeasible"), "{err}");
     }
 }
@@ -186,5 +227,8 @@ fn ehqp_refuses_inequalities() {
     let stack = random_stack(&mut rng, 4, true);
     stack.update(&model, &mut data).unwrap();
     let err = EHqp::new(stack, 0.0).unwrap().solve().unwrap_err();
-    assert!(err.to_string().contains("equality constraints only"), "{err}");
+    assert!(
+        err.to_string().contains("equality constraints only"),
+        "{err}"
+    );
 }

@@ -218,14 +218,20 @@ fn check_feasible(kind: Kind, n: usize, seed: u64, unique: bool) -> Result<(), T
         seed
     );
     let sc = clarabel_reference(&p);
-    prop_assert_eq!(
+    // On semidefinite problems whose optimal set is not a point, Clarabel sometimes stops
+    // short (`AlmostSolved` or worse, mapped to NumericalFailure). active_set's KKT residuals
+    // above already certify its optimality; then Clarabel's point may not beat it by more
+    // than its own infeasibility allows.
+    let clarabel_solved = sc.status == QpStatus::Optimal;
+    prop_assert!(
+        clarabel_solved || !unique,
+        "clarabel failed ({:?}) on {:?} n={} seed={}",
         sc.status,
-        QpStatus::Optimal,
-        "clarabel failed on {:?} n={} seed={}",
         kind,
         n,
         seed
     );
+    let (fa, fc) = (objective(&p, &sa.x), objective(&p, &sc.x));
     if unique {
         let d = rel_diff(&sa.x, &sc.x);
         prop_assert!(
@@ -236,10 +242,17 @@ fn check_feasible(kind: Kind, n: usize, seed: u64, unique: bool) -> Result<(), T
             n,
             seed
         );
-    } else {
-        let (fa, fc) = (objective(&p, &sa.x), objective(&p, &sc.x));
+    } else if clarabel_solved {
         prop_assert!(
             (fa - fc).abs() <= 1e-6 * fa.abs().max(1.0),
+            "objectives {} vs {}",
+            fa,
+            fc
+        );
+    } else {
+        let slack = 1e-6 + kkt(&p, &sc).primal;
+        prop_assert!(
+            fa <= fc + slack * fa.abs().max(1.0),
             "objectives {} vs {}",
             fa,
             fc
@@ -256,8 +269,12 @@ fn check_feasible(kind: Kind, n: usize, seed: u64, unique: bool) -> Result<(), T
 }
 
 fn config() -> ProptestConfig {
+    let cases = std::env::var("QP_PROPTEST_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(40);
     ProptestConfig {
-        cases: 40,
+        cases,
         failure_persistence: None,
         ..ProptestConfig::default()
     }
@@ -355,4 +372,25 @@ fn debug_case() {
         kkt(&p, &sc),
         rel_diff(&sa.x, &sc.x)
     );
+}
+
+#[test]
+fn unbounded_problem_is_never_optimal() {
+    // H = 0, g ≠ 0, no limits: the proximal iterations drift and stop at the cap.
+    let mut p = QpProblem::new(3, 0);
+    p.g = DVector::from_vec(vec![1.0, 0.0, -1.0]);
+    let mut a = ActiveSet::new(3, 0);
+    let s = a.solve(&p).unwrap();
+    assert_eq!(s.status, QpStatus::IterationLimit);
+    // Bounded by limits, the same problem is solved.
+    p.lb.fill(-2.0);
+    p.ub.fill(2.0);
+    let s = a.solve(&p).unwrap().clone();
+    assert_eq!(s.status, QpStatus::Optimal);
+    assert!(
+        (s.x[0] + 2.0).abs() < 1e-9 && (s.x[2] - 2.0).abs() < 1e-9,
+        "{}",
+        s.x
+    );
+    assert!(kkt(&p, &s).max() < 1e-9);
 }

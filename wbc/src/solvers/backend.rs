@@ -136,6 +136,20 @@ fn check_shape(
 }
 
 fn check_finite(name: &'static str, values: &[f64]) -> Result<(), QpError> {
+    // Fast path without early exit, so that it vectorises: v - v is 0 for finite v and NaN
+    // for NaN or ±inf; four partial sums avoid one long dependency chain. The slow scan below
+    // finds the index.
+    let mut acc = [0.0_f64; 4];
+    let chunks = values.chunks_exact(4);
+    let tail: f64 = chunks.remainder().iter().map(|v| v - v).sum();
+    for c in chunks {
+        for (a, v) in acc.iter_mut().zip(c) {
+            *a += v - v;
+        }
+    }
+    if acc.iter().sum::<f64>() + tail == 0.0 {
+        return Ok(());
+    }
     match values.iter().position(|v| !v.is_finite()) {
         None => Ok(()),
         Some(index) => Err(QpError::NotFinite {
@@ -300,9 +314,10 @@ pub trait QpBackend {
 }
 
 /// The back-ends this crate provides.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum BackendKind {
     /// The dense dual active-set solver (default, hot path).
+    #[default]
     ActiveSet,
     /// The Clarabel interior-point solver (robust, second-order cones, the test reference).
     Clarabel,
@@ -333,12 +348,6 @@ impl BackendKind {
                     Self::NAMES.join(", ")
                 ))
             })
-    }
-}
-
-impl Default for BackendKind {
-    fn default() -> Self {
-        BackendKind::ActiveSet
     }
 }
 

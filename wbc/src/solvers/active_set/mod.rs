@@ -37,7 +37,7 @@ mod gram;
 use nalgebra::{DMatrix, DVector};
 
 use super::backend::{ActiveSide, QpBackend, QpError, QpProblem, QpSolution, QpStatus};
-use dense::{backward_solve_transposed, cholesky_in_place, dot, forward_solve};
+use dense::{backward_solve_transposed, cholesky_in_place, dot, forward_solve, gram_matrix};
 use gram::{Append, GramLdl};
 
 /// Tuning of the `active_set` back-end (the defaults suit problems scaled around 1).
@@ -71,7 +71,7 @@ impl Default for ActiveSetSettings {
             dependency_tol: 1e-11,
             kkt_tol: 1e-9,
             chol_tol: 1e-10,
-            prox_rho: 1e-4,
+            prox_rho: 1e-7,
             max_prox_iter: 1000,
         }
     }
@@ -140,6 +140,8 @@ pub struct ActiveSet {
     x: DVector<f64>,
     /// Proximal centre.
     xk: DVector<f64>,
+    /// Previous proximal iterate (for the momentum).
+    xprev: DVector<f64>,
     ax: DVector<f64>,
     work: DVector<f64>,
     aty: DVector<f64>,
@@ -151,9 +153,19 @@ pub struct ActiveSet {
     in_ws: Vec<bool>,
     gram: GramLdl,
     cbuf: Vec<f64>,
+    /// Candidates of the initial working set: `(constraint, sign, equality)`.
+    cand: Vec<(usize, f64, bool)>,
+    /// Gram entries of the candidates.
+    gbuf: DMatrix<f64>,
     /// Inequalities active at the previous solution: `(constraint, sign)`.
     warm: Vec<(usize, f64)>,
     has_warm_x: bool,
+    /// Proximal iterations of the last solve.
+    prox_count: usize,
+    /// Relative proximal weight in use (starts at `settings.prox_rho`, grows on failure).
+    rho_rel: f64,
+    /// `rho_rel` of the current factorisation (0 when `H` itself was factored).
+    factor_rho_rel: f64,
 }
 
 /// Outcome of an attempt to add a violated constraint.
@@ -171,6 +183,7 @@ impl ActiveSet {
     /// A back-end with the given settings (rejected if out of range).
     pub fn with_settings(n: usize, m: usize, settings: ActiveSetSettings) -> Result<Self, QpError> {
         settings.check()?;
+        let prox_rho = settings.prox_rho;
         let max_iter = if settings.max_iter == 0 {
             5 * (n + m) + 50
         } else {
@@ -181,6 +194,7 @@ impl ActiveSet {
             m,
             settings,
             max_iter,
+            rho_rel: prox_rho,
             sol: QpSolution::new(n, m),
             chol: DMatrix::zeros(n, n),
             h_key: DMatrix::zeros(n, n),
@@ -190,6 +204,7 @@ impl ActiveSet {
             v: DVector::zeros(n),
             x: DVector::zeros(n),
             xk: DVector::zeros(n),
+            xprev: DVector::zeros(n),
             ax: DVector::zeros(m),
             work: DVector::zeros(n),
             aty: DVector::zeros(n),
@@ -202,7 +217,11 @@ impl ActiveSet {
             gram: GramLdl::new(n + 1),
             cbuf: vec![0.0; n + 1],
             warm: Vec::with_capacity(n + 1),
+            cand: Vec::with_capacity(n + 1),
+            gbuf: DMatrix::zeros(n + 1, n + 1),
             has_warm_x: false,
+            prox_count: 0,
+            factor_rho_rel: 0.0,
         })
     }
 
@@ -213,21 +232,31 @@ impl ActiveSet {
 
     /// Factor `H` (symmetric part), or `H + ρI` when `H` is semidefinite; reuse when unchanged.
     fn factor(&mut self, h: &DMatrix<f64>) -> bool {
-        if self.factor_ok && self.h_key == *h {
+        let same_rho = self.factor_rho_rel == 0.0 || self.factor_rho_rel == self.rho_rel;
+        if self.factor_ok && same_rho && self.h_key == *h {
             return true;
         }
         self.factor_ok = false;
-        self.load_sym(h);
         self.rho = 0.0;
-        if !cholesky_in_place(&mut self.chol, 0.0, self.settings.chol_tol) {
+        // A semidefinite H seen before goes straight to the regularised factorisation.
+        let plain = self.factor_rho_rel == 0.0 || self.h_key != *h;
+        if plain {
             self.load_sym(h);
-            let max_diag = (0..self.n).map(|i| h[(i, i)].abs()).fold(1.0, f64::max);
-            self.rho = self.settings.prox_rho * max_diag;
-            if !cholesky_in_place(&mut self.chol, self.rho, 0.0) {
-                return false;
+            if cholesky_in_place(&mut self.chol, 0.0, self.settings.chol_tol) {
+                self.h_key.copy_from(h);
+                self.factor_rho_rel = 0.0;
+                self.factor_ok = true;
+                return true;
             }
         }
+        self.load_sym(h);
+        let max_diag = (0..self.n).map(|i| h[(i, i)].abs()).fold(1.0, f64::max);
+        self.rho = self.rho_rel * max_diag;
+        if !cholesky_in_place(&mut self.chol, self.rho, 0.0) {
+            return false;
+        }
         self.h_key.copy_from(h);
+        self.factor_rho_rel = self.rho_rel;
         self.factor_ok = true;
         true
     }
@@ -259,21 +288,27 @@ impl ActiveSet {
         }
     }
 
-    /// Write `L⁻¹ c_k` into column `slot` of `normals`; return its squared norm.
-    fn compute_normal(&mut self, p: &QpProblem, k: usize, slot: usize) -> f64 {
+    /// Write `c_k` (a unit vector for a bound, row `k - n` of `A` otherwise) into column
+    /// `slot` of `normals`; return the index of its first nonzero.
+    fn load_normal(&mut self, p: &QpProblem, k: usize, slot: usize) -> usize {
         let n = self.n;
         let mut col = self.normals.column_mut(slot);
-        let first = if k < n {
+        if k < n {
             col.fill(0.0);
             col[k] = 1.0;
             k
         } else {
-            let r = k - n;
-            for j in 0..n {
-                col[j] = p.a[(r, j)];
+            for (j, cj) in col.iter_mut().enumerate() {
+                *cj = p.a[(k - n, j)];
             }
             0
-        };
+        }
+    }
+
+    /// Write `L⁻¹ c_k` into column `slot` of `normals`; return its squared norm.
+    fn compute_normal(&mut self, p: &QpProblem, k: usize, slot: usize) -> f64 {
+        let first = self.load_normal(p, k, slot);
+        let mut col = self.normals.column_mut(slot);
         forward_solve(&self.chol, col.as_mut_slice(), first);
         let s = col.as_slice();
         dot(s, s)
@@ -307,16 +342,7 @@ impl ActiveSet {
         };
         match self.gram.append(&mut self.cbuf[..q + 1], nn, tol) {
             Append::Added(_) => {
-                let d = self.dual_rhs(p, k, sign, slot);
-                self.ws.push(Entry {
-                    con: k,
-                    sign,
-                    eq,
-                    slot,
-                    d,
-                });
-                self.lam.push(lam0);
-                self.in_ws[k] = true;
+                self.push_entry(p, k, sign, eq, slot, lam0);
                 true
             }
             Append::Dependent => {
@@ -324,6 +350,20 @@ impl ActiveSet {
                 false
             }
         }
+    }
+
+    /// Record a constraint whose row was just appended to the Gram factorisation.
+    fn push_entry(&mut self, p: &QpProblem, k: usize, sign: f64, eq: bool, slot: usize, lam0: f64) {
+        let d = self.dual_rhs(p, k, sign, slot);
+        self.ws.push(Entry {
+            con: k,
+            sign,
+            eq,
+            slot,
+            d,
+        });
+        self.lam.push(lam0);
+        self.in_ws[k] = true;
     }
 
     /// Remove working-set member `pos`.
@@ -395,9 +435,6 @@ impl ActiveSet {
                 let r = e.sign * (self.value(e.con) - b);
                 worst = worst.max(r.abs() / b.abs().max(1.0));
                 self.lam_star[i] = r;
-            }
-            if std::env::var("QPDBG").is_ok() {
-                eprintln!("refine pass {_pass} worst {worst:e} q {q}");
             }
             if worst <= 1e-3 * self.settings.primal_tol {
                 return;
@@ -522,16 +559,18 @@ impl ActiveSet {
 
     /// Empty the working set, then seed it with the equalities and the warm-start guess.
     fn seed_working_set(&mut self, p: &QpProblem) {
+        let n = self.n;
         self.ws.clear();
         self.lam.clear();
         self.gram.clear();
-        self.free_slots.clear();
-        self.free_slots.extend((0..=self.n).rev());
         self.in_ws.fill(false);
-        for k in 0..self.n + self.m {
+        // Candidates: the equalities, then the previous active inequalities (disjoint sets,
+        // no duplicates); at most n + 1, one normal slot each — more cannot be independent.
+        self.cand.clear();
+        for k in 0..n + self.m {
             let (lo, hi) = self.limits(p, k);
-            if lo == hi && !self.in_ws[k] {
-                let _ = self.try_add(p, k, 1.0, true, 0.0);
+            if lo == hi && self.cand.len() <= n {
+                self.cand.push((k, 1.0, true));
             }
         }
         for w in 0..self.warm.len() {
@@ -542,8 +581,35 @@ impl ActiveSet {
             } else {
                 lo.is_finite()
             };
-            if side_ok && lo != hi && !self.in_ws[k] {
-                let _ = self.try_add(p, k, sign, false, 0.0);
+            if side_ok && lo != hi && self.cand.len() <= n {
+                self.cand.push((k, sign, false));
+            }
+        }
+        let c = self.cand.len();
+        for i in 0..c {
+            let k = self.cand[i].0;
+            self.compute_normal(p, k, i);
+        }
+        // All Gram entries of the candidates at once: one gemm (matrixmultiply's SIMD kernels)
+        // instead of c²/2 separate dot products. Xᵀ is a strided view of the same columns.
+        gram_matrix(&self.normals, c, &mut self.gbuf);
+        self.free_slots.clear();
+        self.free_slots.extend((c..=n).rev());
+        for i in 0..c {
+            let (k, sign, eq) = self.cand[i];
+            let q = self.ws.len();
+            for (a, e) in self.ws.iter().enumerate() {
+                self.cbuf[a] = sign * e.sign * self.gbuf[(e.slot, i)];
+            }
+            let tol = if q == n {
+                f64::INFINITY
+            } else {
+                self.settings.dependency_tol
+            };
+            let nn = self.gbuf[(i, i)];
+            match self.gram.append(&mut self.cbuf[..q + 1], nn, tol) {
+                Append::Added(_) => self.push_entry(p, k, sign, eq, i, 0.0),
+                Append::Dependent => self.free_slots.push(i),
             }
         }
     }
@@ -622,12 +688,71 @@ impl ActiveSet {
         }
     }
 
+    /// Proximal-point iterations for semidefinite `H` (same factorisation of `H + ρI`),
+    /// accelerated with Nesterov/FISTA momentum on the centre; the momentum restarts whenever
+    /// the working set changes or the residual grows, so a changing active set stays safe.
+    fn proximal_loop(&mut self, p: &QpProblem, iters: &mut usize) -> QpStatus {
+        let mut t = 1.0_f64;
+        let mut last = f64::INFINITY;
+        self.xprev.copy_from(&self.x);
+        for _ in 0..self.settings.max_prox_iter {
+            let st = self.stationarity(p);
+            if st <= self.settings.kkt_tol {
+                return QpStatus::Optimal;
+            }
+            if st > last {
+                t = 1.0;
+            }
+            let t_next = 0.5 * (1.0 + (1.0 + 4.0 * t * t).sqrt());
+            let beta = (t - 1.0) / t_next;
+            t = t_next;
+            last = st;
+            // centre = x + β (x − x_prev)
+            self.xk.copy_from(&self.x);
+            self.xk *= 1.0 + beta;
+            self.xk.axpy(-beta, &self.xprev, 1.0);
+            self.xprev.copy_from(&self.x);
+            self.geff.copy_from(&p.g);
+            self.geff.axpy(-self.rho, &self.xk, 1.0);
+            self.refresh_linear_term(p);
+            let before = *iters;
+            self.prox_count += 1;
+            let status = self.iterate(p, iters);
+            if status != QpStatus::Optimal {
+                return status;
+            }
+            if *iters != before {
+                t = 1.0;
+            }
+        }
+        if self.stationarity(p) <= self.settings.kkt_tol {
+            QpStatus::Optimal
+        } else {
+            QpStatus::IterationLimit
+        }
+    }
+
     /// The solve proper, after validation.
     fn run(&mut self, p: &QpProblem) -> QpStatus {
+        loop {
+            let (status, iters) = self.attempt(p);
+            // A proximal solve that lost accuracy is retried with a 100x larger (better
+            // conditioned, slower converging) ρ; the larger ρ is kept for the next solves.
+            if status == QpStatus::NumericalFailure && self.rho > 0.0 && self.rho_rel < 1e-2 {
+                self.rho_rel *= 100.0;
+                continue;
+            }
+            self.finish(status, iters);
+            return status;
+        }
+    }
+
+    /// One solve with the current regularisation.
+    fn attempt(&mut self, p: &QpProblem) -> (QpStatus, usize) {
         let mut iters = 0;
+        self.prox_count = 0;
         if !self.factor(&p.h) {
-            self.finish(QpStatus::NumericalFailure, 0);
-            return QpStatus::NumericalFailure;
+            return (QpStatus::NumericalFailure, 0);
         }
         self.geff.copy_from(&p.g);
         if self.rho > 0.0 {
@@ -642,27 +767,32 @@ impl ActiveSet {
         forward_solve(&self.chol, self.v.as_mut_slice(), 0);
         self.seed_working_set(p);
         let mut status = self.iterate(p, &mut iters);
-        let mut prox = 0;
-        while status == QpStatus::Optimal && self.rho > 0.0 {
-            if self.stationarity(p) <= self.settings.kkt_tol {
-                break;
-            }
-            prox += 1;
-            if prox > self.settings.max_prox_iter {
-                status = QpStatus::IterationLimit;
-                break;
-            }
-            self.xk.copy_from(&self.x);
-            self.geff.copy_from(&p.g);
-            self.geff.axpy(-self.rho, &self.xk, 1.0);
-            self.refresh_linear_term(p);
-            status = self.iterate(p, &mut iters);
+        if status == QpStatus::Optimal && self.rho > 0.0 {
+            status = self.proximal_loop(p, &mut iters);
         }
-        if status == QpStatus::Optimal && self.stationarity(p) > 10.0 * self.settings.kkt_tol {
+        if status == QpStatus::Optimal
+            && (self.stationarity(p) > 10.0 * self.settings.kkt_tol
+                || self.primal_violation(p) > 10.0 * self.settings.primal_tol)
+        {
             status = QpStatus::NumericalFailure;
         }
-        self.finish(status, iters);
-        status
+        (status, iters + self.prox_count)
+    }
+
+    /// Largest violation of any constraint (working set included), relative to its bound.
+    fn primal_violation(&mut self, p: &QpProblem) -> f64 {
+        if self.m > 0 {
+            self.ax.gemv(1.0, &p.a, &self.x, 0.0);
+        }
+        let mut worst = 0.0_f64;
+        for k in 0..self.n + self.m {
+            let (lo, hi) = self.limits(p, k);
+            let val = self.value(k);
+            worst = worst
+                .max((val - hi) / hi.abs().max(1.0))
+                .max((lo - val) / lo.abs().max(1.0));
+        }
+        worst
     }
 }
 
@@ -687,5 +817,6 @@ impl QpBackend for ActiveSet {
         self.warm.clear();
         self.has_warm_x = false;
         self.factor_ok = false;
+        self.rho_rel = self.settings.prox_rho;
     }
 }
