@@ -180,6 +180,7 @@ fn ehqp_equals_ihqp_on_equality_only_stacks() {
             .unwrap()
             .clone();
         let (ci, ce) = (level_costs(&stack, &x_i), level_costs(&stack, &x_e));
+
         for (i, (a, e)) in ci.iter().zip(&ce).enumerate() {
             assert!(
                 (a - e).abs() <= 1e-6 * e.abs().max(1.0),

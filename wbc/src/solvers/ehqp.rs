@@ -8,8 +8,8 @@
 //! N_i = N_{i−1} (I − Ā⁺ Ā)
 //! ```
 //!
-//! `Ā⁺ = Āᵀ(ĀĀᵀ + μ²I)⁻¹` (computed through the SVD; `μ = 0` gives the Moore–Penrose inverse
-//! with singular values below `1e-12·σ_max` treated as zero). Equality constraints form a first
+//! `Ā⁺ = Āᵀ(ĀĀᵀ + μ²I)⁻¹` (computed by one-sided Jacobi; `μ = 0` gives the Moore–Penrose inverse
+//! with singular values below `1e-10·‖A_i‖_F` treated as zero). Equality constraints form a first
 //! level of their own; inequality constraints and linear terms are refused (use iHQP).
 
 use nalgebra::{DMatrix, DVector};
@@ -17,6 +17,12 @@ use nalgebra::{DMatrix, DVector};
 use crate::constraints::ConstraintNode;
 use crate::error::WbcError;
 use crate::stack::AutoStack;
+
+/// Sweeps of one-sided Jacobi before giving up on further orthogonalisation.
+const MAX_SWEEPS: usize = 60;
+
+/// Singular values below `RANK_TOL · ‖A_i‖_F` count as zero (rank decisions).
+const RANK_TOL: f64 = 1e-10;
 
 /// Rows `A`, `b` of one level.
 type Rows = (DMatrix<f64>, DVector<f64>);
@@ -84,30 +90,19 @@ impl EHqp {
         null: &mut DMatrix<f64>,
     ) {
         let a_bar = a * &*null;
-        let pinv = self.pseudo_inverse(&a_bar);
+        // Singular values are judged against the level's own scale, not A N's: once the
+        // levels above use every direction, A N is round-off and must count as zero.
+        let scale = a.norm().max(f64::MIN_POSITIVE);
+        let pinv = self.pseudo_inverse(&a_bar, RANK_TOL * scale);
         let dx = &*null * (&pinv * (b - a * &*x));
         *x += dx;
         let n = null.nrows();
         *null = &*null * (DMatrix::identity(n, n) - &pinv * &a_bar);
     }
 
-    /// `Āᵀ(ĀĀᵀ + μ²I)⁻¹` through the SVD `Ā = U Σ Vᵀ`: `V diag(σ/(σ² + μ²)) Uᵀ`.
-    fn pseudo_inverse(&self, a: &DMatrix<f64>) -> DMatrix<f64> {
-        let svd = a.clone().svd(true, true);
-        let (u, vt) = (svd.u.as_ref(), svd.v_t.as_ref());
-        let (Some(u), Some(vt)) = (u, vt) else {
-            return DMatrix::zeros(a.ncols(), a.nrows());
-        };
-        let smax = svd.singular_values.max();
-        let mu2 = self.damping * self.damping;
-        let inv = svd.singular_values.map(|s| {
-            if s <= 1e-12 * smax.max(f64::MIN_POSITIVE) {
-                0.0
-            } else {
-                s / (s * s + mu2)
-            }
-        });
-        vt.transpose() * DMatrix::from_diagonal(&inv) * u.transpose()
+    /// `Āᵀ(ĀĀᵀ + μ²I)⁻¹`, singular values `≤ zero` dropped (see [`pseudo_inverse`]).
+    fn pseudo_inverse(&self, a: &DMatrix<f64>, zero: f64) -> DMatrix<f64> {
+        pseudo_inverse(a, zero, self.damping)
     }
 
     /// The equality constraints of the stack as one level, refusing inequalities.
@@ -141,5 +136,61 @@ impl EHqp {
         let a = DMatrix::from_fn(rows.len(), n, |i, j| rows[i].0[j]);
         let b = DVector::from_fn(rows.len(), |i, _| rows[i].1);
         Ok(Some((a, b)))
+    }
+}
+
+/// The damped pseudo-inverse `Mᵀ(MMᵀ + μ²I)⁻¹` of `m` by one-sided Jacobi (Hestenes).
+///
+/// Columns of `B = Mᵀ` are orthogonalised by plane rotations accumulated in `J`, so that
+/// `B J = W` has orthogonal columns `W_k` of norms `σ_k` and `M = J Σ Uᵀ` with `U_k = W_k/σ_k`.
+/// Then `M⁺_μ = Σ_k W_k J_kᵀ / (σ_k² + μ²)` over the `σ_k > zero`. Jacobi is used rather than
+/// nalgebra's bidiagonal SVD because the latter returned wrong singular values on
+/// rank-deficient wide matrices here (nalgebra 0.35: a rank-1 2x3 matrix, σ₁ off by 2%);
+/// Jacobi is accurate to round-off on exactly these matrices.
+fn pseudo_inverse(m: &DMatrix<f64>, zero: f64, damping: f64) -> DMatrix<f64> {
+    let mut w = m.transpose();
+    let k = w.ncols();
+    let mut j = DMatrix::<f64>::identity(k, k);
+    for _ in 0..MAX_SWEEPS {
+        let mut rotated = false;
+        for p in 0..k {
+            for q in p + 1..k {
+                let alpha = w.column(p).norm_squared();
+                let beta = w.column(q).norm_squared();
+                let gamma = w.column(p).dot(&w.column(q));
+                if gamma.abs() <= f64::EPSILON * (alpha * beta).sqrt() || gamma == 0.0 {
+                    continue;
+                }
+                rotated = true;
+                let zeta = (beta - alpha) / (2.0 * gamma);
+                let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
+                let c = 1.0 / (1.0 + t * t).sqrt();
+                let s = c * t;
+                rotate_columns(&mut w, p, q, c, s);
+                rotate_columns(&mut j, p, q, c, s);
+            }
+        }
+        if !rotated {
+            break;
+        }
+    }
+    let mu2 = damping * damping;
+    let mut pinv = DMatrix::zeros(m.ncols(), m.nrows());
+    for col in 0..k {
+        let sigma = w.column(col).norm();
+        if sigma > zero {
+            let scale = 1.0 / (sigma * sigma + mu2);
+            pinv.ger(scale, &w.column(col), &j.column(col), 1.0);
+        }
+    }
+    pinv
+}
+
+/// Columns `(p, q) ← (c·p − s·q, s·p + c·q)`.
+fn rotate_columns(m: &mut DMatrix<f64>, p: usize, q: usize, c: f64, s: f64) {
+    for r in 0..m.nrows() {
+        let (a, b) = (m[(r, p)], m[(r, q)]);
+        m[(r, p)] = c * a - s * b;
+        m[(r, q)] = s * a + c * b;
     }
 }

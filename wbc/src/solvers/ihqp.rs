@@ -11,6 +11,12 @@
 //! where `x*_{i−1}` is the previous level's solution (it satisfies every `A_j x = A_j x*_j`
 //! above it, so keeping it is the same as keeping each level's own optimum). Each level has a
 //! back-end of its own, so each warm-starts from its own previous control step.
+//!
+//! The kept rows `A_j` of all levels above are usually linearly dependent (a level may have
+//! more rows than `x` has entries, and levels share directions). They are handed to the
+//! back-end as an orthonormal basis of their row space instead (Gram–Schmidt with
+//! re-orthogonalisation; a row whose remainder is below `1e-9` of its norm adds nothing):
+//! the same set of `x`, at most `n` independent, well-conditioned equality rows.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -35,6 +41,10 @@ struct Level {
     status: Option<QpStatus>,
 }
 
+/// A row adds a direction to the kept row space when its remainder exceeds this fraction of
+/// its norm.
+const DEPENDENCY_TOL: f64 = 1e-9;
+
 /// The inequality hierarchical QP solver of a stack.
 pub struct IHqp {
     stack: AutoStack,
@@ -42,6 +52,10 @@ pub struct IHqp {
     levels: Vec<Level>,
     x: DVector<f64>,
     solved_levels: usize,
+    /// Orthonormal basis (columns `0..rank`) of the rows of the levels solved so far.
+    basis: DMatrix<f64>,
+    rank: usize,
+    remainder: DVector<f64>,
 }
 
 /// Rows of general constraints (bounds excluded) among `leaves`.
@@ -78,7 +92,7 @@ impl IHqp {
         let mut rows_above = 0;
         for (i, task) in stack.levels().iter().enumerate() {
             let constraints = stack.level_constraints(i);
-            let m = general_rows(&constraints) + rows_above;
+            let m = general_rows(&constraints) + rows_above.min(n);
             let rows = task.rows();
             levels.push(Level {
                 backend: factory(n, m),
@@ -96,6 +110,9 @@ impl IHqp {
             levels,
             x: DVector::zeros(n),
             solved_levels: 0,
+            basis: DMatrix::zeros(n, n),
+            rank: 0,
+            remainder: DVector::zeros(n),
         })
     }
 
@@ -111,6 +128,7 @@ impl IHqp {
     /// holds the solution of the levels above `i`, which satisfies every constraint.
     pub fn solve(&mut self) -> Result<&DVector<f64>, WbcError> {
         self.solved_levels = 0;
+        self.rank = 0;
         for l in &mut self.levels {
             l.status = None;
         }
@@ -137,6 +155,7 @@ impl IHqp {
                 });
             }
             self.solved_levels = i + 1;
+            self.absorb_rows(i);
         }
         Ok(&self.x)
     }
@@ -197,15 +216,52 @@ impl IHqp {
                 }
             }
         }
-        // The optimum of every level above: A_j x = A_j x*_{i-1}, an equality (l = u).
-        for task in &stack.levels()[..i] {
-            task.with_output(|o| {
-                let r = o.b.len();
-                p.a.rows_mut(row, r).copy_from(&o.a);
-                p.l.rows_mut(row, r).gemv(1.0, &o.a, x_above, 0.0);
-                p.u.rows_mut(row, r).copy_from(&p.l.rows(row, r));
-                row += r;
-            });
+        // The optimum of every level above, as orthonormal rows q_k: q_kᵀ x = q_kᵀ x*_{i-1}.
+        for k in 0..self.rank {
+            let q = self.basis.column(k);
+            p.a.row_mut(row).tr_copy_from(&q);
+            let value = q.dot(x_above);
+            p.l[row] = value;
+            p.u[row] = value;
+            row += 1;
         }
+        // Rows kept for directions the levels above did not use: inert.
+        for r in row..p.m() {
+            p.a.row_mut(r).fill(0.0);
+            p.l[r] = f64::NEG_INFINITY;
+            p.u[r] = f64::INFINITY;
+        }
+    }
+
+    /// Add the rows of level `i` to the orthonormal basis of the kept row space.
+    fn absorb_rows(&mut self, i: usize) {
+        let n = self.basis.nrows();
+        let (basis, rank, v) = (&mut self.basis, &mut self.rank, &mut self.remainder);
+        self.stack.levels()[i].with_output(|o| {
+            for r in 0..o.a.nrows() {
+                if *rank == n {
+                    return;
+                }
+                v.tr_copy_from(&o.a.row(r));
+                let norm = v.norm();
+                if norm == 0.0 {
+                    continue;
+                }
+                // Two passes of Gram–Schmidt: the second removes what round-off left.
+                for _ in 0..2 {
+                    for k in 0..*rank {
+                        let c = basis.column(k).dot(v);
+                        v.axpy(-c, &basis.column(k), 1.0);
+                    }
+                }
+                let rest = v.norm();
+                if rest > DEPENDENCY_TOL * norm {
+                    let mut q = basis.column_mut(*rank);
+                    q.copy_from(v);
+                    q /= rest;
+                    *rank += 1;
+                }
+            }
+        });
     }
 }
