@@ -302,12 +302,11 @@ fn the_hand_never_enters_an_obstacle_in_its_way() {
     hand_through_a_ball(ihqp_clarabel);
 }
 
-/// The same loop with the default `active_set` back-end. At step 66 level 1 (postural) is
-/// reported `Infeasible` although the level-0 optimum is feasible for it: the collision row
-/// is active and lies in the span of the level-0 rows kept as equalities (the hand position),
-/// a degenerate working set the back-end does not yet handle.
+/// The same loop with the default `active_set` back-end. Its level-1 (postural) QPs are
+/// degenerate: the level-0 optimum fixes the hand, the collision row and two velocity bounds
+/// are active there, and each of those rows lies in the span of the others plus the kept
+/// level-0 rows; the back-end must recognise them as implied, not as a conflict.
 #[test]
-#[ignore = "active_set declares a degenerate but feasible level infeasible (QP back-end issue)"]
 fn the_hand_never_enters_an_obstacle_in_its_way_active_set() {
     hand_through_a_ball(ihqp);
 }

@@ -15,16 +15,6 @@ pub struct GramLdl {
     w: Vec<f64>,
 }
 
-/// Outcome of trying to append a row to the factorisation.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Append {
-    /// Appended; the new pivot.
-    Added(f64),
-    /// The new row is (numerically) a combination of the working set: nothing changed, and
-    /// `r = D⁻¹ L⁻¹ c` is left in the caller's buffer for the dependency direction.
-    Dependent,
-}
-
 impl GramLdl {
     /// An empty factorisation with room for `cap` rows.
     pub fn new(cap: usize) -> Self {
@@ -40,11 +30,14 @@ impl GramLdl {
         self.q = 0;
     }
 
-    /// Append the row whose Gram entries with the current rows are `c[..q]` and whose squared
-    /// norm is `nn`. On return `c[..q]` holds `r = D⁻¹ L⁻¹ c` (the new row of `L`).
-    ///
-    /// The row counts as dependent when its pivot `nn - rᵀ D r` is below `tol · nn`.
-    pub fn append(&mut self, c: &mut [f64], nn: f64, tol: f64) -> Append {
+    /// Eliminate a candidate row against the current rows, without changing the
+    /// factorisation: `c[..q]` holds its Gram entries with the current rows on entry and
+    /// `r = D⁻¹ L⁻¹ c` (its row of `L`) on return; `nn` is its squared norm. Returns the pivot
+    /// `nn − rᵀ D r`, the squared distance of the row from the span of the current rows (NaN
+    /// when the data are not finite). The caller decides whether the row is independent and,
+    /// if so, appends it with [`GramLdl::push`]; otherwise `solve_unit_upper(r)` gives its
+    /// coefficients on the current rows.
+    pub fn eliminate(&self, c: &mut [f64], nn: f64) -> f64 {
         let q = self.q;
         // Forward solve with the unit lower factor, then scale by D⁻¹, accumulating the pivot.
         let mut pivot = nn;
@@ -57,16 +50,18 @@ impl GramLdl {
             pivot -= yj * rj;
             c[j] = rj;
         }
-        // Written so that a NaN pivot (or `tol = inf`, `nn = 0`) also counts as dependent.
-        if pivot.partial_cmp(&(tol * nn)) != Some(std::cmp::Ordering::Greater) {
-            return Append::Dependent;
-        }
-        for (j, &rj) in c.iter().enumerate().take(q) {
+        pivot
+    }
+
+    /// Append the row eliminated by [`GramLdl::eliminate`] (`r` its result, `pivot > 0`).
+    pub fn push(&mut self, r: &[f64], pivot: f64) {
+        let q = self.q;
+        debug_assert!(pivot > 0.0 && r.len() >= q);
+        for (j, &rj) in r.iter().enumerate().take(q) {
             self.ld[(q, j)] = rj;
         }
         self.ld[(q, q)] = pivot;
         self.q += 1;
-        Append::Added(pivot)
     }
 
     /// Solve `G x = b` in place (first `q` entries of `b`).
@@ -179,7 +174,9 @@ mod tests {
                 .collect();
             c.push(0.0);
             let nn = super::super::dense::dot(&rows[k], &rows[k]);
-            assert!(matches!(f.append(&mut c, nn, 1e-12), Append::Added(_)));
+            let pivot = f.eliminate(&mut c, nn);
+            assert!(pivot > 1e-12 * nn);
+            f.push(&c, pivot);
         }
         check(&f, &rows);
         f.remove(1);
@@ -191,12 +188,14 @@ mod tests {
         f.remove(0);
         rows.remove(0);
         check(&f, &rows);
-        // A duplicate is dependent.
+        // A duplicate has a zero pivot, and its coefficients pick out the row it copies.
         let mut c: Vec<f64> = rows
             .iter()
             .map(|r| super::super::dense::dot(r, &rows[0]))
             .collect();
         let nn = super::super::dense::dot(&rows[0], &rows[0]);
-        assert_eq!(f.append(&mut c, nn, 1e-10), Append::Dependent);
+        assert!(f.eliminate(&mut c, nn).abs() < 1e-12 * nn);
+        f.solve_unit_upper(&mut c);
+        assert!((c[0] - 1.0).abs() < 1e-10 && c[1..].iter().all(|v| v.abs() < 1e-10));
     }
 }

@@ -38,7 +38,7 @@ use nalgebra::{DMatrix, DVector};
 
 use super::backend::{ActiveSide, QpBackend, QpError, QpProblem, QpSolution, QpStatus};
 use dense::{backward_solve_transposed, cholesky_in_place, dot, forward_solve, gram_matrix};
-use gram::{Append, GramLdl};
+use gram::GramLdl;
 
 /// Tuning of the `active_set` back-end (the defaults suit problems scaled around 1).
 #[derive(Clone, Debug, PartialEq)]
@@ -50,7 +50,10 @@ pub struct ActiveSetSettings {
     /// A multiplier below `-dual_tol` is dual infeasible.
     pub dual_tol: f64,
     /// A constraint is dependent on the working set when its LDLᵀ pivot is below
-    /// `dependency_tol` times its squared transformed norm.
+    /// `dependency_tol` times its squared transformed norm `‖L⁻¹c‖²` *and* (that ratio also
+    /// shrinks with the conditioning of `H`, which has nothing to do with dependency) its
+    /// remainder in the original space, after removing its best combination of the working
+    /// set's rows, is below `√dependency_tol` of its scale (module docs, *Dependency*).
     pub dependency_tol: f64,
     /// Relative stationarity tolerance of the final check (and of the proximal iterations).
     pub kkt_tol: f64,
@@ -153,6 +156,22 @@ pub struct ActiveSet {
     in_ws: Vec<bool>,
     gram: GramLdl,
     cbuf: Vec<f64>,
+    /// Coefficients `β` of the last dependent candidate on the working set:
+    /// `sign·c_k ≈ Σ βᵢ sᵢ cᵢ` (valid when `beta_ready`).
+    beta: Vec<f64>,
+    beta_ready: bool,
+    /// `‖sign·c_k − Σ βᵢ sᵢ cᵢ‖∞` of `beta` in the original space, and the scale
+    /// `‖c_k‖∞ + Σ |βᵢ| ‖cᵢ‖∞` it is judged against.
+    dep_residual: f64,
+    dep_scale: f64,
+    /// `‖L⁻¹(sign·c_k − Σ βᵢ sᵢ cᵢ)‖²`: the candidate's LDLᵀ pivot, free of cancellation.
+    dep_pivot: f64,
+    /// Scratch of the coefficient refinement: the original-space remainder, and `L⁻¹` of it.
+    dres: DVector<f64>,
+    dres_t: Vec<f64>,
+    /// Constraints implied by the working set (see [`AddOutcome::Implied`]).
+    held: Vec<bool>,
+    held_list: Vec<usize>,
     /// Candidates of the initial working set: `(constraint, sign, equality)`.
     cand: Vec<(usize, f64, bool)>,
     /// Gram entries of the candidates.
@@ -171,8 +190,14 @@ pub struct ActiveSet {
 /// Outcome of an attempt to add a violated constraint.
 enum AddOutcome {
     Added,
+    /// Dependent on the working set and consistent with it: its violation is round-off in
+    /// `x`. It is held out of the violation search until the working set loses a member.
+    Implied,
     Infeasible,
 }
+
+/// Refinement passes of a dependent row's coefficients on the working set.
+const DEPENDENCY_REFINE_PASSES: usize = 3;
 
 impl ActiveSet {
     /// A back-end for problems with `n` variables and `m` general rows, default settings.
@@ -216,6 +241,15 @@ impl ActiveSet {
             in_ws: vec![false; n + m],
             gram: GramLdl::new(n + 1),
             cbuf: vec![0.0; n + 1],
+            beta: vec![0.0; n + 1],
+            beta_ready: false,
+            dep_residual: 0.0,
+            dep_scale: 0.0,
+            dep_pivot: 0.0,
+            dres: DVector::zeros(n),
+            dres_t: vec![0.0; n],
+            held: vec![false; n + m],
+            held_list: Vec::with_capacity(n + m),
             warm: Vec::with_capacity(n + 1),
             cand: Vec::with_capacity(n + 1),
             gbuf: DMatrix::zeros(n + 1, n + 1),
@@ -322,34 +356,166 @@ impl ActiveSet {
     }
 
     /// Try to append constraint `k` to the working set with multiplier `lam0`.
-    /// Returns `false` when it is dependent; `cbuf[..q]` then holds `D⁻¹L⁻¹c`.
+    /// Returns `false` when it is dependent; `beta[..q]` then holds its coefficients on the
+    /// working set and `dep_residual` how well they represent it.
     fn try_add(&mut self, p: &QpProblem, k: usize, sign: f64, eq: bool, lam0: f64) -> bool {
         let q = self.ws.len();
-        let Some(slot) = self.free_slots.pop() else {
-            return false;
-        };
+        // n + 1 slots, and a working set never exceeds n members (`independent_pivot`).
+        let slot = self
+            .free_slots
+            .pop()
+            .expect("a working set of at most n members leaves a normal slot free");
         let nn = self.compute_normal(p, k, slot);
         let t = self.normals.column(slot);
         for (i, e) in self.ws.iter().enumerate() {
             let ti = self.normals.column(e.slot);
             self.cbuf[i] = sign * e.sign * dot(ti.as_slice(), t.as_slice());
         }
-        // n independent rows already span the space: anything more is dependent.
-        let tol = if q == self.n {
-            f64::INFINITY
+        let pivot = self.gram.eliminate(&mut self.cbuf[..q], nn);
+        self.beta_ready = false;
+        if let Some(pivot) = self.independent_pivot(p, k, sign, nn, pivot) {
+            self.gram.push(&self.cbuf[..q], pivot);
+            self.push_entry(p, k, sign, eq, slot, lam0);
+            return true;
+        }
+        self.free_slots.push(slot);
+        if !self.beta_ready {
+            self.dependency_coefficients(p, k, sign);
+        }
+        false
+    }
+
+    /// The pivot with which the candidate `k` (side `sign`), eliminated into `cbuf[..q]`
+    /// with `pivot` (`nn = ‖L⁻¹c‖²`), joins the working set, or `None` if it is dependent.
+    ///
+    /// The pivot relative to `nn` is `sin²` of the angle between `L⁻¹c` and the working set's
+    /// transformed normals. That angle also closes when `H` is ill conditioned (an iHQP level
+    /// with `ε‖x‖²` regularisation has `cond(H)` near `1e10`: rows orthonormal in `x` can have
+    /// `pivot/nn ≈ 1e-12`), and the pivot, computed as `nn − rᵀDr`, then carries a round-off
+    /// of order `ε·nn` comparable to itself. So a small ratio alone does not make a row
+    /// dependent: below `dependency_tol` the row is judged in the original space, where `H`
+    /// plays no part, and an independent row joins with its pivot recomputed as `‖L⁻¹ρ‖²`
+    /// from its remainder `ρ` (no cancellation; the factor is then exact for the Gram matrix
+    /// with this row's diagonal entry moved by less than its own round-off).
+    fn independent_pivot(
+        &mut self,
+        p: &QpProblem,
+        k: usize,
+        sign: f64,
+        nn: f64,
+        pivot: f64,
+    ) -> Option<f64> {
+        if self.ws.len() == self.n {
+            // n independent rows span the space: whatever the pivot says is round-off.
+            return None;
+        }
+        if pivot > self.settings.dependency_tol * nn {
+            return Some(pivot);
+        }
+        self.dependency_coefficients(p, k, sign);
+        let spanned = self.dep_residual <= self.settings.dependency_tol.sqrt() * self.dep_scale;
+        // Written so that a NaN also counts as dependent.
+        let positive = self.dep_pivot.partial_cmp(&0.0) == Some(std::cmp::Ordering::Greater);
+        (!spanned && positive).then_some(self.dep_pivot)
+    }
+
+    /// `out += alpha · c_k` in the original space (`c_k` a unit vector for a bound, row
+    /// `k − n` of `A` otherwise); returns `‖c_k‖∞`.
+    fn add_row(n: usize, p: &QpProblem, k: usize, alpha: f64, out: &mut DVector<f64>) -> f64 {
+        if k < n {
+            out[k] += alpha;
+            1.0
         } else {
-            self.settings.dependency_tol
-        };
-        match self.gram.append(&mut self.cbuf[..q + 1], nn, tol) {
-            Append::Added(_) => {
-                self.push_entry(p, k, sign, eq, slot, lam0);
-                true
+            let row = p.a.row(k - n);
+            out.axpy(alpha, &row.transpose(), 1.0);
+            row.amax()
+        }
+    }
+
+    /// Coefficients `β` of the candidate `k` (side `sign`, eliminated into `cbuf[..q]`) on
+    /// the working set: `β = G⁻¹ (sᵢ tᵢᵀ sign·t)`, refined with remainders computed in the
+    /// original space. `G = C_W H⁻¹ C_Wᵀ` has the condition of `H` times that of the rows
+    /// squared, so the plain solve can get the signs of `β` (which decide the dual step and
+    /// infeasibility) wrong; refinement restores them while `ε·cond(G) < 1`.
+    fn dependency_coefficients(&mut self, p: &QpProblem, k: usize, sign: f64) {
+        let (n, q) = (self.n, self.ws.len());
+        self.beta[..q].copy_from_slice(&self.cbuf[..q]);
+        self.gram.solve_unit_upper(&mut self.beta[..q]);
+        for pass in 0..=DEPENDENCY_REFINE_PASSES {
+            // Remainder sign·c_k − Σ βᵢ sᵢ cᵢ and its scale.
+            self.dres.fill(0.0);
+            let mut scale = Self::add_row(n, p, k, sign, &mut self.dres);
+            for i in 0..q {
+                let e = self.ws[i];
+                let b = self.beta[i];
+                scale += b.abs() * Self::add_row(n, p, e.con, -b * e.sign, &mut self.dres);
             }
-            Append::Dependent => {
-                self.free_slots.push(slot);
-                false
+            self.dep_residual = self.dres.amax();
+            self.dep_scale = scale;
+            self.dres_t.copy_from_slice(self.dres.as_slice());
+            forward_solve(&self.chol, &mut self.dres_t, 0);
+            self.dep_pivot = dot(&self.dres_t, &self.dres_t);
+            if pass == DEPENDENCY_REFINE_PASSES || self.dep_residual <= 4.0 * f64::EPSILON * scale {
+                break;
+            }
+            // Correction: δβ = G⁻¹ (sᵢ tᵢᵀ L⁻¹ remainder).
+            for i in 0..q {
+                let e = self.ws[i];
+                self.lam_star[i] =
+                    e.sign * dot(self.normals.column(e.slot).as_slice(), &self.dres_t);
+            }
+            self.gram.solve(&mut self.lam_star[..q]);
+            for i in 0..q {
+                self.beta[i] += self.lam_star[i];
             }
         }
+        self.beta_ready = true;
+    }
+
+    /// Whether the dependent candidate `k` (side `sign`, coefficients in `beta`) is implied by
+    /// the working set to within the primal tolerance.
+    ///
+    /// With `sign·c_k = Σ βᵢ sᵢ cᵢ` and the members at their bounds `bᵢ`, the working set fixes
+    /// `sign·c_k x = Σ βᵢ sᵢ bᵢ`: the candidate's violation at any point of the working set
+    /// is the gap `Σ βᵢ sᵢ bᵢ − sign·b_k`, computed here from the bounds alone. A violation
+    /// seen at `x` while the gap is within tolerance is round-off in `x` (the working set
+    /// holds only to the accuracy of the Gram solve); a gap beyond it is a real conflict.
+    fn implied_by_working_set(&self, p: &QpProblem, k: usize, sign: f64) -> bool {
+        // Only a row that the working set's rows represent (dependent in the original space,
+        // not merely in the metric of H⁻¹) has its value fixed by them.
+        if self.dep_residual > self.settings.dependency_tol.sqrt() * self.dep_scale {
+            return false;
+        }
+        let (lo, hi) = self.limits(p, k);
+        let bk = if sign > 0.0 { hi } else { lo };
+        let mut implied = 0.0;
+        let mut scale = bk.abs().max(1.0);
+        for (e, &b) in self.ws.iter().zip(&self.beta) {
+            let (lo, hi) = self.limits(p, e.con);
+            let bi = if e.sign > 0.0 { hi } else { lo };
+            let term = b * e.sign * bi;
+            implied += term;
+            scale = scale.max(term.abs());
+        }
+        // What the imperfect representation (remainder r) can add: |rᵀx| ≤ ‖r‖∞ ‖x‖₁.
+        let slack = self.dep_residual * self.x.lp_norm(1);
+        implied - sign * bk <= self.settings.primal_tol * scale + slack
+    }
+
+    /// Hold the implied constraint `k` out of the violation search.
+    fn hold(&mut self, k: usize) {
+        if !self.held[k] {
+            self.held[k] = true;
+            self.held_list.push(k);
+        }
+    }
+
+    /// Release every held constraint (the working set they were implied by has changed).
+    fn release_held(&mut self) {
+        for &k in &self.held_list {
+            self.held[k] = false;
+        }
+        self.held_list.clear();
     }
 
     /// Record a constraint whose row was just appended to the Gram factorisation.
@@ -373,6 +539,8 @@ impl ActiveSet {
         self.gram.remove(pos);
         self.free_slots.push(e.slot);
         self.in_ws[e.con] = false;
+        // What the smaller working set implies is less: re-examine the held constraints.
+        self.release_held();
     }
 
     /// `x = L⁻ᵀ(u − v)` with `u = −Σ λᵢ sᵢ tᵢ`.
@@ -398,7 +566,7 @@ impl ActiveSet {
         let mut best: Option<(usize, f64, bool)> = None;
         let mut worst = 0.0;
         for k in 0..self.n + self.m {
-            if self.in_ws[k] {
+            if self.in_ws[k] || self.held[k] {
                 continue;
             }
             let (lo, hi) = self.limits(p, k);
@@ -418,11 +586,24 @@ impl ActiveSet {
         best
     }
 
-    /// Iterative refinement of the multipliers on the working set, so that the active
-    /// constraints hold to working precision in the original space (the Gram matrix squares
-    /// the condition number; a few cheap passes win back the lost digits).
+    /// Iterative refinement of `(x, λ)` on the working set, until the active constraints hold
+    /// to working precision in the original space.
+    ///
+    /// `x = L⁻ᵀ(u − v)` is computed in the transformed space, where `u` and `v = L⁻¹g` can be
+    /// large and nearly cancel when `H` is ill conditioned (`‖L⁻¹‖` large): then `x` carries
+    /// an error of about `ε·‖u‖·‖L⁻ᵀ‖` whatever the accuracy of `λ`, and correcting `λ` alone
+    /// cannot remove it. Each pass therefore solves the working set's KKT system for a
+    /// correction of both, from residuals computed in the original space (Newton's method on
+    /// the equality-constrained QP, with the factorisations at hand):
+    ///
+    /// ```text
+    /// r₁ = H̃x + g̃ + C_sᵀλ,   r₂ = C_s x − s∘b,   w = L⁻¹r₁,
+    /// δλ = G⁻¹(r₂ − C_s L⁻ᵀ w),   δx = −L⁻ᵀ(w + L⁻¹C_sᵀ δλ),
+    /// ```
+    ///
+    /// with `H̃ = H + ρI`, `g̃ = geff` (the problem being solved), `C_s` the signed rows.
     fn refine(&mut self, p: &QpProblem) {
-        let q = self.ws.len();
+        let (n, q) = (self.n, self.ws.len());
         if q == 0 {
             return;
         }
@@ -439,11 +620,32 @@ impl ActiveSet {
             if worst <= 1e-3 * self.settings.primal_tol {
                 return;
             }
-            self.gram.solve(&mut self.lam_star[..q]);
+            // w = L⁻¹ r₁ (the symmetric part of H is the one factored).
+            self.work.gemv(0.5, &p.h, &self.x, 0.0);
+            self.work.gemv_tr(0.5, &p.h, &self.x, 1.0);
+            self.work.axpy(self.rho, &self.x, 1.0);
+            self.work += &self.geff;
             for i in 0..q {
-                self.lam[i] += self.lam_star[i];
+                let e = self.ws[i];
+                Self::add_row(n, p, e.con, self.lam[i] * e.sign, &mut self.work);
             }
-            self.primal_from_dual();
+            forward_solve(&self.chol, self.work.as_mut_slice(), 0);
+            // δλ = G⁻¹(r₂ − (sᵢ tᵢᵀ w)ᵢ)
+            for i in 0..q {
+                let e = self.ws[i];
+                let tw = dot(self.normals.column(e.slot).as_slice(), self.work.as_slice());
+                self.lam_star[i] -= e.sign * tw;
+            }
+            self.gram.solve(&mut self.lam_star[..q]);
+            // δx = −L⁻ᵀ(w + Σ δλᵢ sᵢ tᵢ)
+            for i in 0..q {
+                let e = self.ws[i];
+                self.lam[i] += self.lam_star[i];
+                self.work
+                    .axpy(self.lam_star[i] * e.sign, &self.normals.column(e.slot), 1.0);
+            }
+            backward_solve_transposed(&self.chol, &mut self.work);
+            self.x -= &self.work;
             if self.m > 0 {
                 self.ax.gemv(1.0, &p.a, &self.x, 0.0);
             }
@@ -469,13 +671,19 @@ impl ActiveSet {
             if *iters > self.max_iter {
                 return AddOutcome::Infeasible;
             }
-            // Direction: Δλ_W = −G⁻¹ c, Δλ_k = 1 (keeps u fixed, decreases the dual objective).
+            // A consistent dependent constraint must neither be swapped in for a member (a
+            // degenerate step that can cycle) nor, when no member can leave, make the problem
+            // infeasible.
+            if self.implied_by_working_set(p, k, sign) {
+                self.hold(k);
+                return AddOutcome::Implied;
+            }
+            // Direction: Δλ_W = −β, Δλ_k = 1 (keeps u fixed, decreases the dual objective).
             let q = self.ws.len();
-            self.gram.solve_unit_upper(&mut self.cbuf[..q]);
             let mut step = f64::INFINITY;
             let mut block = None;
             for i in 0..q {
-                let dir = -self.cbuf[i];
+                let dir = -self.beta[i];
                 if !self.ws[i].eq && dir < 0.0 {
                     let t = self.lam[i] / -dir;
                     if t < step {
@@ -484,11 +692,12 @@ impl ActiveSet {
                     }
                 }
             }
+            // No member can leave: Farkas' certificate (the gap above, beyond tolerance).
             let Some(b) = block else {
                 return AddOutcome::Infeasible;
             };
             for i in 0..q {
-                self.lam[i] -= step * self.cbuf[i];
+                self.lam[i] -= step * self.beta[i];
             }
             lam_k += step;
             self.lam[b] = 0.0;
@@ -528,12 +737,15 @@ impl ActiveSet {
                 None => return QpStatus::Optimal,
                 Some((k, sign, eq)) => {
                     *iters += 1;
-                    if let AddOutcome::Infeasible = self.add_violated(p, k, sign, eq, iters) {
-                        return if *iters > self.max_iter {
-                            QpStatus::IterationLimit
-                        } else {
-                            QpStatus::Infeasible
-                        };
+                    match self.add_violated(p, k, sign, eq, iters) {
+                        AddOutcome::Added | AddOutcome::Implied => {}
+                        AddOutcome::Infeasible => {
+                            return if *iters > self.max_iter {
+                                QpStatus::IterationLimit
+                            } else {
+                                QpStatus::Infeasible
+                            };
+                        }
                     }
                 }
             }
@@ -564,6 +776,7 @@ impl ActiveSet {
         self.lam.clear();
         self.gram.clear();
         self.in_ws.fill(false);
+        self.release_held();
         // Candidates: the equalities, then the previous active inequalities (disjoint sets,
         // no duplicates); at most n + 1, one normal slot each — more cannot be independent.
         self.cand.clear();
@@ -601,15 +814,13 @@ impl ActiveSet {
             for (a, e) in self.ws.iter().enumerate() {
                 self.cbuf[a] = sign * e.sign * self.gbuf[(e.slot, i)];
             }
-            let tol = if q == n {
-                f64::INFINITY
-            } else {
-                self.settings.dependency_tol
-            };
             let nn = self.gbuf[(i, i)];
-            match self.gram.append(&mut self.cbuf[..q + 1], nn, tol) {
-                Append::Added(_) => self.push_entry(p, k, sign, eq, i, 0.0),
-                Append::Dependent => self.free_slots.push(i),
+            let pivot = self.gram.eliminate(&mut self.cbuf[..q], nn);
+            if let Some(pivot) = self.independent_pivot(p, k, sign, nn, pivot) {
+                self.gram.push(&self.cbuf[..q], pivot);
+                self.push_entry(p, k, sign, eq, i, 0.0);
+            } else {
+                self.free_slots.push(i);
             }
         }
     }
