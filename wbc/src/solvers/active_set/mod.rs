@@ -426,9 +426,14 @@ impl ActiveSet {
             out[k] += alpha;
             1.0
         } else {
+            // Element by element: a transposed view would be an owned (allocated) copy.
             let row = p.a.row(k - n);
-            out.axpy(alpha, &row.transpose(), 1.0);
-            row.amax()
+            let mut amax = 0.0_f64;
+            for (o, &a) in out.iter_mut().zip(row.iter()) {
+                *o += alpha * a;
+                amax = amax.max(a.abs());
+            }
+            amax
         }
     }
 
