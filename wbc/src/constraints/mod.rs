@@ -6,6 +6,8 @@
 //! hand them to the QP back-end as variable bounds, not as general rows.
 //! [`ConstraintRef`] handles share constraints; `C_a << C_b` aggregates them.
 
+pub mod acceleration;
+pub mod collision_pairs;
 pub mod generic;
 pub mod velocity;
 

@@ -9,6 +9,7 @@
 //! weights on a task after putting it into stacks (OpenSoT's shared pointers). The algebra
 //! that combines them lives in [`crate::stack`].
 
+pub mod acceleration;
 pub mod generic;
 pub mod velocity;
 

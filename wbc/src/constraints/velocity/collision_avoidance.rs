@@ -3,94 +3,14 @@
 
 use std::any::Any;
 
-use nalgebra::{DMatrix, Isometry3, Point3, Vector3};
+use nalgebra::Isometry3;
 
-use super::distance::{capsule_box, capsule_capsule, Capsule, Closest};
+use super::distance::{Capsule, Closest};
+use crate::constraints::collision_pairs::CollisionPairs;
+pub use crate::constraints::collision_pairs::{Obstacle, Shape};
 use crate::constraints::{ConstraintKernel, ConstraintRows};
 use crate::error::WbcError;
-use crate::model::{frame_jacobian_at, Data, FrameId, Model};
-use crate::variables::check_finite;
-
-/// The geometry of an environment object, in its own frame.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Shape {
-    /// A sphere centred at the object's origin.
-    Sphere {
-        /// Radius (`≥ 0`).
-        radius: f64,
-    },
-    /// A capsule (its segment in the object's frame).
-    Capsule(Capsule),
-    /// A solid box centred at the object's origin, along its axes.
-    Box {
-        /// Half the box's size along each axis (`≥ 0`).
-        half_extents: Vector3<f64>,
-    },
-}
-
-/// An environment object: a shape at a pose (world). Obstacles do not move during a control
-/// step (their velocity is taken as zero); move them between steps with
-/// [`CollisionAvoidance::set_obstacle_pose`].
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Obstacle {
-    /// Pose of the object's frame in the world.
-    pub pose: Isometry3<f64>,
-    /// Its geometry in that frame.
-    pub shape: Shape,
-}
-
-impl Obstacle {
-    /// A sphere at `center` (world).
-    pub fn sphere(center: Vector3<f64>, radius: f64) -> Self {
-        Self {
-            pose: Isometry3::translation(center.x, center.y, center.z),
-            shape: Shape::Sphere { radius },
-        }
-    }
-
-    /// A capsule between `p0` and `p1` (world).
-    pub fn capsule(p0: Vector3<f64>, p1: Vector3<f64>, radius: f64) -> Self {
-        Self {
-            pose: Isometry3::identity(),
-            shape: Shape::Capsule(Capsule { p0, p1, radius }),
-        }
-    }
-
-    /// A box of half extents `half_extents` at `pose`.
-    pub fn cuboid(pose: Isometry3<f64>, half_extents: Vector3<f64>) -> Self {
-        Self {
-            pose,
-            shape: Shape::Box { half_extents },
-        }
-    }
-
-    fn check(&self, name: &str) -> Result<(), WbcError> {
-        let what = format!("obstacle '{name}'");
-        check_finite(&what, self.pose.translation.vector.as_slice())?;
-        check_finite(&what, self.pose.rotation.coords.as_slice())?;
-        let sizes: Vec<f64> = match self.shape {
-            Shape::Sphere { radius } => vec![radius],
-            Shape::Capsule(c) => {
-                check_finite(&what, c.p0.as_slice())?;
-                check_finite(&what, c.p1.as_slice())?;
-                vec![c.radius]
-            }
-            Shape::Box { half_extents } => half_extents.iter().copied().collect(),
-        };
-        check_sizes(&what, &sizes)
-    }
-}
-
-/// Error unless every size is finite and `≥ 0`.
-fn check_sizes(what: &str, sizes: &[f64]) -> Result<(), WbcError> {
-    check_finite(what, sizes)?;
-    if sizes.iter().any(|&s| s < 0.0) {
-        return Err(WbcError::InvalidArgument(format!(
-            "{what}: radii and half extents must be >= 0, got {sizes:?}"
-        )));
-    }
-    Ok(())
-}
+use crate::model::{Data, Model};
 
 /// The velocity damper `ḋ ≥ −gain (d − d_s) / (d_i − d_s)` active when `d < d_i`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -132,27 +52,6 @@ impl DamperParameters {
     }
 }
 
-/// A capsule fixed in a frame of the robot.
-struct LinkCapsule {
-    name: String,
-    frame: FrameId,
-    capsule: Capsule,
-}
-
-/// What the link capsule of a pair is kept away from.
-#[derive(Clone, Copy)]
-enum Partner {
-    Link(usize),
-    Obstacle(usize),
-}
-
-/// One constrained pair: a link capsule and a partner.
-#[derive(Clone, Copy)]
-struct Pair {
-    link: usize,
-    partner: Partner,
-}
-
 /// One row `n̂ᵀ (J_a − J_b) qdot ≥ −ξ (d − d_s) / (d_i − d_s)` per pair, with `d` the signed
 /// distance of the pair, `n̂` the unit direction between its closest points (from `b` to `a`)
 /// and `J_a`, `J_b` the linear Jacobians of those points (zero for obstacles, which are
@@ -166,16 +65,11 @@ struct Pair {
 /// Build it with [`CollisionAvoidance::new`], then `add_link_capsule`, `add_obstacle` and
 /// `add_pair` (link capsules and obstacles share one namespace), then wrap it in a
 /// [`Constraint`](crate::constraints::Constraint). After that, obstacles can be moved or
-/// replaced, but pairs cannot be added (the constraint's size is fixed).
+/// replaced, but pairs cannot be added (the constraint's size is fixed). The geometry is that
+/// of [`CollisionPairs`], shared with the acceleration-level constraint.
 pub struct CollisionAvoidance {
-    nv: usize,
     params: DamperParameters,
-    links: Vec<LinkCapsule>,
-    obstacles: Vec<(String, Obstacle)>,
-    pairs: Vec<Pair>,
-    distances: Vec<f64>,
-    j_a: DMatrix<f64>,
-    j_b: DMatrix<f64>,
+    pairs: CollisionPairs,
 }
 
 impl CollisionAvoidance {
@@ -183,14 +77,8 @@ impl CollisionAvoidance {
     pub fn new(model: &Model, params: DamperParameters) -> Result<Self, WbcError> {
         params.check()?;
         Ok(Self {
-            nv: model.nv(),
             params,
-            links: Vec::new(),
-            obstacles: Vec::new(),
-            pairs: Vec::new(),
-            distances: Vec::new(),
-            j_a: DMatrix::zeros(6, model.nv()),
-            j_b: DMatrix::zeros(6, model.nv()),
+            pairs: CollisionPairs::new(model),
         })
     }
 
@@ -203,66 +91,32 @@ impl CollisionAvoidance {
         frame: &str,
         capsule: Capsule,
     ) -> Result<(), WbcError> {
-        self.check_new_name(name)?;
-        let frame = model.frame_id(frame)?;
-        let what = format!("link capsule '{name}'");
-        check_finite(&what, capsule.p0.as_slice())?;
-        check_finite(&what, capsule.p1.as_slice())?;
-        check_sizes(&what, &[capsule.radius])?;
-        self.links.push(LinkCapsule {
-            name: name.into(),
-            frame,
-            capsule,
-        });
-        Ok(())
+        self.pairs.add_link_capsule(model, name, frame, capsule)
     }
 
     /// Add an environment object named `name`.
     pub fn add_obstacle(&mut self, name: &str, obstacle: Obstacle) -> Result<(), WbcError> {
-        self.check_new_name(name)?;
-        obstacle.check(name)?;
-        self.obstacles.push((name.into(), obstacle));
-        Ok(())
+        self.pairs.add_obstacle(name, obstacle)
     }
 
     /// Constrain the link capsule `a` against `b` (a link capsule or an obstacle).
     pub fn add_pair(&mut self, a: &str, b: &str) -> Result<(), WbcError> {
-        let link = self.link_index(a)?;
-        let partner = match self.link_index(b) {
-            Ok(other) if other == link => {
-                return Err(WbcError::InvalidArgument(format!(
-                    "CollisionAvoidance: pair '{a}'-'{b}' is a capsule with itself"
-                )))
-            }
-            Ok(other) => Partner::Link(other),
-            Err(_) => Partner::Obstacle(self.obstacle_index(b)?),
-        };
-        self.pairs.push(Pair { link, partner });
-        self.distances.push(f64::INFINITY);
-        Ok(())
+        self.pairs.add_pair(a, b)
     }
 
     /// Replace the obstacle `name` (shape and pose).
     pub fn set_obstacle(&mut self, name: &str, obstacle: Obstacle) -> Result<(), WbcError> {
-        let i = self.obstacle_index(name)?;
-        obstacle.check(name)?;
-        self.obstacles[i].1 = obstacle;
-        Ok(())
+        self.pairs.set_obstacle(name, obstacle)
     }
 
     /// Move the obstacle `name` to `pose` (world).
     pub fn set_obstacle_pose(&mut self, name: &str, pose: &Isometry3<f64>) -> Result<(), WbcError> {
-        let i = self.obstacle_index(name)?;
-        let moved = Obstacle {
-            pose: *pose,
-            shape: self.obstacles[i].1.shape,
-        };
-        self.set_obstacle(name, moved)
+        self.pairs.set_obstacle_pose(name, pose)
     }
 
     /// The obstacle `name`.
     pub fn obstacle(&self, name: &str) -> Result<&Obstacle, WbcError> {
-        Ok(&self.obstacles[self.obstacle_index(name)?].1)
+        self.pairs.obstacle(name)
     }
 
     /// Replace the damper parameters.
@@ -279,119 +133,17 @@ impl CollisionAvoidance {
 
     /// The pairs `(a, b)` by name, in row order.
     pub fn pairs(&self) -> Vec<(String, String)> {
-        self.pairs
-            .iter()
-            .map(|p| {
-                (
-                    self.links[p.link].name.clone(),
-                    self.partner_name(p.partner),
-                )
-            })
-            .collect()
+        self.pairs.pairs()
     }
 
     /// The signed distance of every pair at the last update (`inf` before the first).
     pub fn distances(&self) -> &[f64] {
-        &self.distances
+        self.pairs.distances()
     }
 
     /// Closest points of pair `pair` (row index) at the state of `data`.
     pub fn closest_points(&self, data: &Data, pair: usize) -> Result<Closest, WbcError> {
-        let p = self.pairs.get(pair).ok_or_else(|| {
-            WbcError::InvalidArgument(format!(
-                "CollisionAvoidance: pair {pair} does not exist ({} pairs)",
-                self.pairs.len()
-            ))
-        })?;
-        Ok(self.pair_geometry(data, p))
-    }
-
-    fn pair_geometry(&self, data: &Data, pair: &Pair) -> Closest {
-        let a = self.world_capsule(data, pair.link);
-        match pair.partner {
-            Partner::Link(b) => capsule_capsule(&a, &self.world_capsule(data, b)),
-            Partner::Obstacle(o) => {
-                let obstacle = &self.obstacles[o].1;
-                match obstacle.shape {
-                    Shape::Sphere { radius } => capsule_capsule(
-                        &a,
-                        &Capsule::sphere(obstacle.pose.translation.vector, radius),
-                    ),
-                    Shape::Capsule(c) => capsule_capsule(&a, &c.transformed(&obstacle.pose)),
-                    Shape::Box { half_extents } => capsule_box(&a, &obstacle.pose, &half_extents),
-                }
-            }
-        }
-    }
-
-    fn world_capsule(&self, data: &Data, link: usize) -> Capsule {
-        let l = &self.links[link];
-        l.capsule.transformed(data.frame_pose(l.frame))
-    }
-
-    /// The linear Jacobian of the world point `p` moving with `frame`, into `out`.
-    fn point_jacobian(
-        model: &Model,
-        data: &Data,
-        frame: FrameId,
-        p: &Vector3<f64>,
-        out: &mut DMatrix<f64>,
-    ) {
-        let offset = data
-            .frame_pose(frame)
-            .inverse_transform_point(&Point3::from(*p))
-            .coords;
-        frame_jacobian_at(model, data, frame, &offset, out);
-    }
-
-    fn check_new_name(&self, name: &str) -> Result<(), WbcError> {
-        let taken = self.links.iter().any(|l| l.name == name)
-            || self.obstacles.iter().any(|(n, _)| n == name);
-        if taken {
-            return Err(WbcError::InvalidArgument(format!(
-                "CollisionAvoidance: the name '{name}' is already used"
-            )));
-        }
-        Ok(())
-    }
-
-    fn link_index(&self, name: &str) -> Result<usize, WbcError> {
-        self.links
-            .iter()
-            .position(|l| l.name == name)
-            .ok_or_else(|| WbcError::UnknownName {
-                kind: "link capsule",
-                name: name.into(),
-                known: self
-                    .links
-                    .iter()
-                    .map(|l| l.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            })
-    }
-
-    fn obstacle_index(&self, name: &str) -> Result<usize, WbcError> {
-        self.obstacles
-            .iter()
-            .position(|(n, _)| n == name)
-            .ok_or_else(|| WbcError::UnknownName {
-                kind: "obstacle",
-                name: name.into(),
-                known: self
-                    .obstacles
-                    .iter()
-                    .map(|(n, _)| n.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            })
-    }
-
-    fn partner_name(&self, partner: Partner) -> String {
-        match partner {
-            Partner::Link(b) => self.links[b].name.clone(),
-            Partner::Obstacle(o) => self.obstacles[o].0.clone(),
-        }
+        self.pairs.closest_points(data, pair)
     }
 }
 
@@ -405,7 +157,7 @@ impl ConstraintKernel for CollisionAvoidance {
     }
 
     fn variable_size(&self) -> usize {
-        self.nv
+        self.pairs.nv()
     }
 
     fn compute(
@@ -414,14 +166,7 @@ impl ConstraintKernel for CollisionAvoidance {
         data: &mut Data,
         rows: ConstraintRows<'_>,
     ) -> Result<(), WbcError> {
-        if rows.l.len() != self.pairs.len() {
-            return Err(WbcError::InvalidArgument(format!(
-                "CollisionAvoidance: {} pairs but the constraint was built with {} rows; pairs \
-                 cannot be added after the constraint is built",
-                self.pairs.len(),
-                rows.l.len()
-            )));
-        }
+        self.pairs.check_rows(rows.l.len())?;
         let DamperParameters {
             influence_distance: di,
             safety_distance: ds,
@@ -430,27 +175,13 @@ impl ConstraintKernel for CollisionAvoidance {
         rows.c.fill(0.0);
         rows.u.fill(f64::INFINITY);
         for i in 0..self.pairs.len() {
-            let pair = self.pairs[i];
-            let closest = self.pair_geometry(data, &pair);
-            self.distances[i] = closest.distance;
+            let closest = self.pairs.update_distance(data, i);
             if closest.distance >= di {
                 rows.l[i] = f64::NEG_INFINITY;
                 continue;
             }
-            let frame_a = self.links[pair.link].frame;
-            Self::point_jacobian(model, data, frame_a, &closest.on_a, &mut self.j_a);
-            match pair.partner {
-                Partner::Link(b) => {
-                    let frame_b = self.links[b].frame;
-                    Self::point_jacobian(model, data, frame_b, &closest.on_b, &mut self.j_b);
-                }
-                Partner::Obstacle(_) => self.j_b.fill(0.0),
-            }
-            let n = closest.normal;
-            for j in 0..self.nv {
-                let rel = self.j_a.fixed_view::<3, 1>(0, j) - self.j_b.fixed_view::<3, 1>(0, j);
-                rows.c[(i, j)] = n.dot(&rel);
-            }
+            self.pairs
+                .write_rate_row(model, data, i, &closest, rows.c, i);
             rows.l[i] = -gain * (closest.distance - ds) / (di - ds);
         }
         Ok(())

@@ -1,0 +1,26 @@
+//! Acceleration-level tasks: `x = qddot` (or any affine variable `y` of size `nv` holding
+//! `qddot`).
+//!
+//! Every task here writes rows `A qddot ≈ b` with `A` the Jacobian of a task quantity `s(q)`
+//! and `b = s̈_ref + Kd (ṡ_ref − ṡ) + λ Kp (s_ref − s) − J̇ v` (OpenSoT's convention): `A qddot = b`
+//! makes the error `e = s_ref − s` obey `ë + Kd ė + λ Kp e = 0`. [`Gains`] holds `Kp` and `Kd`
+//! (scalars, diagonals or full symmetric positive semidefinite matrices); by default
+//! `Kp = 100 s⁻²` and `Kd = 2 √Kp` (critically damped), and `Kd` keeps following `Kp` until it
+//! is set itself. `λ` is the task's `lambda` (1 by default) and scales the stiffness only.
+//!
+//! Type-specific setters (`set_reference`, `gains_mut`, …) are reached through
+//! [`Task::kernel_as`](crate::tasks::Task::kernel_as). [`computed_torque`] turns the solution
+//! into joint torques. The same kernels work on a floating base (the Jacobians, `J̇ v` and
+//! `ṡ = J v` are those of the model), with the base left free by [`Postural`].
+
+pub mod cartesian;
+pub mod com;
+pub mod computed_torque;
+pub mod gains;
+pub mod postural;
+
+pub use cartesian::Cartesian;
+pub use com::CoM;
+pub use computed_torque::{computed_torque, computed_torque_into};
+pub use gains::{Gains, DEFAULT_KP};
+pub use postural::Postural;
