@@ -115,16 +115,26 @@ pub fn semi_implicit_euler(q: &mut DVector<f64>, v: &mut DVector<f64>, a: &DVect
     *q += &*v * dt;
 }
 
-/// iHQP with the active-set back-end on every level.
+/// iHQP with the active-set back-end on every level (default regularisation 1e-9).
 pub fn ihqp_active_set(stack: AutoStack) -> IHqp {
-    let factory =
-        |n: usize, m: usize| -> Box<dyn QpBackend + Send> { Box::new(ActiveSet::new(n, m)) };
-    IHqp::new(stack, 1e-9, &factory).expect("solver")
+    ihqp_active_set_eps(stack, 1e-9)
 }
 
-/// iHQP with Clarabel on every level (the reference).
+/// iHQP with the active-set back-end on every level and regularisation `eps`.
+pub fn ihqp_active_set_eps(stack: AutoStack, eps: f64) -> IHqp {
+    let factory =
+        |n: usize, m: usize| -> Box<dyn QpBackend + Send> { Box::new(ActiveSet::new(n, m)) };
+    IHqp::new(stack, eps, &factory).expect("solver")
+}
+
+/// iHQP with Clarabel on every level (the reference), regularisation 1e-9.
 pub fn ihqp_clarabel(stack: AutoStack) -> IHqp {
+    ihqp_clarabel_eps(stack, 1e-9)
+}
+
+/// iHQP with Clarabel on every level and regularisation `eps`.
+pub fn ihqp_clarabel_eps(stack: AutoStack, eps: f64) -> IHqp {
     let factory =
         |n: usize, m: usize| -> Box<dyn QpBackend + Send> { Box::new(ClarabelBackend::new(n, m)) };
-    IHqp::new(stack, 1e-9, &factory).expect("solver")
+    IHqp::new(stack, eps, &factory).expect("solver")
 }
