@@ -197,7 +197,9 @@ impl ConstraintKernel for CollisionAvoidance {
             }
             self.pairs
                 .write_rate_row(model, data, i, &closest, rows.c, i);
-            let d_dot = rows.c.row(i).dot(&data.v().transpose());
+            let d_dot: f64 = (0..self.pairs.nv())
+                .map(|j| rows.c[(i, j)] * data.v()[j])
+                .sum();
             let drift = self.pairs.normal_drift(model, data, i, &closest);
             rows.l[i] = self.params.min_acceleration(closest.distance, d_dot) - drift;
         }

@@ -200,8 +200,8 @@ impl TaskKernel for Cartesian {
         self.relative_motion(model, data);
         let velocity_error = self.twist_ref - self.twist;
         let b = rows.b.as_mut_slice();
-        for i in 0..6 {
-            b[i] = self.acc_ref[i] - self.drift[i];
+        for (bi, (a, d)) in b.iter_mut().zip(self.acc_ref.iter().zip(self.drift.iter())) {
+            *bi = a - d;
         }
         self.gains
             .add_feedback(lambda, self.error.as_slice(), velocity_error.as_slice(), b);

@@ -126,8 +126,11 @@ impl TaskKernel for CoM {
         let e = self.reference - self.com;
         let e_dot = self.velocity_ref - self.velocity;
         let b = rows.b.as_mut_slice();
-        for i in 0..3 {
-            b[i] = self.acceleration_ref[i] - drift[i];
+        for (bi, (a, d)) in b
+            .iter_mut()
+            .zip(self.acceleration_ref.iter().zip(drift.iter()))
+        {
+            *bi = a - d;
         }
         self.gains
             .add_feedback(lambda, e.as_slice(), e_dot.as_slice(), b);

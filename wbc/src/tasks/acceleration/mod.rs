@@ -9,7 +9,7 @@
 //! is set itself. `λ` is the task's `lambda` (1 by default) and scales the stiffness only.
 //!
 //! Type-specific setters (`set_reference`, `gains_mut`, …) are reached through
-//! [`Task::kernel_as`](crate::tasks::Task::kernel_as). [`computed_torque`] turns the solution
+//! [`Task::kernel_as`](crate::tasks::Task::kernel_as). [`computed_torque()`] turns the solution
 //! into joint torques. The same kernels work on a floating base (the Jacobians, `J̇ v` and
 //! `ṡ = J v` are those of the model), with the base left free by [`Postural`].
 
