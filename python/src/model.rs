@@ -1,11 +1,11 @@
 //! `wbc.Model`: the rigid-body model and its workspace, with NumPy float64 arrays in and out.
 
-use std::borrow::Cow;
 use std::collections::HashMap;
 use std::path::PathBuf;
 
 use nalgebra::{Dyn, MatrixViewMut};
-use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArrayLike1, PyArrayMethods};
+use numpy::ndarray::ArrayView2;
+use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArrayLike1, PyArrayMethods as _};
 use pyo3::prelude::*;
 
 use crate::errors::{to_py_err, WbcError};
@@ -53,14 +53,6 @@ fn options(floating_base: bool, locked_joints: Option<HashMap<String, f64>>) -> 
     }
 }
 
-/// The contents of a 1-D array, borrowed when contiguous.
-fn slice_of<'a>(x: &'a PyArrayLike1<'_, f64, AllowTypeChange>) -> Cow<'a, [f64]> {
-    match x.as_slice() {
-        Ok(slice) => Cow::Borrowed(slice),
-        Err(_) => Cow::Owned(x.as_array().to_vec()),
-    }
-}
-
 /// A new C-order `rows x cols` array filled by `fill`.
 fn matrix<'py>(
     py: Python<'py>,
@@ -68,16 +60,45 @@ fn matrix<'py>(
     cols: usize,
     fill: impl FnOnce(&mut RowMajorView<'_>),
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let array = PyArray2::<f64>::zeros(py, [rows, cols], false);
-    {
-        let mut buffer = array.readwrite();
-        let slice = buffer
-            .as_slice_mut()
-            .map_err(|e| WbcError::new_err(e.to_string()))?;
-        let mut view = RowMajorView::from_slice_with_strides_mut(slice, rows, cols, cols, 1);
-        fill(&mut view);
+    let mut buffer = vec![0.0; rows * cols];
+    fill(&mut RowMajorView::from_slice_with_strides_mut(
+        &mut buffer,
+        rows,
+        cols,
+        cols,
+        1,
+    ));
+    row_major(py, rows, cols, &buffer)
+}
+
+/// A new C-order `rows x cols` array with the contents of a row-major buffer.
+///
+/// A plain copy into a fresh array: cheaper than rust-numpy's borrow-tracked write access or
+/// an array owning a Rust buffer, and this runs at every control step.
+fn row_major<'py>(
+    py: Python<'py>,
+    rows: usize,
+    cols: usize,
+    buffer: &[f64],
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let view = ArrayView2::from_shape((rows, cols), buffer)
+        .map_err(|e| WbcError::new_err(e.to_string()))?;
+    Ok(PyArray2::from_array(py, &view))
+}
+
+/// The contents of a 1-D float64 sequence.
+///
+/// A NumPy float64 array is copied out directly (cheaper than rust-numpy's borrow-tracked
+/// read access); anything else (lists, other dtypes, strided arrays) is converted as
+/// `numpy.asarray(x, float)` would.
+fn read_vector(x: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+    if let Ok(array) = x.cast::<PyArray1<f64>>() {
+        if let Ok(values) = array.to_vec() {
+            return Ok(values);
+        }
     }
-    Ok(array)
+    let array: PyArrayLike1<'_, f64, AllowTypeChange> = x.extract()?;
+    Ok(array.as_array().to_vec())
 }
 
 fn vector<'py>(py: Python<'py>, x: &[f64]) -> Bound<'py, PyArray1<f64>> {
@@ -187,10 +208,9 @@ impl PyModel {
     }
 
     /// Set the armature (rotor inertia on the diagonal of M) of every movable joint.
-    fn set_armature(&mut self, values: PyArrayLike1<'_, f64, AllowTypeChange>) -> PyResult<()> {
-        self.model
-            .set_armature(&slice_of(&values))
-            .map_err(to_py_err)?;
+    fn set_armature(&mut self, values: &Bound<'_, PyAny>) -> PyResult<()> {
+        let values = read_vector(values)?;
+        self.model.set_armature(&values).map_err(to_py_err)?;
         // Cached dynamics depend on the armature: recompute at the current state.
         let (q, v) = (self.data.q().clone(), self.data.v().clone());
         m::set_state(&self.model, &mut self.data, q.as_slice(), v.as_slice()).map_err(to_py_err)
@@ -198,12 +218,9 @@ impl PyModel {
 
     /// Set the state (q: nq, v: nv) and run the forward kinematics. A base quaternion within
     /// 1e-3 of unit norm is normalised; others, wrong lengths and NaN/inf raise `WbcError`.
-    fn set_state(
-        &mut self,
-        q: PyArrayLike1<'_, f64, AllowTypeChange>,
-        v: PyArrayLike1<'_, f64, AllowTypeChange>,
-    ) -> PyResult<()> {
-        m::set_state(&self.model, &mut self.data, &slice_of(&q), &slice_of(&v)).map_err(to_py_err)
+    fn set_state(&mut self, q: &Bound<'_, PyAny>, v: &Bound<'_, PyAny>) -> PyResult<()> {
+        let (q, v) = (read_vector(q)?, read_vector(v)?);
+        m::set_state(&self.model, &mut self.data, &q, &v).map_err(to_py_err)
     }
 
     /// The state of the last `set_state` (q, v), quaternion normalised.
@@ -287,13 +304,7 @@ impl PyModel {
         let nv = self.model.nv();
         let mass = m::mass_matrix(&self.model, &mut self.data);
         // M is symmetric: its column-major buffer is also its row-major buffer.
-        let array = PyArray2::<f64>::zeros(py, [nv, nv], false);
-        array
-            .readwrite()
-            .as_slice_mut()
-            .map_err(|e| WbcError::new_err(e.to_string()))?
-            .copy_from_slice(mass.as_slice());
-        Ok(array)
+        row_major(py, nv, nv, mass.as_slice())
     }
 
     /// Bias forces [nv] `C(q, v) v + g(q)`, as MuJoCo's `qfrc_bias`.
@@ -313,10 +324,10 @@ impl PyModel {
     fn inverse_dynamics<'py>(
         &mut self,
         py: Python<'py>,
-        qdd: PyArrayLike1<'_, f64, AllowTypeChange>,
+        qdd: &Bound<'_, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let tau =
-            m::inverse_dynamics(&self.model, &mut self.data, &slice_of(&qdd)).map_err(to_py_err)?;
+        let qdd = read_vector(qdd)?;
+        let tau = m::inverse_dynamics(&self.model, &mut self.data, &qdd).map_err(to_py_err)?;
         Ok(vector(py, tau.as_slice()))
     }
 

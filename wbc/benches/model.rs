@@ -1,4 +1,5 @@
-//! Criterion benches of the model algorithms on panda (fixed base) and go2 (floating base).
+//! Criterion benches of the model algorithms on panda (fixed base), go2 (floating base) and g1
+//! (floating-base humanoid).
 //!
 //! The URDFs come from the example-robot-data wheel in the project's `.venv` (`make venv`), or
 //! from the folder named by `WBC_ROBOTS_DIR` (the `robots` folder of example-robot-data).
@@ -22,7 +23,10 @@ fn robots_dir() -> PathBuf {
     let found = std::fs::read_dir(&lib).ok().and_then(|entries| {
         entries
             .flatten()
-            .map(|e| e.path().join("site-packages/cmeel.prefix/share/example-robot-data/robots"))
+            .map(|e| {
+                e.path()
+                    .join("site-packages/cmeel.prefix/share/example-robot-data/robots")
+            })
             .find(|p| p.is_dir())
     });
     found.unwrap_or_else(|| {
@@ -41,19 +45,32 @@ struct Robot {
     v: DVector<f64>,
 }
 
-fn robot(name: &'static str, file: &str, floating_base: bool, locked: &[&str], frame: &str) -> Robot {
+fn robot(
+    name: &'static str,
+    file: &str,
+    floating_base: bool,
+    locked: &[&str],
+    frame: &str,
+) -> Robot {
     let options = ModelOptions {
         floating_base,
         locked_joints: locked.iter().map(|j| (j.to_string(), 0.0)).collect(),
     };
-    let model = Model::from_urdf_file(&robots_dir().join(file), &options).expect("robot URDF loads");
+    let model =
+        Model::from_urdf_file(&robots_dir().join(file), &options).expect("robot URDF loads");
     let frame = model.frame_id(frame).expect("bench frame exists");
     let mut q = model.neutral_configuration();
     for j in 0..model.joint_names().len() {
         q[model.joint_q_index(j)] = 0.1 * (j as f64 + 1.0).sin();
     }
     let v = DVector::from_fn(model.nv(), |i, _| (i as f64).cos());
-    Robot { name, model, frame, q, v }
+    Robot {
+        name,
+        model,
+        frame,
+        q,
+        v,
+    }
 }
 
 fn bench(c: &mut Criterion) {
@@ -66,6 +83,13 @@ fn bench(c: &mut Criterion) {
             "panda_hand_tcp",
         ),
         robot("go2", "go2_description/urdf/go2.urdf", true, &[], "FL_foot"),
+        robot(
+            "g1",
+            "g1_description/urdf/g1_29dof_rev_1_0.urdf",
+            true,
+            &[],
+            "left_rubber_hand",
+        ),
     ];
     for r in &robots {
         let (model, q, v) = (&r.model, r.q.as_slice(), r.v.as_slice());
@@ -91,7 +115,9 @@ fn bench(c: &mut Criterion) {
         group.bench_function("frame jacobian", |b| {
             b.iter(|| frame_jacobian(model, &data, black_box(r.frame), &mut jac))
         });
-        group.bench_function("center of mass", |b| b.iter(|| black_box(center_of_mass(model, &data))));
+        group.bench_function("center of mass", |b| {
+            b.iter(|| black_box(center_of_mass(model, &data)))
+        });
         group.bench_function("set_state + com jacobian", |b| {
             b.iter(|| {
                 set_state(model, &mut data, black_box(q), v).unwrap();

@@ -1,12 +1,11 @@
 //! Forward kinematics: poses, velocities and velocity-product accelerations of every body.
 
-use nalgebra::{Quaternion, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Quaternion, Translation3, Unit, UnitQuaternion, Vector3};
 
 use super::data::Data;
 use super::error::ModelError;
 use super::model::{check_finite, check_length, Body, JointKind, Model};
 use super::spatial::Motion;
-use super::urdf::joint_motion;
 
 /// Quaternions whose norm is within this of 1 are normalised; others are rejected.
 ///
@@ -63,7 +62,12 @@ pub(crate) fn forward_kinematics(model: &Model, data: &mut Data) {
         }
     }
     for (f, frame) in model.frames.iter().enumerate() {
-        data.frame_pose[f] = data.body_pose[frame.body] * frame.placement;
+        let body = &data.body_pose[frame.body];
+        // Most frames are the link of their body: skip the product with the identity.
+        data.frame_pose[f] = match &frame.placement {
+            Some(placement) => body * placement,
+            None => *body,
+        };
     }
     data.inertia_valid = false;
     data.composite_valid = false;
@@ -75,7 +79,7 @@ fn free_joint(data: &mut Data, b: usize) {
     let q = &data.q;
     let p = Vector3::new(q[0], q[1], q[2]);
     let rotation = UnitQuaternion::new_unchecked(Quaternion::new(q[3], q[4], q[5], q[6]));
-    data.body_pose[b] = nalgebra::Isometry3::from_parts(Translation3::from(p), rotation);
+    data.body_pose[b] = Isometry3::from_parts(Translation3::from(p), rotation);
     let r = rotation.to_rotation_matrix();
     for k in 0..3 {
         let axis = r.matrix().column(k).into_owned();
@@ -105,23 +109,35 @@ fn free_joint(data: &mut Data, b: usize) {
 fn one_dof_joint(data: &mut Data, body: &Body, b: usize, axis: Vector3<f64>, revolute: bool) {
     let parent = body.parent;
     let qj = data.q[body.q_index];
-    let pose = data.body_pose[parent] * body.placement * joint_motion(&body.joint, qj);
-    let a = pose.rotation * axis;
-    let s = if revolute {
+    // The joint frame in world (parent pose times the constant placement), then the joint motion.
+    let parent_pose = &data.body_pose[parent];
+    let joint_rotation = parent_pose.rotation * body.placement.rotation;
+    let mut translation =
+        parent_pose.translation.vector + parent_pose.rotation * body.placement.translation.vector;
+    let a = joint_rotation * axis;
+    let (rotation, s) = if revolute {
+        let turn = UnitQuaternion::from_axis_angle(&Unit::new_unchecked(axis), qj);
         // Rotation about the axis through the body origin.
-        Motion {
-            ang: a,
-            lin: pose.translation.vector.cross(&a),
-        }
+        (
+            joint_rotation * turn,
+            Motion {
+                ang: a,
+                lin: translation.cross(&a),
+            },
+        )
     } else {
-        Motion {
-            ang: Vector3::zeros(),
-            lin: a,
-        }
+        translation += a * qj;
+        (
+            joint_rotation,
+            Motion {
+                ang: Vector3::zeros(),
+                lin: a,
+            },
+        )
     };
     let rate = s * data.v[body.first_dof];
     let parent_velocity = data.body_velocity[parent];
-    data.body_pose[b] = pose;
+    data.body_pose[b] = Isometry3::from_parts(Translation3::from(translation), rotation);
     data.dof_motion[body.first_dof] = s;
     data.body_velocity[b] = parent_velocity + rate;
     data.body_bias_acceleration[b] =

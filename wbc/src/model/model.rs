@@ -64,8 +64,8 @@ pub(crate) struct Body {
 pub(crate) struct Frame {
     /// The body that carries the link.
     pub body: usize,
-    /// Pose of the link frame in the body frame.
-    pub placement: Isometry3<f64>,
+    /// Pose of the link frame in the body frame (None: the body frame itself).
+    pub placement: Option<Isometry3<f64>>,
     /// The parent link's frame (None for the root link).
     pub parent: Option<FrameId>,
 }

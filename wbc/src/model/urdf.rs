@@ -241,7 +241,7 @@ fn unit_axis(joint: &urdf_rs::Joint) -> Result<Vector3<f64>, ModelError> {
 }
 
 /// Transform of a one-dof joint at position `q`, in its own frame.
-pub(crate) fn joint_motion(kind: &JointKind, q: f64) -> Isometry3<f64> {
+fn joint_motion(kind: &JointKind, q: f64) -> Isometry3<f64> {
     match kind {
         JointKind::Revolute(axis) => Isometry3::from_parts(
             Translation3::identity(),
@@ -519,7 +519,7 @@ impl<'a> Builder<'a> {
             .iter()
             .map(|&l| Frame {
                 body: self.link_body[l],
-                placement: self.link_in_body[l],
+                placement: Some(self.link_in_body[l]).filter(|p| *p != Isometry3::identity()),
                 parent: self.tree.parent_joint[l].map(|_| frame_of_link[self.tree.parent_link[l]]),
             })
             .collect()
