@@ -19,7 +19,7 @@ from wbc import robots
 TOL = 1e-9
 STATES = 25
 PANDA_LOCKED = {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}
-CASES = {"panda": PANDA_LOCKED, "go2": {}}
+CASES = {"panda": PANDA_LOCKED, "go2": {}, "g1": {}}
 
 
 def fix_joints(urdf: str, names: dict[str, float]) -> str:
@@ -155,3 +155,23 @@ def test_com_and_momentum_match_mujoco(name: str) -> None:
         worst["cmm"] = max(worst["cmm"], max_diff(model.centroidal_momentum_matrix() @ data.qvel, h))
     print(name, worst)
     assert max(worst.values()) <= TOL, worst
+
+
+def test_compiler_options_keep_the_urdf_inertias() -> None:
+    """A massless link with a collision geometry: MuJoCo's default would give it the inertia of
+    its geometry (inertiafromgeom="auto"); MUJOCO_COMPILER keeps it massless, as wbc does."""
+    urdf = """<robot name="r">
+      <link name="base"><inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
+      <link name="arm"><inertial><mass value="2"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.2" iyz="0" izz="0.3"/></inertial></link>
+      <link name="sensor"><collision><geometry><box size="0.1 0.1 0.1"/></geometry></collision></link>
+      <joint name="j" type="revolute"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/>
+        <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+      <joint name="f" type="fixed"><origin xyz="0.3 0 0"/><parent link="arm"/><child link="sensor"/></joint>
+    </robot>"""
+    model = wbc.Model.from_urdf_string(urdf)
+    exact = mujoco.MjModel.from_xml_string(robots.with_mujoco_compiler(urdf))
+    default = mujoco.MjModel.from_xml_string(
+        robots.with_mujoco_compiler(urdf, '<mujoco><compiler fusestatic="false"/></mujoco>')
+    )
+    assert float(np.sum(exact.body_mass)) == pytest.approx(model.total_mass, abs=1e-15)
+    assert float(np.sum(default.body_mass)) > model.total_mass + 0.1
