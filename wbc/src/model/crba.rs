@@ -1,6 +1,6 @@
 //! Joint-space mass matrix by the composite-rigid-body algorithm, in world axes.
 
-use nalgebra::{DMatrix, Point3};
+use nalgebra::{DMatrix, Matrix3};
 
 use super::data::Data;
 use super::model::Model;
@@ -13,12 +13,21 @@ pub(crate) fn update_inertias(model: &Model, data: &mut Data) {
     }
     for (b, body) in model.bodies.iter().enumerate() {
         let pose = &data.body_pose[b];
-        let r = pose.rotation.to_rotation_matrix();
-        let com = (pose * Point3::from(body.com)).coords;
-        let inertia_com = r.matrix() * body.inertia_com * r.matrix().transpose();
+        let r = *pose.rotation.to_rotation_matrix().matrix();
+        let com = pose.translation.vector + r * body.com;
+        let inertia_com = rotate_symmetric(&r, &body.inertia_com);
         data.inertia[b] = Inertia::from_com(body.mass, &com, &inertia_com);
     }
     data.inertia_valid = true;
+}
+
+/// `r s rᵀ` for a symmetric `s`, computing its six distinct entries only.
+fn rotate_symmetric(r: &Matrix3<f64>, s: &Matrix3<f64>) -> Matrix3<f64> {
+    let rs = r * s;
+    let entry = |i: usize, j: usize| rs.row(i).dot(&r.row(j));
+    let (xx, xy, xz) = (entry(0, 0), entry(0, 1), entry(0, 2));
+    let (yy, yz, zz) = (entry(1, 1), entry(1, 2), entry(2, 2));
+    Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz)
 }
 
 /// Inertia of the subtree of every body (cached until the next state).
