@@ -57,8 +57,8 @@ pub(crate) fn forward_kinematics(model: &Model, data: &mut Data) {
                 data.body_bias_acceleration[b] = Motion::zero();
             }
             JointKind::Free => free_joint(data, b),
-            JointKind::Revolute(axis) => one_dof_joint(data, body, b, axis, true),
-            JointKind::Prismatic(axis) => one_dof_joint(data, body, b, axis, false),
+            JointKind::Revolute(axis) => one_dof_joint(data, body, b, &axis, true),
+            JointKind::Prismatic(axis) => one_dof_joint(data, body, b, &axis, false),
         }
     }
     for (f, frame) in model.frames.iter().enumerate() {
@@ -106,7 +106,7 @@ fn free_joint(data: &mut Data, b: usize) {
 }
 
 /// A revolute or prismatic joint: the child pose, its dof motion, velocity and bias acceleration.
-fn one_dof_joint(data: &mut Data, body: &Body, b: usize, axis: Vector3<f64>, revolute: bool) {
+fn one_dof_joint(data: &mut Data, body: &Body, b: usize, axis: &Vector3<f64>, revolute: bool) {
     let parent = body.parent;
     let qj = data.q[body.q_index];
     // The joint frame in world (parent pose times the constant placement), then the joint motion.
@@ -114,12 +114,11 @@ fn one_dof_joint(data: &mut Data, body: &Body, b: usize, axis: Vector3<f64>, rev
     let joint_rotation = parent_pose.rotation * body.placement.rotation;
     let mut translation =
         parent_pose.translation.vector + parent_pose.rotation * body.placement.translation.vector;
-    let a = joint_rotation * axis;
+    let a = rotate_axis(&joint_rotation, axis);
     let (rotation, s) = if revolute {
-        let turn = UnitQuaternion::from_axis_angle(&Unit::new_unchecked(axis), qj);
         // Rotation about the axis through the body origin.
         (
-            joint_rotation * turn,
+            turn(&joint_rotation, axis, qj),
             Motion {
                 ang: a,
                 lin: translation.cross(&a),
@@ -142,4 +141,69 @@ fn one_dof_joint(data: &mut Data, body: &Body, b: usize, axis: Vector3<f64>, rev
     data.body_velocity[b] = parent_velocity + rate;
     data.body_bias_acceleration[b] =
         data.body_bias_acceleration[parent] + parent_velocity.cross(&rate);
+}
+
+/// Index of `axis` if it is a coordinate axis (most URDF joints turn about x, y or z).
+fn coordinate(axis: &Vector3<f64>) -> Option<usize> {
+    (0..3).find(|&k| axis[k] == 1.0 && axis[(k + 1) % 3] == 0.0 && axis[(k + 2) % 3] == 0.0)
+}
+
+/// `rotation * axis`, a column of the rotation matrix for a coordinate axis.
+#[inline]
+fn rotate_axis(rotation: &UnitQuaternion<f64>, axis: &Vector3<f64>) -> Vector3<f64> {
+    let (w, x, y, z) = (rotation.w, rotation.i, rotation.j, rotation.k);
+    match coordinate(axis) {
+        Some(0) => Vector3::new(
+            1.0 - 2.0 * (y * y + z * z),
+            2.0 * (x * y + w * z),
+            2.0 * (x * z - w * y),
+        ),
+        Some(1) => Vector3::new(
+            2.0 * (x * y - w * z),
+            1.0 - 2.0 * (x * x + z * z),
+            2.0 * (y * z + w * x),
+        ),
+        Some(_) => Vector3::new(
+            2.0 * (x * z + w * y),
+            2.0 * (y * z - w * x),
+            1.0 - 2.0 * (x * x + y * y),
+        ),
+        None => rotation * axis,
+    }
+}
+
+/// `rotation` followed by a turn of `angle` about `axis` (in the rotated frame); half the
+/// products of a general quaternion product for a coordinate axis.
+#[inline]
+fn turn(rotation: &UnitQuaternion<f64>, axis: &Vector3<f64>, angle: f64) -> UnitQuaternion<f64> {
+    let (s, c) = (0.5 * angle).sin_cos();
+    let (w, x, y, z) = (rotation.w, rotation.i, rotation.j, rotation.k);
+    let q = match coordinate(axis) {
+        Some(0) => Quaternion::new(c * w - s * x, c * x + s * w, c * y + s * z, c * z - s * y),
+        Some(1) => Quaternion::new(c * w - s * y, c * x - s * z, c * y + s * w, c * z + s * x),
+        Some(_) => Quaternion::new(c * w - s * z, c * x + s * y, c * y - s * x, c * z + s * w),
+        None => {
+            return rotation * UnitQuaternion::from_axis_angle(&Unit::new_unchecked(*axis), angle)
+        }
+    };
+    UnitQuaternion::new_unchecked(q)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn coordinate_axis_shortcuts_match_the_general_products() {
+        let rotation = UnitQuaternion::from_euler_angles(0.3, -1.2, 2.1);
+        let general = Vector3::new(0.6, 0.0, 0.8);
+        for axis in [Vector3::x(), Vector3::y(), Vector3::z(), general] {
+            let expected = rotation * axis;
+            assert!((rotate_axis(&rotation, &axis) - expected).norm() < 1e-15);
+            let expected =
+                rotation * UnitQuaternion::from_axis_angle(&Unit::new_unchecked(axis), 0.7);
+            assert!(turn(&rotation, &axis, 0.7).angle_to(&expected) < 1e-7);
+            assert!((turn(&rotation, &axis, 0.7).coords - expected.coords).norm() < 1e-15);
+        }
+    }
 }
