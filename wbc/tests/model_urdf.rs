@@ -288,6 +288,14 @@ fn bad_names_and_axes_are_rejected() {
     );
     let err = build(&urdf(&[("a", INERTIAL), ("a", INERTIAL)], &[])).unwrap_err();
     assert_eq!(err.to_string(), "duplicate link name `a` in the URDF");
+    let nan_origin = urdf(
+        &links,
+        &[("j", "revolute", "a", "b", r#"<origin xyz="0 nan 0"/>"#)],
+    );
+    assert_eq!(
+        build(&nan_origin).unwrap_err().to_string(),
+        "malformed URDF: joint `j` has a non-finite <origin>"
+    );
     let zero_axis = urdf(&links, &[("j", "revolute", "a", "b", "")])
         .replace(r#"<axis xyz="0 0 1"/>"#, r#"<axis xyz="0 0 0"/>"#);
     assert!(matches!(

@@ -263,6 +263,14 @@ fn pose(origin: &urdf_rs::Pose) -> Isometry3<f64> {
     )
 }
 
+fn is_finite(origin: &urdf_rs::Pose) -> bool {
+    origin
+        .xyz
+        .iter()
+        .chain(origin.rpy.iter())
+        .all(|x| x.is_finite())
+}
+
 /// A link's inertia in its own frame, validated.
 fn link_inertia(link: &urdf_rs::Link) -> Result<Inertia, ModelError> {
     let inertial = &link.inertial;
@@ -388,6 +396,12 @@ impl<'a> Builder<'a> {
         };
         let joint = &self.robot.joints[j];
         let parent = self.tree.parent_link[link];
+        if !is_finite(&joint.origin) {
+            return Err(ModelError::Parse(format!(
+                "joint `{}` has a non-finite <origin>",
+                joint.name
+            )));
+        }
         let origin = self.link_in_body[parent] * pose(&joint.origin);
         match attachment(joint, locked.get(&j).copied())? {
             Attachment::Rigid(motion) => {
