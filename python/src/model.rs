@@ -14,7 +14,7 @@ use wbc::model as m;
 /// A pose for Python: (position [3], rotation matrix [3, 3]).
 type Pose<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
 
-/// A row-major (C-order) view of a NumPy array's buffer, as an nalgebra matrix.
+/// A row-major (C-order) view of a buffer, as an nalgebra matrix.
 type RowMajorView<'a> = MatrixViewMut<'a, f64, Dyn, Dyn, Dyn, Dyn>;
 
 /// A rigid-body model read from URDF, with its state (MuJoCo's conventions).
@@ -101,6 +101,7 @@ fn read_vector(x: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
     Ok(array.as_array().to_vec())
 }
 
+/// A new 1-D array with a copy of `x`.
 fn vector<'py>(py: Python<'py>, x: &[f64]) -> Bound<'py, PyArray1<f64>> {
     PyArray1::from_slice(py, x)
 }
@@ -210,10 +211,8 @@ impl PyModel {
     /// Set the armature (rotor inertia on the diagonal of M) of every movable joint.
     fn set_armature(&mut self, values: &Bound<'_, PyAny>) -> PyResult<()> {
         let values = read_vector(values)?;
-        self.model.set_armature(&values).map_err(to_py_err)?;
-        // Cached dynamics depend on the armature: recompute at the current state.
-        let (q, v) = (self.data.q().clone(), self.data.v().clone());
-        m::set_state(&self.model, &mut self.data, q.as_slice(), v.as_slice()).map_err(to_py_err)
+        // No cached result depends on the armature: it is added by each mass_matrix call.
+        self.model.set_armature(&values).map_err(to_py_err)
     }
 
     /// Set the state (q: nq, v: nv) and run the forward kinematics. A base quaternion within
