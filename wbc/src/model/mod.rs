@@ -9,10 +9,12 @@
 //! (see `spatial`), so every result is directly the world-frame quantity MuJoCo reports.
 //!
 //! MuJoCo agreement: compile the same URDF with
-//! `<mujoco><compiler fusestatic="false" discardvisual="true" inertiafromgeom="false"/></mujoco>`
-//! (so that every link stays a body and MuJoCo uses the URDF inertias unchanged; links without
+//! `<mujoco><compiler fusestatic="false" discardvisual="true" inertiafromgeom="false"
+//! balanceinertia="false" boundmass="0" boundinertia="0"/></mujoco>` after `<robot>` (so that
+//! every link stays a body and MuJoCo uses the URDF inertias unchanged; links without
 //! `<inertial>` are massless in both), add a free joint to the root body for a floating base,
-//! and set the same armature in both.
+//! and set the same armature in both. `mj_rne` leaves the armature out of `M qdd`;
+//! [`inverse_dynamics`] includes it, consistently with [`mass_matrix`].
 
 mod centroidal;
 mod com;
