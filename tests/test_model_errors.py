@@ -85,6 +85,13 @@ def test_wrong_lengths(floating: wbc.Model) -> None:
         floating.set_armature([0.1, 0.2])
 
 
+def test_inputs_must_be_vectors(floating: wbc.Model) -> None:
+    with pytest.raises(wbc.WbcError, match="q must be a 1-D array of floats"):
+        floating.set_state(np.zeros((2, 4)), np.zeros(7))
+    with pytest.raises(wbc.WbcError, match="v must be a 1-D array of floats"):
+        floating.set_state(floating.neutral_configuration(), "fast")
+
+
 def test_non_finite_state(floating: wbc.Model) -> None:
     q = floating.neutral_configuration()
     q[7] = np.nan

@@ -91,13 +91,15 @@ fn row_major<'py>(
 /// A NumPy float64 array is copied out directly (cheaper than rust-numpy's borrow-tracked
 /// read access); anything else (lists, other dtypes, strided arrays) is converted as
 /// `numpy.asarray(x, float)` would.
-fn read_vector(x: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+fn read_vector(what: &str, x: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
     if let Ok(array) = x.cast::<PyArray1<f64>>() {
         if let Ok(values) = array.to_vec() {
             return Ok(values);
         }
     }
-    let array: PyArrayLike1<'_, f64, AllowTypeChange> = x.extract()?;
+    let array: PyArrayLike1<'_, f64, AllowTypeChange> = x
+        .extract()
+        .map_err(|e| WbcError::new_err(format!("{what} must be a 1-D array of floats ({e})")))?;
     Ok(array.as_array().to_vec())
 }
 
@@ -210,7 +212,7 @@ impl PyModel {
 
     /// Set the armature (rotor inertia on the diagonal of M) of every movable joint.
     fn set_armature(&mut self, values: &Bound<'_, PyAny>) -> PyResult<()> {
-        let values = read_vector(values)?;
+        let values = read_vector("armature", values)?;
         // No cached result depends on the armature: it is added by each mass_matrix call.
         self.model.set_armature(&values).map_err(to_py_err)
     }
@@ -218,7 +220,7 @@ impl PyModel {
     /// Set the state (q: nq, v: nv) and run the forward kinematics. A base quaternion within
     /// 1e-3 of unit norm is normalised; others, wrong lengths and NaN/inf raise `WbcError`.
     fn set_state(&mut self, q: &Bound<'_, PyAny>, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        let (q, v) = (read_vector(q)?, read_vector(v)?);
+        let (q, v) = (read_vector("q", q)?, read_vector("v", v)?);
         m::set_state(&self.model, &mut self.data, &q, &v).map_err(to_py_err)
     }
 
@@ -325,7 +327,7 @@ impl PyModel {
         py: Python<'py>,
         qdd: &Bound<'_, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let qdd = read_vector(qdd)?;
+        let qdd = read_vector("qdd", qdd)?;
         let tau = m::inverse_dynamics(&self.model, &mut self.data, &qdd).map_err(to_py_err)?;
         Ok(vector(py, tau.as_slice()))
     }
