@@ -136,15 +136,15 @@ fn check_shape(
 }
 
 fn check_finite(name: &'static str, values: &[f64]) -> Result<(), QpError> {
-    // Fast path without early exit, so that it vectorises: v - v is 0 for finite v and NaN
+    // Fast path without early exit, so that it vectorises: v · 0 is 0 for finite v and NaN
     // for NaN or ±inf; four partial sums avoid one long dependency chain. The slow scan below
     // finds the index.
     let mut acc = [0.0_f64; 4];
     let chunks = values.chunks_exact(4);
-    let tail: f64 = chunks.remainder().iter().map(|v| v - v).sum();
+    let tail: f64 = chunks.remainder().iter().map(|v| v * 0.0).sum();
     for c in chunks {
         for (a, v) in acc.iter_mut().zip(c) {
-            *a += v - v;
+            *a += v * 0.0;
         }
     }
     if acc.iter().sum::<f64>() + tail == 0.0 {
