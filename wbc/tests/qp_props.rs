@@ -308,6 +308,39 @@ proptest! {
         check_feasible(Kind::Unconstrained, n, seed, true)?;
     }
 
+    /// One back-end object across unrelated problems of the same sizes (stale warm starts,
+    /// a semidefinite H after a definite one, an infeasible problem in between).
+    #[test]
+    fn warm_start_across_unrelated_problems(n in 1usize..=60, seed in any::<u64>()) {
+        let kinds = [Kind::StrictlyConvex, Kind::Semidefinite, Kind::Degenerate, Kind::StrictlyConvex];
+        let probs: Vec<QpProblem> = kinds.iter().enumerate().map(|(i, &k)| generate(k, n, seed.wrapping_add(i as u64))).collect();
+        let m = probs.iter().map(|p| p.m()).max().unwrap();
+        // Pad every problem to m rows with free rows so that one back-end fits all.
+        let mut a = ActiveSet::new(n, m);
+        for p in &probs {
+            let mut q = QpProblem::new(n, m);
+            q.h = p.h.clone();
+            q.g = p.g.clone();
+            q.lb = p.lb.clone();
+            q.ub = p.ub.clone();
+            for i in 0..p.m() {
+                q.a.row_mut(i).copy_from(&p.a.row(i));
+                q.l[i] = p.l[i];
+                q.u[i] = p.u[i];
+            }
+            let s = a.solve(&q).unwrap().clone();
+            prop_assert_eq!(s.status, QpStatus::Optimal);
+            prop_assert!(kkt(&q, &s).max() <= 1e-8, "{:?}", kkt(&q, &s));
+        }
+        let inf = generate(Kind::Infeasible, n, seed);
+        let mut b = ActiveSet::new(n, inf.m());
+        let feas = generate(Kind::StrictlyConvex, n, seed);
+        if feas.m() == inf.m() {
+            prop_assert_eq!(b.solve(&feas).unwrap().status, QpStatus::Optimal);
+        }
+        prop_assert_eq!(b.solve(&inf).unwrap().status, QpStatus::Infeasible);
+    }
+
     #[test]
     fn infeasible(n in 1usize..=100, seed in any::<u64>()) {
         let p = generate(Kind::Infeasible, n, seed);

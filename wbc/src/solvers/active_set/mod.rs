@@ -5,7 +5,7 @@
 //! `min ½‖u‖²` subject to the constraints mapped through `x = L⁻ᵀ(u − L⁻¹g)`; its dual is solved
 //! by a primal-infeasible, dual-feasible active-set method in the style of DAQP (Arnström,
 //! Bemporad, Axehill, IEEE TAC 2022): the working set's Gram matrix `M_W M_Wᵀ` is kept as an
-//! LDLᵀ factorisation updated by one row at a time ([`gram`]). Each iteration either takes a
+//! LDLᵀ factorisation updated by one row at a time (module `gram`). Each iteration either takes a
 //! dual step towards the working set's dual optimum (dropping a blocking constraint), or adds
 //! the most violated constraint. A constraint that is linearly dependent on the working set is
 //! never added directly: the method first moves the duals along the dependency direction until
