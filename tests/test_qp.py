@@ -100,3 +100,23 @@ def test_status_before_solve_and_repr():
     assert "QP(n=3, m=2" in repr(qp)
     assert qp.n == 3 and qp.m == 2
     qp.reset()
+
+
+@pytest.mark.parametrize("backend", ["active_set", "clarabel"])
+def test_only_the_symmetric_part_of_h_matters(backend):
+    rng = np.random.default_rng(5)
+    n, m = 6, 4
+    J = rng.standard_normal((n, n))
+    H = J.T @ J + np.eye(n)
+    K = rng.standard_normal((n, n))
+    skew = K - K.T
+    g = rng.standard_normal(n)
+    A = rng.standard_normal((m, n))
+    l, u = -np.ones(m), np.ones(m)
+    qp = wbc.QP(n, m, backend)
+    x1 = qp.solve(H, g, A, l, u)
+    x2 = qp.solve(H + skew, g, A, l, u)
+    x3 = qp.solve(np.asfortranarray(H + skew), g, np.asfortranarray(A), l, u)
+    assert qp.status == "optimal"
+    np.testing.assert_allclose(x1, x2, atol=1e-7)
+    np.testing.assert_allclose(x1, x3, atol=1e-7)

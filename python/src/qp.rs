@@ -1,6 +1,6 @@
 //! `wbc.QP`: one QP back-end of fixed sizes, solved repeatedly from numpy arrays.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DMatrixView, DVector};
 use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use wbc::solvers::active_set::ActiveSet;
@@ -62,11 +62,14 @@ fn dim_err(name: &'static str, got: String, expected: String) -> PyErr {
     })
 }
 
-/// Copy a 2-D array into a column-major matrix of the expected shape.
+/// Copy a 2-D array into a column-major matrix of the expected shape. With `symmetric_part`
+/// the caller only needs `dst + dstᵀ` (a Hessian), so a C-ordered array is copied as it lies
+/// in memory — its transpose, with the same symmetric part.
 fn copy_matrix(
     name: &'static str,
     src: &PyReadonlyArray2<'_, f64>,
     dst: &mut DMatrix<f64>,
+    symmetric_part: bool,
 ) -> PyResult<()> {
     let view = src.as_array();
     let (r, c) = view.dim();
@@ -78,11 +81,11 @@ fn copy_matrix(
         ));
     }
     if let Some(s) = view.as_slice() {
-        // C order: row i is s[i*c .. (i+1)*c].
-        for (i, row) in s.chunks_exact(c.max(1)).enumerate().take(r) {
-            for (j, &v) in row.iter().enumerate() {
-                dst[(i, j)] = v;
-            }
+        if symmetric_part {
+            dst.as_mut_slice().copy_from_slice(s);
+        } else {
+            // C order: a row-major view of the same memory, copied by nalgebra.
+            dst.copy_from(&DMatrixView::from_slice_with_strides(s, r, c, c, 1));
         }
     } else {
         for ((i, j), &v) in view.indexed_iter() {
@@ -165,10 +168,10 @@ impl Qp {
         ub: Option<PyReadonlyArray1<'py, f64>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let p = &mut self.problem;
-        copy_matrix("H", &h, &mut p.h)?;
+        copy_matrix("H", &h, &mut p.h, true)?;
         copy_vector("g", Some(&g), &mut p.g, 0.0)?;
         match &a {
-            Some(a) => copy_matrix("A", a, &mut p.a)?,
+            Some(a) => copy_matrix("A", a, &mut p.a, false)?,
             None if self.m == 0 => {}
             None => {
                 return Err(dim_err(

@@ -629,7 +629,9 @@ impl ActiveSet {
     fn stationarity(&mut self, p: &QpProblem) -> f64 {
         self.fill_multipliers();
         // work = H x + g + Aᵀ y + z
-        self.work.gemv(1.0, &p.h, &self.x, 0.0);
+        // Only the symmetric part of H defines the problem: work = ½(H + Hᵀ) x.
+        self.work.gemv(0.5, &p.h, &self.x, 0.0);
+        self.work.gemv_tr(0.5, &p.h, &self.x, 1.0);
         let mut scale = self.work.amax().max(p.g.amax()).max(1.0);
         self.work += &p.g;
         if self.m > 0 {
