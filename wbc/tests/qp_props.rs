@@ -372,6 +372,8 @@ fn degenerate_duplicates_at_the_optimum() {
     assert!(kkt(&p, &s).max() < 1e-12);
 }
 
+/// Reproduce one generated case with details:
+/// `KIND=deg|sd N=.. SEED=.. cargo test --release --test qp_props debug_case -- --ignored --nocapture`.
 #[test]
 #[ignore]
 fn debug_case() {

@@ -325,9 +325,11 @@ impl ActiveSet {
     /// Returns `false` when it is dependent; `cbuf[..q]` then holds `D⁻¹L⁻¹c`.
     fn try_add(&mut self, p: &QpProblem, k: usize, sign: f64, eq: bool, lam0: f64) -> bool {
         let q = self.ws.len();
-        let Some(slot) = self.free_slots.pop() else {
-            return false;
-        };
+        // Invariant: at most n members (the Gram append refuses an (n+1)-th), n + 1 slots.
+        let slot = self
+            .free_slots
+            .pop()
+            .expect("a normal slot is always free: |W| <= n < n + 1 slots");
         let nn = self.compute_normal(p, k, slot);
         let t = self.normals.column(slot);
         for (i, e) in self.ws.iter().enumerate() {
