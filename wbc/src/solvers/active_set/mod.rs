@@ -776,7 +776,7 @@ impl ActiveSet {
         }
         if status == QpStatus::Optimal
             && (self.stationarity(p) > 10.0 * self.settings.kkt_tol
-                || self.primal_violation(p) > 10.0 * self.settings.primal_tol)
+                || self.primal_violation(p) > self.settings.primal_tol)
         {
             status = QpStatus::NumericalFailure;
         }
