@@ -22,10 +22,14 @@
 //!   (their multipliers start at zero, which is dual feasible, so a wrong guess only costs dual
 //!   steps). The Cholesky factor is reused when `H` did not change (checked exactly, O(n²)).
 //! * **Semidefinite `H`**: when the Cholesky factorisation finds a pivot below
-//!   `chol_tol · max diag`, the back-end factors `H + ρI` (`ρ = prox_rho · max(1, max diag)`)
-//!   and runs proximal-point iterations `xₖ₊₁ = argmin f(x) + ρ/2‖x − xₖ‖²` on the same
-//!   factorisation, each warm-started from the previous working set, until the stationarity
-//!   residual of the *original* problem is below `kkt_tol`.
+//!   `chol_tol · max diag`, the back-end factors `H + ρI` (`ρ = ρ_rel · max(1, max diag)`,
+//!   `ρ_rel` starting at `prox_rho` = 1e-7) and runs proximal-point iterations
+//!   `xₖ₊₁ = argmin f(x) + ρ/2‖x − cₖ‖²` on that one factorisation, each warm-started from the
+//!   previous working set, with FISTA momentum on the centre `cₖ` (restarted when the working
+//!   set changes or the residual grows), until the stationarity residual of the *original*
+//!   problem is below `kkt_tol`. A small `ρ` converges fast but limits accuracy (`L⁻¹` grows
+//!   like `ρ^-½`): if the final check fails, the solve is repeated with `ρ_rel` ×100 (kept for
+//!   later solves until [`QpBackend::reset`]).
 //! * **Never a wrong `Optimal`**: before returning `Optimal` the back-end checks primal
 //!   feasibility of every constraint and the stationarity `Hx + g + Aᵀy + z = 0` of the
 //!   original problem; if that fails it reports [`QpStatus::NumericalFailure`].
