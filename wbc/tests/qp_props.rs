@@ -429,3 +429,20 @@ fn unbounded_problem_is_never_optimal() {
     );
     assert!(kkt(&p, &s).max() < 1e-9);
 }
+
+#[test]
+fn iteration_cap_is_reported() {
+    use wbc::solvers::active_set::ActiveSetSettings;
+    let p = generate(Kind::Degenerate, 30, 7);
+    let settings = ActiveSetSettings {
+        max_iter: 2,
+        ..ActiveSetSettings::default()
+    };
+    let mut a = ActiveSet::with_settings(30, p.m(), settings).unwrap();
+    assert_eq!(a.solve(&p).unwrap().status, QpStatus::IterationLimit);
+    let bad = ActiveSetSettings {
+        primal_tol: -1.0,
+        ..ActiveSetSettings::default()
+    };
+    assert!(ActiveSet::with_settings(3, 1, bad).is_err());
+}
