@@ -19,7 +19,7 @@ from wbc import robots
 TOL = 1e-9
 STATES = 25
 PANDA_LOCKED = {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}
-CASES = {"panda": PANDA_LOCKED, "go2": {}, "g1": {}}
+CASES = {"panda": PANDA_LOCKED, "go2": {}, "g1": {}, "ur5": {}, "talos": {}}
 
 
 def fix_joints(urdf: str, names: dict[str, float]) -> str:
@@ -83,7 +83,9 @@ def test_joint_order_matches_mujoco(name: str) -> None:
     mj_joints = [mj.joint(i).name for i in range(mj.njnt) if mj.jnt_type[i] != mujoco.mjtJoint.mjJNT_FREE]
     assert model.joint_names == mj_joints
     assert (model.nq, model.nv) == (mj.nq, mj.nv)
-    assert model.frame_names == [mj.body(i).name for i in range(1, mj.nbody)]
+    # MuJoCo's importer merges a root link named "world" (ur5) into its own world body.
+    frames = [f for f in model.frame_names if f != "world"]
+    assert frames == [mj.body(i).name for i in range(1, mj.nbody)]
     assert model.total_mass == pytest.approx(float(np.sum(mj.body_mass)), abs=1e-12)
 
 

@@ -317,11 +317,11 @@ fn unphysical_inertias_are_rejected() {
         ),
         (
             r#"<inertial><mass value="1"/><inertia ixx="0.1" ixy="0.5" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>"#,
-            "the inertia tensor is not positive definite",
+            "the inertia tensor is neither positive definite nor zero",
         ),
         (
-            r#"<inertial><mass value="1"/><inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial>"#,
-            "the inertia tensor is not positive definite",
+            r#"<inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0"/></inertial>"#,
+            "the inertia tensor is neither positive definite nor zero",
         ),
     ];
     for (inertial, reason) in cases {
@@ -337,6 +337,19 @@ fn unphysical_inertias_are_rejected() {
             "{err}"
         );
     }
+}
+
+#[test]
+fn point_masses_are_allowed() {
+    let point = r#"<inertial><origin xyz="0.2 0 0"/><mass value="0.5"/><inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial>"#;
+    let xml = urdf(
+        &[("a", INERTIAL), ("b", INERTIAL), ("c", point)],
+        &[
+            ("j", "revolute", "a", "b", ""),
+            ("f", "fixed", "b", "c", ""),
+        ],
+    );
+    assert_eq!(build(&xml).unwrap().total_mass(), 2.5);
 }
 
 #[test]

@@ -300,10 +300,13 @@ fn link_inertia(link: &urdf_rs::Link) -> Result<Inertia, ModelError> {
         }
         return Ok(Inertia::default());
     }
-    if tensor.cholesky().is_none() {
+    // A zero tensor is a point mass (sensor frames often carry one); anything else must be
+    // positive definite.
+    let point_mass = tensor.iter().all(|&x| x == 0.0);
+    if !point_mass && tensor.cholesky().is_none() {
         let moments = tensor.symmetric_eigenvalues();
         return Err(invalid(format!(
-            "the inertia tensor is not positive definite (principal moments {:?})",
+            "the inertia tensor is neither positive definite nor zero (principal moments {:?})",
             moments.as_slice()
         )));
     }
