@@ -1,6 +1,8 @@
 //! numpy <-> nalgebra conversions with precise errors (shape, dtype, finiteness).
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{
+    DMatrix, DVector, Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3,
+};
 use numpy::ndarray::{Array2, ShapeBuilder};
 use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
@@ -62,4 +64,108 @@ fn shape_of(obj: &Bound<'_, PyAny>) -> Vec<usize> {
     obj.getattr("shape")
         .and_then(|s| s.extract())
         .unwrap_or_default()
+}
+
+/// A pose from Python: a `(position[3], rotation[3, 3])` tuple (as `Model.frame_pose` returns)
+/// or a 4x4 homogeneous matrix. The rotation must be orthonormal with determinant +1 (within
+/// 1e-6); NaN/inf raise `WbcError` naming `what`.
+pub fn py_to_pose(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Isometry3<f64>> {
+    let (p, r) = if let Ok((p, r)) = obj.extract::<(Bound<'_, PyAny>, Bound<'_, PyAny>)>() {
+        (
+            py_to_vec(&p, &format!("{what} position"))?,
+            py_to_mat(&r, &format!("{what} rotation"))?,
+        )
+    } else {
+        let h = py_to_mat(obj, what).map_err(|_| {
+            WbcError::new_err(format!(
+                "{what} must be a (position[3], rotation[3, 3]) tuple or a 4x4 homogeneous matrix"
+            ))
+        })?;
+        if h.shape() != (4, 4) {
+            return Err(WbcError::new_err(format!(
+                "{what} as a homogeneous matrix must be 4x4, got {}x{}",
+                h.nrows(),
+                h.ncols()
+            )));
+        }
+        check_finite(what, h.as_slice())?;
+        let last = [h[(3, 0)], h[(3, 1)], h[(3, 2)], h[(3, 3)]];
+        if (last[0].abs() + last[1].abs() + last[2].abs() + (last[3] - 1.0).abs()) > 1e-9 {
+            return Err(WbcError::new_err(format!(
+                "{what}: the last row of a homogeneous matrix must be [0, 0, 0, 1], got {last:?}"
+            )));
+        }
+        (
+            h.view((0, 3), (3, 1)).column(0).into_owned(),
+            h.view((0, 0), (3, 3)).into_owned(),
+        )
+    };
+    if p.len() != 3 {
+        return Err(WbcError::new_err(format!(
+            "{what} position must have 3 entries, got {}",
+            p.len()
+        )));
+    }
+    if r.shape() != (3, 3) {
+        return Err(WbcError::new_err(format!(
+            "{what} rotation must be 3x3, got {}x{}",
+            r.nrows(),
+            r.ncols()
+        )));
+    }
+    check_finite(&format!("{what} position"), p.as_slice())?;
+    check_finite(&format!("{what} rotation"), r.as_slice())?;
+    let r = Matrix3::from_iterator(r.iter().copied());
+    let orthogonality = (r.transpose() * r - Matrix3::identity()).amax();
+    if orthogonality > 1e-6 || r.determinant() <= 0.0 {
+        return Err(WbcError::new_err(format!(
+            "{what} rotation is not a rotation matrix (max |RᵀR − I| = {orthogonality:e}, \
+             det = {})",
+            r.determinant()
+        )));
+    }
+    let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
+    Ok(Isometry3::from_parts(
+        Translation3::new(p[0], p[1], p[2]),
+        rotation,
+    ))
+}
+
+/// A pose as a `(position[3], rotation[3, 3])` tuple of new float64 arrays.
+pub fn pose_to_py<'py>(py: Python<'py>, pose: &Isometry3<f64>) -> Pose<'py> {
+    let rotation = pose.rotation.to_rotation_matrix();
+    (
+        PyArray1::from_slice(py, pose.translation.vector.as_slice()),
+        mat_to_py(
+            py,
+            &DMatrix::from_iterator(3, 3, rotation.matrix().iter().copied()),
+        ),
+    )
+}
+
+/// A pose for Python: (position [3], rotation matrix [3, 3]).
+pub type Pose<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
+
+/// A 3-vector from any 1-D array-like of 3 numbers, all finite.
+pub fn py_to_vector3(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vector3<f64>> {
+    let v = py_to_vec(obj, what)?;
+    if v.len() != 3 {
+        return Err(WbcError::new_err(format!(
+            "{what} must have 3 entries, got {}",
+            v.len()
+        )));
+    }
+    check_finite(what, v.as_slice())?;
+    Ok(Vector3::new(v[0], v[1], v[2]))
+}
+
+/// Error naming `what` and the index of the first NaN/inf entry.
+pub fn check_finite(what: &str, values: &[f64]) -> PyResult<()> {
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(i) => Err(WbcError::new_err(format!(
+            "{what}[{i}] is not finite ({})",
+            values[i]
+        ))),
+        None => Ok(()),
+    }
 }

@@ -185,7 +185,7 @@ impl PyOptvarHelper {
 }
 
 /// The variable `x` itself when none is given: `y = x` of size `n`.
-fn variable_or_identity(variable: Option<PyAffineHelper>, n: usize) -> AffineHelper {
+pub(crate) fn variable_or_identity(variable: Option<PyAffineHelper>, n: usize) -> AffineHelper {
     variable.map_or_else(|| AffineHelper::identity(n), |v| v.inner)
 }
 
@@ -358,7 +358,7 @@ impl PyTask {
     ) -> PyResult<Bound<'py, Self>> {
         {
             let mut t = slf.borrow_mut();
-            let cb = c.borrow();
+            let mut cb = c.borrow_mut();
             t.model = common_model(slf.py(), &[t.model.as_ref(), cb.model.as_ref()])?;
             if cb.inner.x_size() != t.inner.x_size() {
                 return Err(WbcError::new_err(format!(
@@ -370,22 +370,31 @@ impl PyTask {
                 )));
             }
             t.inner.add_constraint(&cb.inner);
+            cb.used = true;
             t.parts.push(c.clone().into_any().unbind());
         }
         Ok(slf)
     }
 
-    fn __repr__(&self) -> String {
-        format!(
-            "<wbc.Task '{}' rows={}>",
-            self.inner.name(),
-            self.inner.rows()
-        )
+    fn __repr__(slf: &Bound<'_, Self>) -> PyResult<String> {
+        let t = slf.borrow();
+        Ok(format!(
+            "<{} '{}' rows={}>",
+            qualified_type_name(slf.as_any())?,
+            t.inner.name(),
+            t.inner.rows()
+        ))
     }
 }
 
+/// `module.Name` of the object's type (e.g. `wbc.tasks.velocity.Cartesian`).
+fn qualified_type_name(obj: &Bound<'_, PyAny>) -> PyResult<String> {
+    let t = obj.get_type();
+    Ok(format!("{}.{}", t.module()?, t.name()?))
+}
+
 /// Run `f` with the robot of `model`, or with an empty robot for model-free stacks.
-fn with_robot<R>(
+pub(crate) fn with_robot<R>(
     py: Python<'_>,
     model: Option<&Py<PyModel>>,
     f: impl FnOnce(&Model, &mut Data) -> Result<R, wbc::WbcError>,
@@ -459,6 +468,8 @@ fn empty_model() -> PyResult<Model> {
 pub struct PyConstraint {
     pub inner: ConstraintRef,
     pub model: Option<Py<PyModel>>,
+    /// Whether a task, a stack or an aggregate holds this constraint (its size is then fixed).
+    pub used: bool,
 }
 
 impl PyConstraint {
@@ -467,6 +478,7 @@ impl PyConstraint {
         Self {
             inner: ConstraintRef::new(c),
             model,
+            used: false,
         }
     }
 }
@@ -514,11 +526,32 @@ impl PyConstraint {
     }
 
     /// `C1 << C2`: both constraints together.
-    fn __lshift__(&self, py: Python<'_>, other: PyRef<'_, PyConstraint>) -> PyResult<PyConstraint> {
-        let model = common_model(py, &[self.model.as_ref(), other.model.as_ref()])?;
-        let inner = ConstraintRef::aggregate(&[self.inner.clone(), other.inner.clone()])
-            .map_err(to_py_err)?;
-        Ok(PyConstraint { inner, model })
+    fn __lshift__(
+        slf: &Bound<'_, Self>,
+        other: &Bound<'_, PyConstraint>,
+    ) -> PyResult<PyConstraint> {
+        let (inner, model) = {
+            let (a, b) = (slf.borrow(), other.borrow());
+            let model = common_model(slf.py(), &[a.model.as_ref(), b.model.as_ref()])?;
+            let inner =
+                ConstraintRef::aggregate(&[a.inner.clone(), b.inner.clone()]).map_err(to_py_err)?;
+            (inner, model)
+        };
+        slf.borrow_mut().used = true;
+        other.borrow_mut().used = true;
+        Ok(PyConstraint {
+            inner,
+            model,
+            used: false,
+        })
+    }
+
+    fn __repr__(slf: &Bound<'_, Self>) -> PyResult<String> {
+        Ok(format!(
+            "<{} '{}'>",
+            qualified_type_name(slf.as_any())?,
+            slf.borrow().inner.name()
+        ))
     }
 }
 
@@ -655,9 +688,10 @@ impl PyAutoStack {
     ) -> PyResult<Bound<'py, Self>> {
         {
             let mut s = slf.borrow_mut();
-            let cb = c.borrow();
+            let mut cb = c.borrow_mut();
             s.model = common_model(slf.py(), &[s.model.as_ref(), cb.model.as_ref()])?;
             s.inner.add_constraint(&cb.inner).map_err(to_py_err)?;
+            cb.used = true;
             s.constraints.push(c.clone().into_any().unbind());
         }
         Ok(slf)

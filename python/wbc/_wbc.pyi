@@ -1,14 +1,16 @@
 """Type stub of the compiled extension ``wbc._wbc``."""
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from os import PathLike
+from types import ModuleType
+from typing import Self, TypeAlias
 
 import numpy as np
 import numpy.typing as npt
 
-_Vector = npt.NDArray[np.float64]
-_Matrix = npt.NDArray[np.float64]
-_ArrayLike = npt.ArrayLike
+_Vector: TypeAlias = npt.NDArray[np.float64]
+_Matrix: TypeAlias = npt.NDArray[np.float64]
+_ArrayLike: TypeAlias = npt.ArrayLike
 
 class WbcError(ValueError):
     """Base class of every error raised by wbc (a ValueError)."""
@@ -130,7 +132,7 @@ class QP:
         """Solve and return x (valid only when ``status == "optimal"``)."""
     @property
     def status(self) -> str:
-        """"optimal", "infeasible", "iteration_limit" or "numerical_failure"."""
+        """ "optimal", "infeasible", "iteration_limit" or "numerical_failure"."""
     @property
     def iterations(self) -> int: ...
     @property
@@ -147,3 +149,174 @@ class QP:
     def m(self) -> int: ...
     def reset(self) -> None:
         """Forget the warm start."""
+
+class SolverError(WbcError):
+    """A priority level of a hierarchical solver could not be solved."""
+
+class AffineHelper:
+    """``y = M x + p``, an affine map of the QP variable (OpenSoT's AffineHelper)."""
+
+    def __init__(self, m: _ArrayLike, p: _ArrayLike | None = None) -> None: ...
+    @staticmethod
+    def identity(n: int) -> AffineHelper:
+        """``y = x`` on an ``n``-vector ``x``."""
+    @property
+    def M(self) -> _Matrix: ...
+    @property
+    def p(self) -> _Vector: ...
+    @property
+    def input_size(self) -> int: ...
+    @property
+    def output_size(self) -> int: ...
+    def get_value(self, x: _ArrayLike) -> _Vector:
+        """``M x + p``."""
+    def __add__(self, other: AffineHelper | _ArrayLike) -> AffineHelper: ...
+    def __sub__(self, other: AffineHelper | _ArrayLike) -> AffineHelper: ...
+    def __rmul__(self, k: float | _ArrayLike) -> AffineHelper: ...
+    def __rmatmul__(self, k: _ArrayLike) -> AffineHelper: ...
+    def __truediv__(self, other: AffineHelper) -> AffineHelper:
+        """Vertical concatenation."""
+    def vstack(self, other: AffineHelper) -> AffineHelper: ...
+
+class OptvarHelper:
+    """Named slices of the QP variable (OpenSoT's OptvarHelper)."""
+
+    def __init__(self, variables: Sequence[tuple[str, int]]) -> None: ...
+    def get_variable(self, name: str) -> AffineHelper: ...
+    @property
+    def size(self) -> int: ...
+    @property
+    def names(self) -> list[str]: ...
+
+class Task:
+    """Base class of every task: ``{A, b, W, c}``, cost ``||A x - b||²_W + cᵀx``.
+
+    Operators (OpenSoT): ``T1 + T2`` soft priority, ``a * T`` / ``W * T`` weight (returns T),
+    ``T % [rows]`` sub-task, ``T1 / T2`` hard priority (an AutoStack), ``T << C`` a local
+    constraint (returns T).
+    """
+
+    @property
+    def name(self) -> str: ...
+    def get_A(self) -> _Matrix:
+        """``A`` (rows x size of x) at the last update."""
+    def get_b(self) -> _Vector:
+        """``b`` at the last update."""
+    def get_c(self) -> _Vector:
+        """The linear term ``c``."""
+    def get_weight(self) -> _Matrix:
+        """The weight ``W``."""
+    def set_weight(self, w: float | _ArrayLike) -> None:
+        """A scalar ``w > 0`` (W = w I) or a symmetric positive-definite matrix."""
+    def get_lambda(self) -> float: ...
+    def set_lambda(self, value: float) -> None:
+        """Set the gain lambda (finite, >= 0)."""
+    def set_active_joints_mask(self, mask: Sequence[bool]) -> None:
+        """Restrict the task to the joints (columns of its variable) marked True."""
+    def get_active_joints_mask(self) -> list[bool]: ...
+    def update(self) -> None:
+        """Recompute ``A``, ``b`` from the model (``stack.update()`` does it for all tasks)."""
+    def __add__(self, other: Task) -> Task: ...
+    def __rmul__(self, w: float | _ArrayLike) -> Self: ...
+    def __mul__(self, w: float | _ArrayLike) -> Self: ...
+    def __mod__(self, rows: Sequence[int]) -> Task: ...
+    def __truediv__(self, other: Task | AutoStack) -> AutoStack: ...
+    def __lshift__(self, c: Constraint) -> Self: ...
+
+class GenericTask(Task):
+    """``GenericTask(name, A, b, variable=None)``: the constant cost ``||A y - b||²``."""
+
+    def __init__(
+        self,
+        name: str,
+        a: _ArrayLike,
+        b: _ArrayLike,
+        variable: AffineHelper | None = None,
+    ) -> None: ...
+    def set_A_b(self, a: _ArrayLike, b: _ArrayLike) -> None:
+        """Replace ``A`` and ``b`` (same sizes)."""
+
+class Constraint:
+    """Base class of every constraint: ``l <= C x <= u`` (a bound when ``C = I`` on a slice)."""
+
+    @property
+    def name(self) -> str: ...
+    def get_C(self) -> _Matrix:
+        """``C`` at the last update (0 rows for a bound)."""
+    def get_lower_bound(self) -> _Vector: ...
+    def get_upper_bound(self) -> _Vector: ...
+    def is_bound(self) -> bool: ...
+    def update(self) -> None:
+        """Recompute from the model."""
+    def __lshift__(self, other: Constraint) -> Constraint:
+        """Both constraints together."""
+
+class GenericConstraint(Constraint):
+    """``GenericConstraint(name, C, l, u, variable=None)``: constant rows ``l <= C y <= u``."""
+
+    def __init__(
+        self,
+        name: str,
+        c: _ArrayLike,
+        l: _ArrayLike,
+        u: _ArrayLike,
+        variable: AffineHelper | None = None,
+    ) -> None: ...
+
+class Bounds(Constraint):
+    """``Bounds(name, l, u, variable=None)``: ``l <= y <= u``."""
+
+    def __init__(
+        self,
+        name: str,
+        l: _ArrayLike,
+        u: _ArrayLike,
+        variable: AffineHelper | None = None,
+    ) -> None: ...
+
+class AutoStack:
+    """Priority levels and global constraints (OpenSoT's AutoStack)."""
+
+    def __truediv__(self, other: Task | AutoStack) -> AutoStack: ...
+    def __lshift__(self, c: Constraint) -> Self:
+        """A constraint global to every level."""
+    def update(self) -> None:
+        """Update every task and constraint once from the model."""
+    def get_task(self, name: str) -> Task:
+        """The task object named ``name`` (the very object you built)."""
+    @property
+    def levels(self) -> list[Task]: ...
+    @property
+    def constraints(self) -> list[Constraint]: ...
+    def __len__(self) -> int: ...
+
+class iHQP:
+    """``iHQP(stack, backend="active_set", eps_regularisation=...)``: one QP per level."""
+
+    def __init__(
+        self,
+        stack: AutoStack | Task,
+        backend: str = "active_set",
+        eps_regularisation: float = ...,
+    ) -> None: ...
+    def solve(self) -> _Vector:
+        """Solve at the stack's last update; raises ``SolverError`` when a level fails."""
+    @property
+    def status(self) -> str: ...
+    @property
+    def level_status(self) -> list[str | None]: ...
+    @property
+    def last_solution(self) -> _Vector: ...
+    @property
+    def stack(self) -> AutoStack: ...
+
+class eHQP:
+    """``eHQP(stack, damping=0.0)``: equality-only hierarchy by null-space projections."""
+
+    def __init__(self, stack: AutoStack | Task, damping: float = 0.0) -> None: ...
+    def solve(self) -> _Vector: ...
+
+#: The compiled velocity-level tasks (re-exported and typed by ``wbc.tasks.velocity``).
+tasks_velocity: ModuleType
+#: The compiled velocity-level constraints (re-exported and typed by ``wbc.constraints.velocity``).
+constraints_velocity: ModuleType

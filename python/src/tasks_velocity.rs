@@ -1,0 +1,545 @@
+//! `wbc.tasks.velocity`: the velocity-level tasks (`x = qdot`, or any affine variable of size
+//! `nv` holding `qdot`) as subclasses of `wbc.Task`.
+//!
+//! Every task keeps the `wbc.Model` object it was built on, so that `stack.update()` re-reads
+//! the state of the user's last `model.set_state(q, v)`. A new task is updated once at
+//! construction, so `get_A()` / `get_b()` are readable at once, and holds the current state
+//! (its reference is the current pose, configuration, CoM, …).
+
+use nalgebra::{DVector, Vector3, Vector6};
+use numpy::PyArray1;
+use pyo3::prelude::*;
+
+use wbc::tasks::velocity::{
+    AngularMomentum, Cartesian, CoM, Gaze, Manipulability, MinimumEffort, Postural,
+};
+use wbc::tasks::{Task, TaskKernel};
+
+use crate::convert::{
+    check_finite, pose_to_py, py_to_pose, py_to_vec, py_to_vector3, vec_to_py, Pose,
+};
+use crate::errors::{to_py_err, WbcError};
+use crate::model::PyModel;
+use crate::stack::{variable_or_identity, PyAffineHelper, PyTask};
+
+/// A leaf task named `name` running `kernel` on `variable` (default `x = qdot`), updated once
+/// from `model`.
+fn new_task(
+    model: &Bound<'_, PyModel>,
+    name: &str,
+    kernel: impl TaskKernel,
+    variable: Option<PyAffineHelper>,
+) -> PyResult<PyTask> {
+    let nv = kernel.variable_size();
+    let task =
+        Task::new(name, Box::new(kernel), variable_or_identity(variable, nv)).map_err(to_py_err)?;
+    let base = PyTask::leaf(task, Some(model.clone().unbind()));
+    {
+        let mut guard = model.borrow_mut();
+        let PyModel { model, data } = &mut *guard;
+        base.inner.update(model, data).map_err(to_py_err)?;
+    }
+    Ok(base)
+}
+
+/// Run `f` on the task's kernel of type `K`.
+fn with_kernel<K: TaskKernel, R>(task: &PyTask, f: impl FnOnce(&mut K) -> R) -> PyResult<R> {
+    task.inner
+        .with_leaf(|t| t.kernel_as::<K>().map(f))
+        .map_err(to_py_err)?
+        .ok_or_else(|| WbcError::new_err("internal error: the task's kernel has another type"))
+}
+
+/// Run the fallible `f` on the task's kernel of type `K`.
+fn try_with_kernel<K: TaskKernel, R>(
+    task: &PyTask,
+    f: impl FnOnce(&mut K) -> Result<R, wbc::WbcError>,
+) -> PyResult<R> {
+    with_kernel(task, f)?.map_err(to_py_err)
+}
+
+/// An optional 1-D array of `n` entries (zeros when absent).
+fn vec_or_zeros(obj: Option<&Bound<'_, PyAny>>, what: &str, n: usize) -> PyResult<DVector<f64>> {
+    match obj {
+        Some(o) => py_to_vec(o, what),
+        None => Ok(DVector::zeros(n)),
+    }
+}
+
+/// `Cartesian(name, model, distal_link, base_link="world", variable=None)`: the 6D pose of
+/// `distal_link` relative to `base_link` (or the world).
+///
+/// Rows `A qdot ≈ b` with `A` the 6 x nv relative Jacobian (`[linear; angular]`, in the base
+/// link's axes) and `b = lambda · error + twist_ref`; error `[p_ref − p; orientation error]`,
+/// the orientation error being the rotation vector of `R_ref Rᵀ`. A new task holds the current
+/// pose. Poses are `(position[3], rotation[3, 3])` tuples (as `Model.frame_pose` returns) or
+/// 4x4 homogeneous matrices; getters return tuples.
+#[pyclass(name = "Cartesian", module = "wbc.tasks.velocity", extends = PyTask)]
+pub struct PyCartesian {
+    distal: String,
+    base: String,
+}
+
+#[pymethods]
+impl PyCartesian {
+    #[new]
+    #[pyo3(signature = (name, model, distal_link, base_link = "world", variable = None))]
+    fn new(
+        name: &str,
+        model: &Bound<'_, PyModel>,
+        distal_link: &str,
+        base_link: &str,
+        variable: Option<PyAffineHelper>,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let kernel = {
+            let m = model.borrow();
+            Cartesian::new(&m.model, &m.data, distal_link, base_link).map_err(to_py_err)?
+        };
+        let base = new_task(model, name, kernel, variable)?;
+        Ok(PyClassInitializer::from(base).add_subclass(Self {
+            distal: distal_link.into(),
+            base: base_link.into(),
+        }))
+    }
+
+    /// Set the reference pose (base-link axes) and optionally the feed-forward twist
+    /// `[v; ω]` (6, base-link axes; zero when omitted).
+    #[pyo3(signature = (pose, twist = None))]
+    fn set_reference(
+        slf: PyRef<'_, Self>,
+        pose: &Bound<'_, PyAny>,
+        twist: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let pose = py_to_pose(pose, "Cartesian reference")?;
+        let twist = vec_or_zeros(twist, "Cartesian reference twist", 6)?;
+        if twist.len() != 6 {
+            return Err(WbcError::new_err(format!(
+                "Cartesian reference twist must have 6 entries, got {}",
+                twist.len()
+            )));
+        }
+        check_finite("Cartesian reference twist", twist.as_slice())?;
+        let twist = Vector6::from_column_slice(twist.as_slice());
+        try_with_kernel(slf.as_super(), |k: &mut Cartesian| {
+            k.set_reference_with_twist(&pose, &twist)
+        })
+    }
+
+    /// The reference pose `(position[3], rotation[3, 3])`.
+    fn get_reference<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Pose<'py>> {
+        with_kernel(slf.as_super(), |k: &mut Cartesian| {
+            pose_to_py(py, k.reference())
+        })
+    }
+
+    /// The feed-forward twist `[v; ω]` (6).
+    fn get_reference_twist<'py>(
+        slf: PyRef<'_, Self>,
+        py: Python<'py>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super(), |k: &mut Cartesian| {
+            PyArray1::from_slice(py, k.reference_twist().as_slice())
+        })
+    }
+
+    /// The pose of the distal link in the base link at the last update.
+    fn get_actual_pose<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Pose<'py>> {
+        with_kernel(slf.as_super(), |k: &mut Cartesian| {
+            pose_to_py(py, k.actual_pose())
+        })
+    }
+
+    /// `[p_ref − p; orientation error]` (6) at the last update.
+    fn get_error<'py>(
+        slf: PyRef<'_, Self>,
+        py: Python<'py>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super(), |k: &mut Cartesian| {
+            PyArray1::from_slice(py, k.error().as_slice())
+        })
+    }
+
+    /// `p_ref − p` (3) at the last update.
+    fn get_position_error<'py>(
+        slf: PyRef<'_, Self>,
+        py: Python<'py>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super(), |k: &mut Cartesian| {
+            PyArray1::from_slice(py, k.position_error().as_slice())
+        })
+    }
+
+    /// The orientation error (3, rotation vector of `R_ref Rᵀ`) at the last update.
+    fn get_orientation_error<'py>(
+        slf: PyRef<'_, Self>,
+        py: Python<'py>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super(), |k: &mut Cartesian| {
+            PyArray1::from_slice(py, k.orientation_error().as_slice())
+        })
+    }
+
+    /// The distal link's name.
+    #[getter]
+    fn distal_link(&self) -> String {
+        self.distal.clone()
+    }
+
+    /// The base link's name (`"world"` for the world).
+    #[getter]
+    fn base_link(&self) -> String {
+        self.base.clone()
+    }
+}
+
+/// `Postural(model, variable=None, name="Postural")`: every movable joint towards a reference.
+///
+/// One row per movable joint: `qdot_j ≈ lambda (q_ref,j − q_j) + qdot_ref,j` (`A = I` on a fixed
+/// base; on a floating base the base stays free). A new task holds the current joint positions.
+#[pyclass(name = "Postural", module = "wbc.tasks.velocity", extends = PyTask)]
+pub struct PyPostural;
+
+#[pymethods]
+impl PyPostural {
+    #[new]
+    #[pyo3(signature = (model, variable = None, name = "Postural"))]
+    fn new(
+        model: &Bound<'_, PyModel>,
+        variable: Option<PyAffineHelper>,
+        name: &str,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let kernel = {
+            let m = model.borrow();
+            Postural::new(&m.model, &m.data)
+        };
+        Ok(PyClassInitializer::from(new_task(model, name, kernel, variable)?).add_subclass(Self))
+    }
+
+    /// Set the reference: the movable joints' positions (in `Model.joint_names` order) or a
+    /// whole configuration `q` (size nq; its base part is ignored), and optionally the
+    /// feed-forward joint velocities (one per movable joint, zero when omitted).
+    #[pyo3(signature = (q_ref, qdot_ref = None))]
+    fn set_reference(
+        slf: PyRef<'_, Self>,
+        q_ref: &Bound<'_, PyAny>,
+        qdot_ref: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let q_ref = py_to_vec(q_ref, "Postural reference")?;
+        let joints = with_kernel(slf.as_super(), |k: &mut Postural| k.reference().len())?;
+        let qdot_ref = vec_or_zeros(qdot_ref, "Postural reference velocity", joints)?;
+        try_with_kernel(slf.as_super(), |k: &mut Postural| {
+            k.set_reference_with_velocity(q_ref.as_slice(), qdot_ref.as_slice())
+        })
+    }
+
+    /// The reference joint positions (one per movable joint).
+    fn get_reference<'py>(
+        slf: PyRef<'_, Self>,
+        py: Python<'py>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super(), |k: &mut Postural| {
+            vec_to_py(py, k.reference())
+        })
+    }
+
+    /// `q_ref − q` on the movable joints at the last update.
+    fn get_error<'py>(
+        slf: PyRef<'_, Self>,
+        py: Python<'py>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super(), |k: &mut Postural| vec_to_py(py, k.error()))
+    }
+}
+
+/// `CoM(model, variable=None, name="CoM")`: the centre of mass towards a reference (world).
+///
+/// Rows `J_com qdot ≈ lambda (c_ref − c) + ċ_ref` (3). The CoM is that of every body (MuJoCo's
+/// `subtree_com[0]`). A new task holds the current CoM.
+#[pyclass(name = "CoM", module = "wbc.tasks.velocity", extends = PyTask)]
+pub struct PyCoM;
+
+#[pymethods]
+impl PyCoM {
+    #[new]
+    #[pyo3(signature = (model, variable = None, name = "CoM"))]
+    fn new(
+        model: &Bound<'_, PyModel>,
+        variable: Option<PyAffineHelper>,
+        name: &str,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let kernel = {
+            let m = model.borrow();
+            CoM::new(&m.model, &m.data)
+        };
+        Ok(PyClassInitializer::from(new_task(model, name, kernel, variable)?).add_subclass(Self))
+    }
+
+    /// Set the reference position (3, world) and optionally the feed-forward velocity (3).
+    #[pyo3(signature = (position, velocity = None))]
+    fn set_reference(
+        slf: PyRef<'_, Self>,
+        position: &Bound<'_, PyAny>,
+        velocity: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let p = py_to_vector3(position, "CoM reference")?;
+        let v = match velocity {
+            Some(v) => py_to_vector3(v, "CoM reference velocity")?,
+            None => Vector3::zeros(),
+        };
+        try_with_kernel(slf.as_super(), |k: &mut CoM| {
+            k.set_reference_with_velocity(&p, &v)
+        })
+    }
+
+    /// The reference position (3).
+    fn get_reference<'py>(
+        slf: PyRef<'_, Self>,
+        py: Python<'py>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super(), |k: &mut CoM| {
+            PyArray1::from_slice(py, k.reference().as_slice())
+        })
+    }
+
+    /// The CoM (3, world) at the last update.
+    fn get_actual_position<'py>(
+        slf: PyRef<'_, Self>,
+        py: Python<'py>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super(), |k: &mut CoM| {
+            PyArray1::from_slice(py, k.actual_position().as_slice())
+        })
+    }
+
+    /// `c_ref − c` (3) at the last update.
+    fn get_error<'py>(
+        slf: PyRef<'_, Self>,
+        py: Python<'py>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super(), |k: &mut CoM| {
+            PyArray1::from_slice(py, k.error().as_slice())
+        })
+    }
+}
+
+/// `Gaze(name, model, frame, axis=(1, 0, 0), variable=None)`: point `axis` (frame axes) of
+/// `frame` at a target point (world).
+///
+/// Two rows: the sines of the pointing error about two axes perpendicular to `axis` and their
+/// Jacobian (`b = −lambda s`); the roll about the axis and the distance stay free. A new task
+/// targets the point 1 m along the axis, so it holds the current line of sight.
+#[pyclass(name = "Gaze", module = "wbc.tasks.velocity", extends = PyTask)]
+pub struct PyGaze {
+    frame: String,
+}
+
+#[pymethods]
+impl PyGaze {
+    #[new]
+    #[pyo3(signature = (name, model, frame, axis = None, variable = None))]
+    fn new(
+        name: &str,
+        model: &Bound<'_, PyModel>,
+        frame: &str,
+        axis: Option<&Bound<'_, PyAny>>,
+        variable: Option<PyAffineHelper>,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let axis = match axis {
+            Some(a) => py_to_vector3(a, "Gaze axis")?,
+            None => Vector3::x(),
+        };
+        let kernel = {
+            let m = model.borrow();
+            Gaze::new(&m.model, &m.data, frame, &axis).map_err(to_py_err)?
+        };
+        let base = new_task(model, name, kernel, variable)?;
+        Ok(PyClassInitializer::from(base).add_subclass(Self {
+            frame: frame.into(),
+        }))
+    }
+
+    /// Set the target point (3, world).
+    fn set_reference(slf: PyRef<'_, Self>, target: &Bound<'_, PyAny>) -> PyResult<()> {
+        let t = py_to_vector3(target, "Gaze target")?;
+        try_with_kernel(slf.as_super(), |k: &mut Gaze| k.set_target(&t))
+    }
+
+    /// Same as `set_reference`.
+    fn set_target(slf: PyRef<'_, Self>, target: &Bound<'_, PyAny>) -> PyResult<()> {
+        Self::set_reference(slf, target)
+    }
+
+    /// The target point (3, world).
+    fn get_reference<'py>(
+        slf: PyRef<'_, Self>,
+        py: Python<'py>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super(), |k: &mut Gaze| {
+            PyArray1::from_slice(py, k.target().as_slice())
+        })
+    }
+
+    /// The pointing error `s` (2; zero when the axis points at the target) at the last update.
+    fn get_error<'py>(
+        slf: PyRef<'_, Self>,
+        py: Python<'py>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super(), |k: &mut Gaze| {
+            PyArray1::from_slice(py, k.pointing_error().as_slice())
+        })
+    }
+
+    /// The unit axis (3, frame axes).
+    #[getter]
+    fn axis<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super(), |k: &mut Gaze| {
+            PyArray1::from_slice(py, k.axis().as_slice())
+        })
+    }
+
+    /// The frame's name.
+    #[getter]
+    fn frame(&self) -> String {
+        self.frame.clone()
+    }
+}
+
+/// `AngularMomentum(model, variable=None, name="AngularMomentum")`: the centroidal angular
+/// momentum (about the CoM, world axes) towards a reference (zero by default).
+///
+/// Rows: the angular rows of the centroidal momentum matrix, `b = L_ref` (3). The momentum is
+/// linear in `qdot`, so `lambda` is not used.
+#[pyclass(name = "AngularMomentum", module = "wbc.tasks.velocity", extends = PyTask)]
+pub struct PyAngularMomentum;
+
+#[pymethods]
+impl PyAngularMomentum {
+    #[new]
+    #[pyo3(signature = (model, variable = None, name = "AngularMomentum"))]
+    fn new(
+        model: &Bound<'_, PyModel>,
+        variable: Option<PyAffineHelper>,
+        name: &str,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let kernel = AngularMomentum::new(&model.borrow().model);
+        Ok(PyClassInitializer::from(new_task(model, name, kernel, variable)?).add_subclass(Self))
+    }
+
+    /// Set the reference angular momentum (3, world axes, about the CoM).
+    fn set_reference(slf: PyRef<'_, Self>, momentum: &Bound<'_, PyAny>) -> PyResult<()> {
+        let l = py_to_vector3(momentum, "AngularMomentum reference")?;
+        try_with_kernel(slf.as_super(), |k: &mut AngularMomentum| {
+            k.set_reference(&l)
+        })
+    }
+
+    /// The reference angular momentum (3).
+    fn get_reference<'py>(
+        slf: PyRef<'_, Self>,
+        py: Python<'py>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super(), |k: &mut AngularMomentum| {
+            PyArray1::from_slice(py, k.reference().as_slice())
+        })
+    }
+}
+
+/// `MinimumEffort(model, variable=None, name="MinimumEffort")`: the joints down the gradient of
+/// the gravity effort `E(q) = Σ_j (g_j(q) / τmax_j)²`.
+///
+/// One row per movable joint, `qdot_j ≈ −lambda ∂E/∂q_j` (gradient by central differences,
+/// `2 nj` gravity evaluations per update).
+#[pyclass(name = "MinimumEffort", module = "wbc.tasks.velocity", extends = PyTask)]
+pub struct PyMinimumEffort;
+
+#[pymethods]
+impl PyMinimumEffort {
+    #[new]
+    #[pyo3(signature = (model, variable = None, name = "MinimumEffort"))]
+    fn new(
+        model: &Bound<'_, PyModel>,
+        variable: Option<PyAffineHelper>,
+        name: &str,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let kernel = MinimumEffort::new(&model.borrow().model).map_err(to_py_err)?;
+        Ok(PyClassInitializer::from(new_task(model, name, kernel, variable)?).add_subclass(Self))
+    }
+
+    /// The effort `E` at the last update.
+    fn get_effort(slf: PyRef<'_, Self>) -> PyResult<f64> {
+        with_kernel(slf.as_super(), |k: &mut MinimumEffort| k.last_effort())
+    }
+
+    /// `∂E/∂q` (nv, zero on a floating base) at the last update.
+    fn get_gradient<'py>(
+        slf: PyRef<'_, Self>,
+        py: Python<'py>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super(), |k: &mut MinimumEffort| {
+            vec_to_py(py, k.gradient())
+        })
+    }
+}
+
+/// `Manipulability(model, frame, variable=None, name="Manipulability")`: the joints up the
+/// gradient of Yoshikawa's manipulability `w = sqrt(det(J Jᵀ))` of `frame`.
+///
+/// One row per movable joint, `qdot_j ≈ lambda ∂w/∂q_j` (gradient by central differences).
+#[pyclass(name = "Manipulability", module = "wbc.tasks.velocity", extends = PyTask)]
+pub struct PyManipulability {
+    frame: String,
+}
+
+#[pymethods]
+impl PyManipulability {
+    #[new]
+    #[pyo3(signature = (model, frame, variable = None, name = "Manipulability"))]
+    fn new(
+        model: &Bound<'_, PyModel>,
+        frame: &str,
+        variable: Option<PyAffineHelper>,
+        name: &str,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let kernel = Manipulability::new(&model.borrow().model, frame).map_err(to_py_err)?;
+        let base = new_task(model, name, kernel, variable)?;
+        Ok(PyClassInitializer::from(base).add_subclass(Self {
+            frame: frame.into(),
+        }))
+    }
+
+    /// The manipulability `w` at the last update.
+    fn get_manipulability(slf: PyRef<'_, Self>) -> PyResult<f64> {
+        with_kernel(slf.as_super(), |k: &mut Manipulability| {
+            k.last_manipulability()
+        })
+    }
+
+    /// `∂w/∂q` (nv, zero on a floating base) at the last update.
+    fn get_gradient<'py>(
+        slf: PyRef<'_, Self>,
+        py: Python<'py>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super(), |k: &mut Manipulability| {
+            vec_to_py(py, k.gradient())
+        })
+    }
+
+    /// The frame's name.
+    #[getter]
+    fn frame(&self) -> String {
+        self.frame.clone()
+    }
+}
+
+/// The submodule `wbc._wbc.tasks_velocity`.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let sub = PyModule::new(m.py(), "tasks_velocity")?;
+    sub.add_class::<PyCartesian>()?;
+    sub.add_class::<PyPostural>()?;
+    sub.add_class::<PyCoM>()?;
+    sub.add_class::<PyGaze>()?;
+    sub.add_class::<PyAngularMomentum>()?;
+    sub.add_class::<PyMinimumEffort>()?;
+    sub.add_class::<PyManipulability>()?;
+    m.add_submodule(&sub)
+}
