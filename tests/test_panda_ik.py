@@ -17,10 +17,11 @@ EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "panda_ik.py"
 
 # Bound on the TCP error after each step (distance to that step's target). The Cartesian task
 # is the top priority with lambda dt = 1 and the arm is redundant, so the error left after a
-# step is what the first-order (Jacobian) step misses: about |d²p/dq²| |dq|² with the target
-# moving r w dt = 0.63 mm per step, i.e. sub-micrometre (measured: 0.2 um over 3500 steps,
-# see the README); the anchors (mink, pink, placo) report 0.567 mm on this case. 5 um leaves
-# margin for other back-ends and platforms and is still 100x below the anchors.
+# step is only what the first-order (Jacobian) step misses, O(|d²p/dq²| |dq|²) with the target
+# moving r w dt = 0.63 mm per step. Measured: 0.55 um max (0.49 um median) over 3500 steps at
+# dt = 2 ms, 2.2 um at dt = 4 ms (x4: the error is second order in the step). The anchors
+# (mink, pink, placo) report 0.567 mm: they put the posture in the same QP as a soft task,
+# which pulls the hand off the target. 5 um leaves 9x margin for other platforms and back-ends.
 MAX_ERROR_M = 5e-6
 
 
