@@ -1,4 +1,5 @@
-//! Criterion benches of the model algorithms on panda (fixed base) and go2 (floating base).
+//! Criterion benches of the model algorithms on panda (fixed base), go2 (floating base) and g1
+//! (floating-base humanoid).
 //!
 //! The URDFs come from the example-robot-data wheel in the project's `.venv` (`make venv`), or
 //! from the folder named by `WBC_ROBOTS_DIR` (the `robots` folder of example-robot-data).
@@ -82,6 +83,13 @@ fn bench(c: &mut Criterion) {
             "panda_hand_tcp",
         ),
         robot("go2", "go2_description/urdf/go2.urdf", true, &[], "FL_foot"),
+        robot(
+            "g1",
+            "g1_description/urdf/g1_29dof_rev_1_0.urdf",
+            true,
+            &[],
+            "left_rubber_hand",
+        ),
     ];
     for r in &robots {
         let (model, q, v) = (&r.model, r.q.as_slice(), r.v.as_slice());

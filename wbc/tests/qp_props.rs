@@ -308,6 +308,39 @@ proptest! {
         check_feasible(Kind::Unconstrained, n, seed, true)?;
     }
 
+    /// One back-end object across unrelated problems of the same sizes (stale warm starts,
+    /// a semidefinite H after a definite one, an infeasible problem in between).
+    #[test]
+    fn warm_start_across_unrelated_problems(n in 1usize..=60, seed in any::<u64>()) {
+        let kinds = [Kind::StrictlyConvex, Kind::Semidefinite, Kind::Degenerate, Kind::StrictlyConvex];
+        let probs: Vec<QpProblem> = kinds.iter().enumerate().map(|(i, &k)| generate(k, n, seed.wrapping_add(i as u64))).collect();
+        let m = probs.iter().map(|p| p.m()).max().unwrap();
+        // Pad every problem to m rows with free rows so that one back-end fits all.
+        let mut a = ActiveSet::new(n, m);
+        for p in &probs {
+            let mut q = QpProblem::new(n, m);
+            q.h = p.h.clone();
+            q.g = p.g.clone();
+            q.lb = p.lb.clone();
+            q.ub = p.ub.clone();
+            for i in 0..p.m() {
+                q.a.row_mut(i).copy_from(&p.a.row(i));
+                q.l[i] = p.l[i];
+                q.u[i] = p.u[i];
+            }
+            let s = a.solve(&q).unwrap().clone();
+            prop_assert_eq!(s.status, QpStatus::Optimal);
+            prop_assert!(kkt(&q, &s).max() <= 1e-8, "{:?}", kkt(&q, &s));
+        }
+        let inf = generate(Kind::Infeasible, n, seed);
+        let mut b = ActiveSet::new(n, inf.m());
+        let feas = generate(Kind::StrictlyConvex, n, seed);
+        if feas.m() == inf.m() {
+            prop_assert_eq!(b.solve(&feas).unwrap().status, QpStatus::Optimal);
+        }
+        prop_assert_eq!(b.solve(&inf).unwrap().status, QpStatus::Infeasible);
+    }
+
     #[test]
     fn infeasible(n in 1usize..=100, seed in any::<u64>()) {
         let p = generate(Kind::Infeasible, n, seed);
@@ -339,6 +372,8 @@ fn degenerate_duplicates_at_the_optimum() {
     assert!(kkt(&p, &s).max() < 1e-12);
 }
 
+/// Reproduce one generated case with details:
+/// `KIND=deg|sd N=.. SEED=.. cargo test --release --test qp_props debug_case -- --ignored --nocapture`.
 #[test]
 #[ignore]
 fn debug_case() {
@@ -393,4 +428,21 @@ fn unbounded_problem_is_never_optimal() {
         s.x
     );
     assert!(kkt(&p, &s).max() < 1e-9);
+}
+
+#[test]
+fn iteration_cap_is_reported() {
+    use wbc::solvers::active_set::ActiveSetSettings;
+    let p = generate(Kind::Degenerate, 30, 7);
+    let settings = ActiveSetSettings {
+        max_iter: 2,
+        ..ActiveSetSettings::default()
+    };
+    let mut a = ActiveSet::with_settings(30, p.m(), settings).unwrap();
+    assert_eq!(a.solve(&p).unwrap().status, QpStatus::IterationLimit);
+    let bad = ActiveSetSettings {
+        primal_tol: -1.0,
+        ..ActiveSetSettings::default()
+    };
+    assert!(ActiveSet::with_settings(3, 1, bad).is_err());
 }
