@@ -5,7 +5,7 @@
 //! `min ½‖u‖²` subject to the constraints mapped through `x = L⁻ᵀ(u − L⁻¹g)`; its dual is solved
 //! by a primal-infeasible, dual-feasible active-set method in the style of DAQP (Arnström,
 //! Bemporad, Axehill, IEEE TAC 2022): the working set's Gram matrix `M_W M_Wᵀ` is kept as an
-//! LDLᵀ factorisation updated by one row at a time ([`gram`]). Each iteration either takes a
+//! LDLᵀ factorisation updated by one row at a time (module `gram`). Each iteration either takes a
 //! dual step towards the working set's dual optimum (dropping a blocking constraint), or adds
 //! the most violated constraint. A constraint that is linearly dependent on the working set is
 //! never added directly: the method first moves the duals along the dependency direction until
@@ -22,10 +22,14 @@
 //!   (their multipliers start at zero, which is dual feasible, so a wrong guess only costs dual
 //!   steps). The Cholesky factor is reused when `H` did not change (checked exactly, O(n²)).
 //! * **Semidefinite `H`**: when the Cholesky factorisation finds a pivot below
-//!   `chol_tol · max diag`, the back-end factors `H + ρI` (`ρ = prox_rho · max(1, max diag)`)
-//!   and runs proximal-point iterations `xₖ₊₁ = argmin f(x) + ρ/2‖x − xₖ‖²` on the same
-//!   factorisation, each warm-started from the previous working set, until the stationarity
-//!   residual of the *original* problem is below `kkt_tol`.
+//!   `chol_tol · max diag`, the back-end factors `H + ρI` (`ρ = ρ_rel · max(1, max diag)`,
+//!   `ρ_rel` starting at `prox_rho` = 1e-7) and runs proximal-point iterations
+//!   `xₖ₊₁ = argmin f(x) + ρ/2‖x − cₖ‖²` on that one factorisation, each warm-started from the
+//!   previous working set, with FISTA momentum on the centre `cₖ` (restarted when the working
+//!   set changes or the residual grows), until the stationarity residual of the *original*
+//!   problem is below `kkt_tol`. A small `ρ` converges fast but limits accuracy (`L⁻¹` grows
+//!   like `ρ^-½`): if the final check fails, the solve is repeated with `ρ_rel` ×100 (kept for
+//!   later solves until [`QpBackend::reset`]).
 //! * **Never a wrong `Optimal`**: before returning `Optimal` the back-end checks primal
 //!   feasibility of every constraint and the stationarity `Hx + g + Aᵀy + z = 0` of the
 //!   original problem; if that fails it reports [`QpStatus::NumericalFailure`].
@@ -325,9 +329,11 @@ impl ActiveSet {
     /// Returns `false` when it is dependent; `cbuf[..q]` then holds `D⁻¹L⁻¹c`.
     fn try_add(&mut self, p: &QpProblem, k: usize, sign: f64, eq: bool, lam0: f64) -> bool {
         let q = self.ws.len();
-        let Some(slot) = self.free_slots.pop() else {
-            return false;
-        };
+        // Invariant: at most n members (the Gram append refuses an (n+1)-th), n + 1 slots.
+        let slot = self
+            .free_slots
+            .pop()
+            .expect("a normal slot is always free: |W| <= n < n + 1 slots");
         let nn = self.compute_normal(p, k, slot);
         let t = self.normals.column(slot);
         for (i, e) in self.ws.iter().enumerate() {
@@ -629,7 +635,9 @@ impl ActiveSet {
     fn stationarity(&mut self, p: &QpProblem) -> f64 {
         self.fill_multipliers();
         // work = H x + g + Aᵀ y + z
-        self.work.gemv(1.0, &p.h, &self.x, 0.0);
+        // Only the symmetric part of H defines the problem: work = ½(H + Hᵀ) x.
+        self.work.gemv(0.5, &p.h, &self.x, 0.0);
+        self.work.gemv_tr(0.5, &p.h, &self.x, 1.0);
         let mut scale = self.work.amax().max(p.g.amax()).max(1.0);
         self.work += &p.g;
         if self.m > 0 {
@@ -772,7 +780,7 @@ impl ActiveSet {
         }
         if status == QpStatus::Optimal
             && (self.stationarity(p) > 10.0 * self.settings.kkt_tol
-                || self.primal_violation(p) > 10.0 * self.settings.primal_tol)
+                || self.primal_violation(p) > self.settings.primal_tol)
         {
             status = QpStatus::NumericalFailure;
         }
