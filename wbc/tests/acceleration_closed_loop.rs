@@ -6,14 +6,15 @@
 //!
 //! The passing loops combine the hand and the posture by soft priority (one level). With hard
 //! priority (`Cartesian / Postural`, [`Priority::Hard`], or the hand position only,
-//! [`Priority::HardPosition`]) the same runs (seed 21) stop on a level-1 failure of *both*
-//! back-ends once level 0 saturates the bounds: level 1 keeps level 0's optimum as equality
-//! rows on top of up to 7 active bounds and torque rows in 7 unknowns, a feasible but
-//! degenerate QP (measured: `active_set` `Infeasible` at step 359 with eps 1e-6 and step 19
-//! for the position-only task; Clarabel `NumericalFailure` at steps 1796 and 72; with eps 1e-9
-//! `active_set` fails on level 0 at step 1 (`NumericalFailure`, the solution 3.5e-7 outside an
-//! active bound, cond(H) ≈ 1e9), where Clarabel succeeds). That is the iHQP's way of keeping
-//! the levels above, not the limits: the variants stay here to reproduce it.
+//! [`Priority::HardPosition`]) the same runs (seed 21, iHQP keeping the levels above as an
+//! orthonormal basis of their rows) stop on a failure once level 0 saturates the bounds.
+//! Measured: `active_set` level 0 `NumericalFailure` at step 0 (eps 1e-9) and step 33
+//! (eps 1e-6), where Clarabel solves level 0; position-only task, `active_set` level 1
+//! `Infeasible` at step 20 (eps 1e-6); Clarabel level 1 `NumericalFailure` at step 23
+//! (eps 1e-9). Level 1 is feasible by construction (level 0's optimum satisfies it) but
+//! degenerate: level 0's rows kept as equalities on top of up to 7 active bounds and torque
+//! rows in 7 unknowns. That is the hierarchical solve, not the limits: the variants stay here
+//! to reproduce it.
 
 mod acceleration_common;
 mod velocity_common;
