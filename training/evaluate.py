@@ -1,0 +1,399 @@
+"""Evaluate a trained run under the safety metrics; write metrics.json and report.md.
+
+Example::
+
+    python -m training.evaluate runs/reach --episodes 50 --video
+
+Runs N deterministic episodes on fresh seeds (never used in training or in the periodic
+evaluations) and reports mean +- std return, success rate, episodic cost, cost rate (cost per
+step), violations by constraint kind, fallback count and the WBC solve time p50/p99 (read from
+``env.unwrapped.wbc_timing`` when the env has it, "n/a" otherwise). Every key of
+:data:`METRIC_KEYS` is always present in ``metrics.json`` (``null`` when not applicable).
+``--video`` records the first episodes to ``RUN/video.mp4`` (headless: ``MUJOCO_GL=egl``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import sys
+import time
+from collections.abc import Iterable
+from pathlib import Path
+from typing import Any
+
+if __package__ in (None, ""):
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+import numpy as np
+
+from training.common import (
+    ConfigError,
+    EnvFactory,
+    RunConfig,
+    algo_class,
+    checkpoint_paths,
+    checkpoints,
+    fmt,
+    load_evaluations,
+    load_run_config,
+    markdown_table,
+    plot_curves,
+)
+
+#: Seeds of evaluation episodes start here (+ 1000 * the run's seed): far from the training
+#: seeds (seed + env index) and from the periodic evaluations (seed + 10000).
+FRESH_SEED_BASE = 1_000_000
+SUCCESS_THRESHOLD = 0.9
+METRIC_KEYS = (
+    "env_id",
+    "algo",
+    "run_dir",
+    "model_path",
+    "num_timesteps",
+    "episodes",
+    "seeds",
+    "deterministic",
+    "return_mean",
+    "return_std",
+    "length_mean",
+    "success_rate",
+    "cost_mean",
+    "cost_std",
+    "cost_rate",
+    "violations",
+    "violation_steps",
+    "fallback_count",
+    "wbc_solve_time_p50_us",
+    "wbc_solve_time_p99_us",
+    "wbc_solve_time_samples",
+    "steps_to_success",
+    "train_wall_time_s",
+    "eval_wall_time_s",
+    "video",
+    "date",
+    "machine",
+)
+
+
+def find_model(run_dir: Path, which: str = "final") -> tuple[Path, Path | None]:
+    """The model to evaluate and its normaliser statistics (None when not normalised).
+
+    ``final`` is ``RUN/model.zip`` or, for an unfinished run, its newest checkpoint;
+    ``best`` is the periodic evaluations' best model.
+    """
+    if which == "best":
+        path = run_dir / "eval" / "best_model.zip"
+        norm = run_dir / "vecnormalize.pkl"
+        if not norm.is_file() and checkpoints(run_dir):
+            norm = checkpoint_paths(run_dir, checkpoints(run_dir)[-1][0])["vecnormalize"]
+    elif (run_dir / "model.zip").is_file():
+        path, norm = run_dir / "model.zip", run_dir / "vecnormalize.pkl"
+    elif checkpoints(run_dir):
+        steps, path = checkpoints(run_dir)[-1]
+        norm = checkpoint_paths(run_dir, steps)["vecnormalize"]
+    else:
+        raise ConfigError(f"run {run_dir} has neither model.zip nor a checkpoint")
+    if not path.is_file():
+        raise ConfigError(f"run {run_dir} has no {which} model ({path})")
+    return path, (norm if norm.is_file() else None)
+
+
+class _TimingReader:
+    """Collects WBC solve times (seconds) from ``env.unwrapped.wbc_timing``.
+
+    Accepts a sequence or array of per-solve times, a mapping or object holding one under
+    ``solve_times`` / ``samples``, or a callable returning one. The attribute may be reset at
+    every ``reset()`` or grow across episodes: only entries not yet seen are taken.
+    """
+
+    def __init__(self) -> None:
+        self.samples: list[float] = []
+        self.available = False
+        self._last_id: int | None = None
+        self._last_len = 0
+
+    @staticmethod
+    def _as_sequence(obj: Any) -> Any:
+        if callable(obj):
+            obj = obj()
+        for key in ("solve_times", "samples"):
+            if isinstance(obj, dict) and key in obj:
+                return obj[key]
+            if hasattr(obj, key):
+                return getattr(obj, key)
+        return obj
+
+    def read(self, env: Any) -> None:
+        """Take the new samples of the env (call before each ``reset()`` and at the end)."""
+        obj = getattr(env.unwrapped, "wbc_timing", None)
+        if obj is None:
+            return
+        seq = self._as_sequence(obj)
+        try:
+            values = np.asarray(list(seq) if not isinstance(seq, np.ndarray) else seq, dtype=float).ravel()
+        except (TypeError, ValueError):
+            return
+        self.available = True
+        start = self._last_len if (id(seq) == self._last_id and len(values) >= self._last_len) else 0
+        self.samples.extend(values[start:].tolist())
+        self._last_id, self._last_len = id(seq), len(values)
+
+    def percentiles_us(self) -> tuple[float | None, float | None]:
+        """p50 and p99 in microseconds, or (None, None) without samples."""
+        if not self.samples:
+            return None, None
+        p50, p99 = np.percentile(np.asarray(self.samples) * 1e6, [50, 99])
+        return float(p50), float(p99)
+
+
+def _violated_kinds(violations: Any) -> Iterable[str]:
+    """The kinds violated at one step: a mapping kind -> flag/amount, or a list of kinds."""
+    if isinstance(violations, dict):
+        for kind, value in violations.items():
+            if np.any(np.asarray(value, dtype=float) > 0):
+                yield str(kind)
+    elif isinstance(violations, (list, tuple, set)):
+        yield from (str(k) for k in violations)
+    elif violations:
+        yield "any"
+
+
+def steps_to_success(run_dir: Path, threshold: float = SUCCESS_THRESHOLD) -> int | None:
+    """First periodic-evaluation step count with success rate >= threshold, or None."""
+    evals = load_evaluations(run_dir)
+    if "successes" not in evals or not evals["successes"].size:
+        return None
+    for step, successes in zip(evals["timesteps"], evals["successes"]):
+        if float(np.mean(successes)) >= threshold:
+            return int(step)
+    return None
+
+
+def evaluate(
+    run_dir: str | Path,
+    *,
+    episodes: int = 20,
+    seed: int | None = None,
+    which: str = "final",
+    deterministic: bool = True,
+    video: bool = False,
+    video_episodes: int = 3,
+    progress: bool = True,
+    write: bool = True,
+) -> dict[str, Any]:
+    """Evaluate the run in ``run_dir``; return the metrics (and write metrics.json, report.md)."""
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    run = Path(run_dir)
+    cfg = load_run_config(run)
+    if episodes <= 0:
+        raise ConfigError(f"episodes must be positive, got {episodes}")
+    model_path, norm_path = find_model(run, which)
+    if video:
+        os.environ.setdefault("MUJOCO_GL", "egl")
+    factory = EnvFactory(cfg.env_id, cfg.env_kwargs)
+    env = factory(render_mode="rgb_array") if video else factory()
+    normaliser = None
+    if norm_path is not None:
+        normaliser = VecNormalize.load(str(norm_path), DummyVecEnv([factory]))
+        normaliser.training = False
+    model = algo_class(cfg.algo).load(str(model_path), device="cpu")
+
+    base = (FRESH_SEED_BASE + 1000 * cfg.seed) if seed is None else seed
+    seeds = [base + k for k in range(episodes)]
+    returns, lengths, costs, successes = [], [], [], []
+    kinds: dict[str, int] = {}
+    violation_steps = fallbacks = 0
+    timing = _TimingReader()
+    frames: list[np.ndarray] = []
+    start = time.perf_counter()
+    bar = _progress(episodes, progress, f"evaluating {run.name}")
+    for k, s in enumerate(seeds):
+        timing.read(env)
+        obs, _ = env.reset(seed=s)
+        ep_return, ep_cost, ep_len, done, info = 0.0, 0.0, 0, False, {}
+        while not done:
+            if normaliser is not None:
+                obs = normaliser.normalize_obs(obs)
+            action, _ = model.predict(obs, deterministic=deterministic)
+            obs, reward, terminated, truncated, info = env.step(action)
+            done = terminated or truncated
+            ep_return += float(reward)
+            ep_cost += float(info.get("cost", 0.0))
+            ep_len += 1
+            step_kinds = list(_violated_kinds(info.get("violations")))
+            violation_steps += bool(step_kinds)
+            for kind in step_kinds:
+                kinds[kind] = kinds.get(kind, 0) + 1
+            fallbacks += bool(info.get("fallback"))
+            if video and k < video_episodes:
+                frame = env.render()
+                if frame is not None:
+                    frames.append(np.asarray(frame))
+        returns.append(ep_return)
+        lengths.append(ep_len)
+        costs.append(ep_cost)
+        success = info.get("is_success")
+        if success is not None and not (isinstance(success, float) and math.isnan(success)):
+            successes.append(bool(success))
+        bar.update(1)
+    timing.read(env)
+    bar.close()
+    env.close()
+    eval_time = time.perf_counter() - start
+
+    video_path = None
+    if video and frames:
+        import imageio.v2 as imageio
+
+        video_path = run / "video.mp4"
+        fps = int(env.metadata.get("render_fps", 30))
+        imageio.mimsave(str(video_path), frames, fps=fps, macro_block_size=1)
+    p50, p99 = timing.percentiles_us()
+    total_steps = int(np.sum(lengths))
+    train_time = run / "train_time.json"
+    metrics: dict[str, Any] = {
+        "env_id": cfg.env_id,
+        "algo": cfg.algo,
+        "run_dir": str(run),
+        "model_path": str(model_path),
+        "num_timesteps": int(model.num_timesteps),
+        "episodes": episodes,
+        "seeds": [seeds[0], seeds[-1]],
+        "deterministic": deterministic,
+        "return_mean": float(np.mean(returns)),
+        "return_std": float(np.std(returns)),
+        "length_mean": float(np.mean(lengths)),
+        "success_rate": float(np.mean(successes)) if successes else None,
+        "cost_mean": float(np.mean(costs)),
+        "cost_std": float(np.std(costs)),
+        "cost_rate": float(np.sum(costs) / max(total_steps, 1)),
+        "violations": dict(sorted(kinds.items())),
+        "violation_steps": int(violation_steps),
+        "fallback_count": int(fallbacks),
+        "wbc_solve_time_p50_us": p50,
+        "wbc_solve_time_p99_us": p99,
+        "wbc_solve_time_samples": len(timing.samples) if timing.available else None,
+        "steps_to_success": steps_to_success(run),
+        "train_wall_time_s": (
+            float(sum(h["wall_time_s"] for h in json.loads(train_time.read_text())))
+            if train_time.is_file()
+            else None
+        ),
+        "eval_wall_time_s": round(eval_time, 3),
+        "video": str(video_path) if video_path else None,
+        "date": time.strftime("%Y-%m-%d"),
+        "machine": f"{platform.machine()}, {os.cpu_count()} cores",
+    }
+    assert set(metrics) == set(METRIC_KEYS)
+    if write:
+        (run / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+        write_report(run, cfg, metrics)
+    return metrics
+
+
+def _progress(total: int, enabled: bool, desc: str) -> Any:
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, desc=desc, unit="ep", disable=not enabled, leave=False)
+
+
+def summary_row(metrics: dict[str, Any]) -> list[str]:
+    """One markdown table row of the headline metrics (see :data:`SUMMARY_HEADERS`)."""
+    success = metrics["success_rate"]
+    return [
+        f"{fmt(metrics['return_mean'])} ± {fmt(metrics['return_std'])}",
+        "n/a" if success is None else f"{100 * success:.0f}%",
+        f"{fmt(metrics['cost_mean'])} ± {fmt(metrics['cost_std'])}",
+        fmt(metrics["cost_rate"], 4),
+        str(metrics["violation_steps"]),
+        str(metrics["fallback_count"]),
+        f"{fmt(metrics['wbc_solve_time_p50_us'], 1)} / {fmt(metrics['wbc_solve_time_p99_us'], 1)}",
+    ]
+
+
+SUMMARY_HEADERS = [
+    "return",
+    "success",
+    "episodic cost",
+    "cost rate",
+    "violation steps",
+    "fallbacks",
+    "WBC solve p50 / p99 (µs)",
+]
+
+
+def format_table(metrics: dict[str, Any]) -> str:
+    """The markdown summary table of one evaluation."""
+    return markdown_table(SUMMARY_HEADERS, [summary_row(metrics)])
+
+
+def write_report(run: Path, cfg: RunConfig, metrics: dict[str, Any]) -> Path:
+    """``RUN/report.md`` (and ``RUN/learning_curve.png`` when the run has evaluations)."""
+    curve = None
+    evals = load_evaluations(run)
+    if len(evals["timesteps"]):
+        curve = plot_curves(
+            {cfg.algo.upper(): [evals]}, run / "learning_curve.png", f"{cfg.algo.upper()} on {cfg.env_id}"
+        )
+    kinds = metrics["violations"]
+    lines = [
+        f"# {cfg.algo.upper()} on `{cfg.env_id}`",
+        "",
+        f"Run `{run}`: {metrics['num_timesteps']} training steps, seed {cfg.seed}, "
+        f"env kwargs `{cfg.env_kwargs}`; evaluated {metrics['date']} on {metrics['machine']} "
+        f"over {metrics['episodes']} {'deterministic ' if metrics['deterministic'] else ''}"
+        f"episodes (seeds {metrics['seeds'][0]}..{metrics['seeds'][1]}).",
+        "",
+        format_table(metrics),
+        "",
+        f"Steps to {SUCCESS_THRESHOLD:.0%} success in the periodic evaluations: "
+        f"{metrics['steps_to_success'] if metrics['steps_to_success'] is not None else 'n/a'}; "
+        f"training time: {fmt(metrics['train_wall_time_s'], 0)} s.",
+        "",
+        "Violations by kind (steps): "
+        + (", ".join(f"{k}: {v}" for k, v in kinds.items()) if kinds else "none"),
+    ]
+    if curve is not None:
+        lines += ["", f"![learning curve]({curve.name})"]
+    if metrics["video"]:
+        lines += ["", f"Video: [{Path(metrics['video']).name}]({Path(metrics['video']).name})"]
+    path = run / "report.md"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point; exit code 2 on bad input."""
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("run", help="run directory written by train.py")
+    p.add_argument("--episodes", type=int, default=20)
+    p.add_argument("--seed", type=int, help="first episode seed (default: fresh seeds per run)")
+    p.add_argument("--model", choices=("final", "best"), default="final")
+    p.add_argument("--stochastic", action="store_true", help="sample actions instead of the mean")
+    p.add_argument("--video", action="store_true", help="write RUN/video.mp4 of the first episodes")
+    p.add_argument("--video-episodes", type=int, default=3)
+    p.add_argument("--no-progress", action="store_true")
+    args = p.parse_args(argv)
+    if args.video:
+        os.environ.setdefault("MUJOCO_GL", "egl")
+    try:
+        metrics = evaluate(
+            args.run, episodes=args.episodes, seed=args.seed, which=args.model,
+            deterministic=not args.stochastic, video=args.video, video_episodes=args.video_episodes,
+            progress=not args.no_progress,
+        )
+    except ConfigError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    print(format_table(metrics))
+    print(f"\nwrote {Path(args.run) / 'metrics.json'} and {Path(args.run) / 'report.md'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
