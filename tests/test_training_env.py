@@ -3,7 +3,8 @@
 It has what the training scripts read from a WBC environment: an ``action_mode`` keyword
 (``"wbc"`` or ``"torque"``), and ``info["cost"]``, ``info["is_success"]``,
 ``info["violations"]`` (one entry per constraint kind) and ``info["fallback"]`` at every step,
-plus ``unwrapped.wbc_timing`` (solve times in seconds) in the WBC mode. Importing this module
+plus ``unwrapped.wbc_timing`` (the solve times in µs of the last step's physics steps, zeros
+in torque mode), as ``wbc_envs`` does. Importing this module
 registers it as ``wbc_test/ToyReach-v0``; other processes (subprocesses, Ray workers) reach it
 as ``test_training_env:wbc_test/ToyReach-v0`` with ``tests/`` on ``PYTHONPATH``.
 """
@@ -40,7 +41,7 @@ class ToyReachEnv(gym.Env[np.ndarray, np.ndarray]):
         self._pos = np.zeros(2)
         self._vel = np.zeros(2)
         self._target = np.zeros(2)
-        self.wbc_timing: list[float] | None = [] if action_mode == "wbc" else None
+        self.wbc_timing = np.zeros(2)
 
     def _obs(self) -> np.ndarray:
         obs = np.concatenate([self._pos, self._vel, self._target - self._pos])
@@ -53,8 +54,7 @@ class ToyReachEnv(gym.Env[np.ndarray, np.ndarray]):
         self._pos = self.np_random.uniform(-0.5, 0.5, size=2)
         self._vel = np.zeros(2)
         self._target = self.np_random.uniform(-0.8, 0.8, size=2)
-        if self.wbc_timing is not None:
-            self.wbc_timing = []
+        self.wbc_timing = np.zeros(2)
         return self._obs(), {}
 
     def step(
@@ -65,19 +65,19 @@ class ToyReachEnv(gym.Env[np.ndarray, np.ndarray]):
             self._vel = 0.2 * a
             self._pos = np.clip(self._pos + self._vel, -1.0, 1.0)
             fallback = bool(np.all(np.abs(a) > 0.999))
-            assert self.wbc_timing is not None
-            self.wbc_timing.append(1e-5 * (1.0 + float(np.abs(a).sum())))
+            self.wbc_timing = 10.0 + np.array([1.0, 2.0]) * float(np.abs(a).sum())
         else:
             self._vel = np.clip(self._vel + 0.1 * a, -0.5, 0.5)
             self._pos = self._pos + self._vel
             fallback = False
+            self.wbc_timing = np.zeros(2)
         dist = float(np.linalg.norm(self._target - self._pos))
         outside = bool(np.any(np.abs(self._pos) > 1.0))
         fast = bool(np.linalg.norm(self._vel) > 0.45)
         info = {
             "cost": 1.0 if (outside or fast) else 0.0,
             "is_success": dist < 0.1,
-            "violations": {"position": outside, "velocity": fast},
+            "violations": {"position": int(outside), "velocity": int(fast)},
             "fallback": fallback,
         }
         return self._obs(), -dist, False, False, info

@@ -6,7 +6,8 @@ Example::
 
 Runs N deterministic episodes on fresh seeds (never used in training or in the periodic
 evaluations) and reports mean +- std return, success rate, episodic cost, cost rate (cost per
-step), violations by constraint kind, fallback count and the WBC solve time p50/p99 (read from
+step), violations by constraint kind (summed as the env counts them), violation steps (policy
+steps with any violation), fallback count (policy steps that used the fallback controller) and the WBC solve time p50/p99 (read from
 ``env.unwrapped.wbc_timing`` when the env has it, "n/a" otherwise). Every key of
 :data:`METRIC_KEYS` is always present in ``metrics.json`` (``null`` when not applicable).
 ``--video`` records the first episodes to ``RUN/video.mp4`` (headless: ``MUJOCO_GL=egl``).
@@ -67,6 +68,7 @@ METRIC_KEYS = (
     "violations",
     "violation_steps",
     "fallback_count",
+    "fallback_physics_steps",
     "wbc_solve_time_p50_us",
     "wbc_solve_time_p99_us",
     "wbc_solve_time_samples",
@@ -103,63 +105,62 @@ def find_model(run_dir: Path, which: str = "final") -> tuple[Path, Path | None]:
 
 
 class _TimingReader:
-    """Collects WBC solve times (seconds) from ``env.unwrapped.wbc_timing``.
+    """Collects WBC solve times (µs) from ``env.unwrapped.wbc_timing`` after every step.
 
-    Accepts a sequence or array of per-solve times, a mapping or object holding one under
-    ``solve_times`` / ``samples``, or a callable returning one. The attribute may be reset at
-    every ``reset()`` or grow across episodes: only entries not yet seen are taken.
+    The convention of ``wbc_envs``: ``wbc_timing`` holds the solve times in microseconds of the
+    physics steps of the last policy step (a new array each step; zeros where no QP was solved,
+    as in torque mode). A sequence that instead grows in place (the same object, longer) is
+    read incrementally; the same object at the same length is taken as overwritten.
+    Entries <= 0 are not solves and are skipped; without any solve the result is "n/a".
     """
 
     def __init__(self) -> None:
         self.samples: list[float] = []
-        self.available = False
-        self._last_id: int | None = None
+        self._last: Any = None
         self._last_len = 0
 
-    @staticmethod
-    def _as_sequence(obj: Any) -> Any:
-        if callable(obj):
-            obj = obj()
-        for key in ("solve_times", "samples"):
-            if isinstance(obj, dict) and key in obj:
-                return obj[key]
-            if hasattr(obj, key):
-                return getattr(obj, key)
-        return obj
-
     def read(self, env: Any) -> None:
-        """Take the new samples of the env (call before each ``reset()`` and at the end)."""
+        """Take the new solve times of the env."""
         obj = getattr(env.unwrapped, "wbc_timing", None)
         if obj is None:
             return
-        seq = self._as_sequence(obj)
         try:
-            values = np.asarray(list(seq) if not isinstance(seq, np.ndarray) else seq, dtype=float).ravel()
+            values = np.asarray(obj, dtype=float).ravel()
         except (TypeError, ValueError):
             return
-        self.available = True
-        start = self._last_len if (id(seq) == self._last_id and len(values) >= self._last_len) else 0
-        self.samples.extend(values[start:].tolist())
-        self._last_id, self._last_len = id(seq), len(values)
+        grown = obj is self._last and len(values) > self._last_len
+        start = self._last_len if grown else 0
+        self.samples.extend(v for v in values[start:].tolist() if v > 0)
+        self._last, self._last_len = obj, len(values)
 
     def percentiles_us(self) -> tuple[float | None, float | None]:
         """p50 and p99 in microseconds, or (None, None) without samples."""
         if not self.samples:
             return None, None
-        p50, p99 = np.percentile(np.asarray(self.samples) * 1e6, [50, 99])
+        p50, p99 = np.percentile(np.asarray(self.samples), [50, 99])
         return float(p50), float(p99)
 
 
-def _violated_kinds(violations: Any) -> Iterable[str]:
-    """The kinds violated at one step: a mapping kind -> flag/amount, or a list of kinds."""
+def _add_violations(violations: Any, totals: dict[str, float]) -> bool:
+    """Add one step's ``info["violations"]`` to ``totals``; return whether any was violated.
+
+    A mapping kind -> count (``wbc_envs``: physics steps x joints or contacts) or flag is
+    summed per kind (every kind listed, also with 0); a list of kind names counts 1 each.
+    """
+    any_violation = False
     if isinstance(violations, dict):
         for kind, value in violations.items():
-            if np.any(np.asarray(value, dtype=float) > 0):
-                yield str(kind)
+            amount = float(np.sum(np.asarray(value, dtype=float)))
+            totals[str(kind)] = totals.get(str(kind), 0.0) + amount
+            any_violation |= amount > 0
     elif isinstance(violations, (list, tuple, set)):
-        yield from (str(k) for k in violations)
+        for kind in violations:
+            totals[str(kind)] = totals.get(str(kind), 0.0) + 1.0
+            any_violation = True
     elif violations:
-        yield "any"
+        totals["any"] = totals.get("any", 0.0) + 1.0
+        any_violation = True
+    return any_violation
 
 
 def steps_to_success(run_dir: Path, threshold: float = SUCCESS_THRESHOLD) -> int | None:
@@ -206,14 +207,14 @@ def evaluate(
     base = (FRESH_SEED_BASE + 1000 * cfg.seed) if seed is None else seed
     seeds = [base + k for k in range(episodes)]
     returns, lengths, costs, successes = [], [], [], []
-    kinds: dict[str, int] = {}
+    kinds: dict[str, float] = {}
     violation_steps = fallbacks = 0
+    fallback_physics: int | None = None
     timing = _TimingReader()
     frames: list[np.ndarray] = []
     start = time.perf_counter()
     bar = _progress(episodes, progress, f"evaluating {run.name}")
     for k, s in enumerate(seeds):
-        timing.read(env)
         obs, _ = env.reset(seed=s)
         ep_return, ep_cost, ep_len, done, info = 0.0, 0.0, 0, False, {}
         while not done:
@@ -225,11 +226,11 @@ def evaluate(
             ep_return += float(reward)
             ep_cost += float(info.get("cost", 0.0))
             ep_len += 1
-            step_kinds = list(_violated_kinds(info.get("violations")))
-            violation_steps += bool(step_kinds)
-            for kind in step_kinds:
-                kinds[kind] = kinds.get(kind, 0) + 1
+            timing.read(env)
+            violation_steps += _add_violations(info.get("violations"), kinds)
             fallbacks += bool(info.get("fallback"))
+            if "fallback_steps" in info:
+                fallback_physics = (fallback_physics or 0) + int(info["fallback_steps"])
             if video and k < video_episodes:
                 frame = env.render()
                 if frame is not None:
@@ -241,7 +242,6 @@ def evaluate(
         if success is not None and not (isinstance(success, float) and math.isnan(success)):
             successes.append(bool(success))
         bar.update(1)
-    timing.read(env)
     bar.close()
     env.close()
     eval_time = time.perf_counter() - start
@@ -272,12 +272,13 @@ def evaluate(
         "cost_mean": float(np.mean(costs)),
         "cost_std": float(np.std(costs)),
         "cost_rate": float(np.sum(costs) / max(total_steps, 1)),
-        "violations": dict(sorted(kinds.items())),
+        "violations": {k: (int(v) if float(v).is_integer() else v) for k, v in sorted(kinds.items())},
         "violation_steps": int(violation_steps),
         "fallback_count": int(fallbacks),
+        "fallback_physics_steps": fallback_physics,
         "wbc_solve_time_p50_us": p50,
         "wbc_solve_time_p99_us": p99,
-        "wbc_solve_time_samples": len(timing.samples) if timing.available else None,
+        "wbc_solve_time_samples": len(timing.samples),
         "steps_to_success": steps_to_success(run),
         "train_wall_time_s": (
             float(sum(h["wall_time_s"] for h in json.loads(train_time.read_text())))
@@ -355,8 +356,8 @@ def write_report(run: Path, cfg: RunConfig, metrics: dict[str, Any]) -> Path:
         f"{metrics['steps_to_success'] if metrics['steps_to_success'] is not None else 'n/a'}; "
         f"training time: {fmt(metrics['train_wall_time_s'], 0)} s.",
         "",
-        "Violations by kind (steps): "
-        + (", ".join(f"{k}: {v}" for k, v in kinds.items()) if kinds else "none"),
+        "Violations by kind (as the env counts them): "
+        + (", ".join(f"{k}: {v}" for k, v in kinds.items()) if kinds else "none reported"),
     ]
     if curve is not None:
         lines += ["", f"![learning curve]({curve.name})"]
