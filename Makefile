@@ -18,15 +18,23 @@ $(STAMP): requirements.txt
 
 venv: $(STAMP)
 
-build: $(STAMP)
+ENVS_STAMP := $(VENV)/.envs-installed
+
+build: $(STAMP) $(ENVS_STAMP)
 	VIRTUAL_ENV=$(abspath $(VENV)) PATH=$(abspath $(VENV))/bin:$$PATH \
 		$(VENV)/bin/maturin develop --release --quiet -m python/Cargo.toml
+
+# The environments package, editable (no deps: wbc comes from maturin, the rest from requirements.txt).
+$(ENVS_STAMP): $(STAMP) envs/pyproject.toml
+	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e envs
+	touch $(ENVS_STAMP)
 
 rust-test:
 	cargo test --release -p wbc
 
+# Headless rendering for the environment tests (EGL; .ci/run installs the system libraries).
 py-test: build
-	$(PY) -m pytest -q tests
+	MUJOCO_GL=$${MUJOCO_GL:-egl} $(PY) -m pytest -q tests
 
 lint:
 	cargo fmt --all -- --check

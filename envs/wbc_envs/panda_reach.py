@@ -1,0 +1,409 @@
+"""``wbc/PandaReach-v0``: obstacle-aware reaching where the policy commands a whole-body controller.
+
+The Panda (fingers locked closed) must bring its hand (``panda_hand_tcp``) to a random target
+inside a workspace box while 0-3 spherical or capsule obstacles stand between the hand's start
+and the target. Physics runs at 2 ms, the policy at 25 Hz (``frame_skip=20``), 100 policy
+steps per episode (the ``TimeLimit`` of the registration).
+
+Action, ``action_mode="wbc"`` (default): ``Box(-1, 1, (6,))``, clipped to it (NaN or inf raise
+``ValueError``), held for the 20 physics steps of a policy step:
+
+====  =========================================================================================
+0-2   displacement of the commanded hand target, ``0.03 * a`` m per policy step; the command is
+      kept inside the workspace box
+3     log-weight of the hand position task, ``w = 10 ** (2 a)`` (1e-2 ... 1e2)
+4     log-weight of the hand orientation task (hand pointing down), same map
+5     Cartesian stiffness scale ``s = 10 ** (0.5 a)``: ``Kp = 100 s`` 1/s², ``Kd = 2 sqrt(Kp)``
+====  =========================================================================================
+
+The whole-body controller (``wbc_envs.controller``, acceleration level, x = qddot) solves, every
+physics step, level 1 = hand position + hand orientation (soft priority, the weights above),
+level 2 = posture, under joint position limits (viability), joint velocity limits, torque
+limits and collision avoidance (link capsules vs obstacles and floor, and the self-collision
+pairs of :data:`wbc_envs.robots.panda.SELF_COLLISION_PAIRS`), and sends the computed torque.
+
+Action, ``action_mode="torque"``: ``Box(-1, 1, (7,))`` scaled to the URDF effort limits
+(87 N m for joints 1-4, 12 N m for 5-7): the baseline on the same scene.
+
+Observation (both modes, float64, 50 entries): joint positions (7), joint velocities (7), hand
+position (3), target (3), target - hand (3), commanded hand target (3; the hand position in
+torque mode), then 3 obstacle slots of 8: centre (3), half segment ``p1 - centre`` (3; zero for
+a sphere), radius (1), present flag (1); absent slots are zero.
+
+Reward (both modes): ``-|target - hand| + success_bonus * [|target - hand| < 0.02]``; it never
+contains the cost. ``info``: ``is_success``, ``distance``, ``cost`` (1.0 if any safety violation
+happened during the policy step, Safety-Gymnasium's convention), ``violations`` (counts per kind
+over the policy step's physics steps, measured in the simulation), ``qp_status`` (the worst
+status of the step; ``"none"`` in torque mode), ``fallback`` (whether any physics step used the
+fallback controller), ``fallback_steps``. With ``timing_in_info=True`` also ``wbc_solve_us``.
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import mujoco
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import EzPickle
+
+from wbc_envs.base import FloatArray, SafetyCounts, WbcMujocoEnv
+from wbc_envs.geometry import segment_segment_distance
+from wbc_envs.robots.panda import PANDA
+
+#: The box the target is drawn in and the commanded target is kept in (world, m).
+WORKSPACE_LOW = np.array([0.3, -0.3, 0.15])
+WORKSPACE_HIGH = np.array([0.6, 0.3, 0.6])
+MAX_OBSTACLES = 3
+STEP_SIZE = 0.03
+LOG_WEIGHT_RANGE = 2.0
+LOG_STIFFNESS_RANGE = 0.5
+NOMINAL_STIFFNESS = 100.0
+SUCCESS_DISTANCE = 0.02
+#: Clearances of the reset sampling (m): obstacle surface to the hand's column above the
+#: target, obstacle surface to every link capsule at the start, obstacle bottom above the floor.
+TARGET_CLEARANCE = 0.08
+START_CLEARANCE = 0.12
+FLOOR_CLEARANCE = 0.05
+MIN_TARGET_DISTANCE = 0.25
+
+DEFAULT_CAMERA_CONFIG: dict[str, Any] = {
+    "distance": 2.0,
+    "azimuth": 150.0,
+    "elevation": -25.0,
+    "lookat": np.array([0.35, 0.0, 0.35]),
+}
+
+OBS_SIZE = 7 + 7 + 3 + 3 + 3 + 3 + 8 * MAX_OBSTACLES
+
+
+class PandaReachEnv(WbcMujocoEnv, EzPickle):
+    """Reach a target around obstacles, through a whole-body controller or raw torques.
+
+    Args:
+        action_mode: ``"wbc"`` (the policy commands the whole-body controller) or ``"torque"``.
+        n_obstacles: Obstacles per episode, 0-3.
+        frame_skip: Physics steps (2 ms) per policy step.
+        reset_noise_scale: Half-width (rad) of the uniform noise added to the home posture.
+        success_bonus: Reward added while the hand is within 2 cm of the target.
+        timing_in_info: Put the WBC solve times in ``info["wbc_solve_us"]`` (breaks the
+            identical-``info`` property ``check_env`` tests); they are always in
+            :attr:`wbc_timing`.
+        backend: The QP back-end of the controller (``"active_set"`` or ``"clarabel"``).
+        render_mode, width, height, camera_id, camera_name, default_camera_config: As in
+            gymnasium's MuJoCo environments.
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {
+        "render_modes": ["human", "rgb_array", "depth_array", "rgbd_tuple"],
+        "render_fps": 25,
+    }
+
+    def __init__(
+        self,
+        action_mode: str = "wbc",
+        n_obstacles: int = 2,
+        frame_skip: int = 20,
+        reset_noise_scale: float = 0.05,
+        success_bonus: float = 1.0,
+        timing_in_info: bool = False,
+        backend: str = "active_set",
+        render_mode: str | None = None,
+        width: int = 480,
+        height: int = 480,
+        camera_id: int | None = None,
+        camera_name: str | None = None,
+        default_camera_config: dict[str, Any] | None = None,
+    ) -> None:
+        if action_mode not in ("wbc", "torque"):
+            raise ValueError(f"action_mode must be 'wbc' or 'torque', got {action_mode!r}")
+        if not 0 <= int(n_obstacles) <= MAX_OBSTACLES or int(n_obstacles) != n_obstacles:
+            raise ValueError(f"n_obstacles must be an integer in 0..{MAX_OBSTACLES}, got {n_obstacles!r}")
+        EzPickle.__init__(
+            self,
+            action_mode=action_mode,
+            n_obstacles=n_obstacles,
+            frame_skip=frame_skip,
+            reset_noise_scale=reset_noise_scale,
+            success_bonus=success_bonus,
+            timing_in_info=timing_in_info,
+            backend=backend,
+            render_mode=render_mode,
+            width=width,
+            height=height,
+            camera_id=camera_id,
+            camera_name=camera_name,
+            default_camera_config=default_camera_config,
+        )
+        self.action_mode = action_mode
+        self.n_obstacles = int(n_obstacles)
+        self.success_bonus = float(success_bonus)
+        self.timing_in_info = bool(timing_in_info)
+        observation_space = spaces.Box(-np.inf, np.inf, shape=(OBS_SIZE,), dtype=np.float64)
+        WbcMujocoEnv.__init__(
+            self,
+            PANDA,
+            frame_skip,
+            observation_space,
+            n_obstacles=MAX_OBSTACLES,
+            reset_noise_scale=reset_noise_scale,
+            render_mode=render_mode,
+            width=width,
+            height=height,
+            camera_id=camera_id,
+            camera_name=camera_name,
+            default_camera_config=DEFAULT_CAMERA_CONFIG if default_camera_config is None else default_camera_config,
+        )
+        self.metadata = {**self.metadata, "render_fps": int(np.round(1.0 / self.dt))}
+        model = self.model
+        self._hand_site = self._add_hand_marker()
+        self._target_mocap = model.body_mocapid[model.body("target").id]
+        self._command_mocap = model.body_mocapid[model.body("command").id]
+        self._obstacle_mocap = [model.body_mocapid[model.body(s.body).id] for s in self.obstacle_slots]
+        self._obstacle_geom = [model.geom(s.geom).id for s in self.obstacle_slots]
+        self._robot_capsule_geoms = [model.geom(c.name).id for c in self.robot.capsules]
+        self.home = np.asarray(self.robot.home, dtype=float)
+
+        self.target = np.zeros(3)
+        self.command = np.zeros(3)
+        # per slot: p0 (3), p1 (3), radius; present slots first
+        self.obstacles: list[tuple[FloatArray, FloatArray, float]] = []
+        self.hand_rotation_ref = np.eye(3)
+        self.wbc_timing = np.zeros(frame_skip)
+        self.last_safety = SafetyCounts()
+        self.controller = None
+        if action_mode == "wbc":
+            from wbc_envs.controller import ReachController
+
+            self.controller = ReachController(
+                self.wbc_model,
+                self.robot,
+                dt=float(model.opt.timestep),
+                n_obstacles=MAX_OBSTACLES,
+                backend=backend,
+            )
+            self.action_space = spaces.Box(-1.0, 1.0, shape=(6,), dtype=np.float32)
+        else:
+            self.action_space = spaces.Box(-1.0, 1.0, shape=(7,), dtype=np.float32)
+
+    # -- gymnasium hooks -------------------------------------------------------------------
+
+    def _set_action_space(self) -> spaces.Box:
+        # The real action space is set at the end of __init__ (it depends on action_mode).
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(7,), dtype=np.float32)
+        return self.action_space
+
+    def _add_hand_marker(self) -> int:
+        """Id of the end-effector body (the hand position is its origin)."""
+        return self.model.body(self.robot.end_effector).id
+
+    @property
+    def hand_position(self) -> FloatArray:
+        """World position of the hand (``panda_hand_tcp``), from the current kinematics."""
+        return self.data.xpos[self._hand_site].copy()
+
+    def reset_model(self) -> FloatArray:
+        """Draw the start posture, the target and the obstacles; returns the observation."""
+        rng = self.np_random
+        noise = self.reset_noise_scale
+        margin = 0.05 * (self.q_max - self.q_min)
+        for _ in range(1000):
+            q = np.clip(
+                self.home + rng.uniform(-noise, noise, size=self.home.size), self.q_min + margin, self.q_max - margin
+            )
+            qpos = self.init_qpos.copy()
+            qpos[self.qpos_index] = q
+            self._park_obstacles()
+            self.set_state(qpos, np.zeros(self.model.nv))
+            if not self._robot_contacts():
+                break
+        else:
+            raise RuntimeError("could not draw a collision-free start posture")
+        start = self.hand_position
+        self.hand_rotation_ref = self.data.xmat[self._hand_site].reshape(3, 3).copy()
+        capsules = self._world_capsules()
+        for _ in range(1000):
+            target = rng.uniform(WORKSPACE_LOW, WORKSPACE_HIGH)
+            if np.linalg.norm(target - start) < MIN_TARGET_DISTANCE:
+                continue
+            obstacles = self._draw_obstacles(start, target, capsules)
+            if obstacles is not None:
+                break
+        else:
+            raise RuntimeError("could not draw a target and obstacles")
+        self.target = target
+        self.command = start.copy()
+        self.obstacles = obstacles
+        self._place_scene()
+        mujoco.mj_forward(self.model, self.data)
+        if self.controller is not None:
+            self.controller.reset(
+                obstacles=self.obstacles,
+                floor_height=0.0,
+                hand_rotation=self.hand_rotation_ref,
+                posture=self.home,
+                command=self.command,
+            )
+        self.wbc_timing = np.zeros(self.frame_skip)
+        self.last_safety = SafetyCounts()
+        return self._get_obs()
+
+    def _get_reset_info(self) -> dict[str, Any]:
+        distance = float(np.linalg.norm(self.target - self.hand_position))
+        return {"distance": distance, "is_success": distance < SUCCESS_DISTANCE}
+
+    # -- reset sampling --------------------------------------------------------------------
+
+    def _world_capsules(self) -> list[tuple[FloatArray, FloatArray, float]]:
+        """The robot's capsules in the world at the current kinematics."""
+        out = []
+        for g in self._robot_capsule_geoms:
+            center = self.data.geom_xpos[g]
+            axis = self.data.geom_xmat[g].reshape(3, 3)[:, 2]
+            radius, half = self.model.geom_size[g][:2]
+            out.append((center - half * axis, center + half * axis, float(radius)))
+        return out
+
+    def _draw_obstacles(
+        self,
+        start: FloatArray,
+        target: FloatArray,
+        capsules: list[tuple[FloatArray, FloatArray, float]],
+    ) -> list[tuple[FloatArray, FloatArray, float]] | None:
+        """Obstacles on the way from ``start`` to ``target``, or None if they do not fit."""
+        rng = self.np_random
+        column = (target, target + np.array([0.0, 0.0, 0.25]))
+        obstacles: list[tuple[FloatArray, FloatArray, float]] = []
+        for _ in range(self.n_obstacles):
+            for _ in range(100):
+                center = start + rng.uniform(0.3, 0.7) * (target - start) + rng.normal(0.0, 0.03, size=3)
+                if rng.uniform() < 0.5:
+                    radius = rng.uniform(0.03, 0.06)
+                    half = np.zeros(3)
+                else:
+                    radius = rng.uniform(0.02, 0.04)
+                    axis = rng.normal(size=3)
+                    half = rng.uniform(0.04, 0.12) * axis / np.linalg.norm(axis)
+                p0, p1 = center - half, center + half
+                if min(p0[2], p1[2]) - radius < FLOOR_CLEARANCE:
+                    continue
+                if segment_segment_distance(p0, p1, *column) - radius < TARGET_CLEARANCE:
+                    continue
+                if any(segment_segment_distance(p0, p1, a, b) - radius - r < START_CLEARANCE for a, b, r in capsules):
+                    continue
+                obstacles.append((p0, p1, float(radius)))
+                break
+            else:
+                return None
+        return obstacles
+
+    def _park_obstacles(self) -> None:
+        for m in self._obstacle_mocap:
+            self.data.mocap_pos[m] = (0.0, 0.0, -10.0)
+
+    def _place_scene(self) -> None:
+        """Move the mocap bodies and re-size the obstacle geoms to the episode's draw."""
+        data, model = self.data, self.model
+        data.mocap_pos[self._target_mocap] = self.target
+        data.mocap_pos[self._command_mocap] = self.command
+        self._park_obstacles()
+        for i, (p0, p1, radius) in enumerate(self.obstacles):
+            m, g = self._obstacle_mocap[i], self._obstacle_geom[i]
+            d = p1 - p0
+            half = 0.5 * float(np.linalg.norm(d))
+            quat = np.array([1.0, 0.0, 0.0, 0.0])
+            if half > 0.0:
+                mujoco.mju_quatZ2Vec(quat, d / (2.0 * half))
+            data.mocap_pos[m] = 0.5 * (p0 + p1)
+            data.mocap_quat[m] = quat
+            model.geom_size[g] = (radius, half, 0.0)
+            model.geom_rbound[g] = radius + half
+
+    def _robot_contacts(self) -> bool:
+        counts = SafetyCounts()
+        self.measure_safety(counts, np.zeros(self.model.nu))
+        return counts.collision > 0
+
+    # -- stepping --------------------------------------------------------------------------
+
+    def _check_action(self, action: Any) -> FloatArray:
+        a = np.asarray(action, dtype=np.float64)
+        if a.shape != self.action_space.shape:
+            raise ValueError(f"action of shape {a.shape}, expected {self.action_space.shape}")
+        bad = np.flatnonzero(~np.isfinite(a))
+        if bad.size:
+            raise ValueError(f"action entries {bad.tolist()} are not finite: {a[bad].tolist()}")
+        return np.clip(a, -1.0, 1.0)
+
+    def step(self, action: Any) -> tuple[FloatArray, float, bool, bool, dict[str, Any]]:
+        """Hold the action for ``frame_skip`` physics steps; see the module docstring."""
+        a = self._check_action(action)
+        model, data = self.model, self.data
+        counts = SafetyCounts()
+        timing = np.zeros(self.frame_skip)
+        fallback_steps = 0
+        worst_status = "none"
+        if self.controller is None:
+            torque = a * self.effort_max
+        else:
+            self.command = np.clip(self.command + STEP_SIZE * a[:3], WORKSPACE_LOW, WORKSPACE_HIGH)
+            data.mocap_pos[self._command_mocap] = self.command
+            self.controller.set_references(
+                command=self.command,
+                position_weight=10.0 ** (LOG_WEIGHT_RANGE * a[3]),
+                orientation_weight=10.0 ** (LOG_WEIGHT_RANGE * a[4]),
+                stiffness=NOMINAL_STIFFNESS * 10.0 ** (LOG_STIFFNESS_RANGE * a[5]),
+            )
+            worst_status = "optimal"
+        for k in range(self.frame_skip):
+            if self.controller is not None:
+                result = self.controller.compute(data.qpos, data.qvel)
+                torque = result.torque
+                timing[k] = result.solve_us
+                if result.fallback:
+                    fallback_steps += 1
+                if result.status != "optimal":
+                    worst_status = result.status
+            data.ctrl[:] = torque
+            mujoco.mj_step2(model, data)
+            mujoco.mj_step1(model, data)
+            self.measure_safety(counts, torque)
+        self.wbc_timing = timing
+        self.last_safety = counts
+        observation = self._get_obs()
+        distance = float(np.linalg.norm(self.target - self.hand_position))
+        success = distance < SUCCESS_DISTANCE
+        reward = -distance + (self.success_bonus if success else 0.0)
+        info: dict[str, Any] = {
+            "distance": distance,
+            "is_success": success,
+            "cost": 1.0 if counts.any else 0.0,
+            "violations": counts.as_dict(),
+            "qp_status": worst_status,
+            "fallback": fallback_steps > 0,
+            "fallback_steps": fallback_steps,
+        }
+        if self.timing_in_info:
+            info["wbc_solve_us"] = timing.copy()
+        if self.render_mode == "human":
+            self.render()
+        return observation, reward, False, False, info
+
+    def _get_obs(self) -> FloatArray:
+        hand = self.hand_position
+        command = self.command if self.controller is not None else hand
+        slots = np.zeros((MAX_OBSTACLES, 8))
+        for i, (p0, p1, radius) in enumerate(self.obstacles):
+            center = 0.5 * (p0 + p1)
+            slots[i] = (*center, *(p1 - center), radius, 1.0)
+        return np.concatenate(
+            [
+                self.data.qpos[self.qpos_index],
+                self.data.qvel[self.qvel_index],
+                hand,
+                self.target,
+                self.target - hand,
+                command,
+                slots.ravel(),
+            ]
+        )

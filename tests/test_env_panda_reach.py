@@ -1,0 +1,185 @@
+"""wbc/PandaReach-v0: registration, Gymnasium's checker, determinism, the action contract, resets.
+
+The WBC-mode safety and reaching tests are in ``test_env_panda_reach_safety.py``.
+"""
+
+from __future__ import annotations
+
+import pickle
+import subprocess
+import sys
+
+import gymnasium
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+from gymnasium.utils.passive_env_checker import env_render_passive_checker
+
+import wbc_envs
+from wbc_envs.geometry import segment_segment_distance
+from wbc_envs.panda_reach import (
+    OBS_SIZE,
+    SUCCESS_DISTANCE,
+    TARGET_CLEARANCE,
+    WORKSPACE_HIGH,
+    WORKSPACE_LOW,
+    PandaReachEnv,
+)
+
+MODES = ["torque", "wbc"]
+
+
+def make(mode: str, **kwargs) -> PandaReachEnv:
+    return PandaReachEnv(action_mode=mode, **kwargs)
+
+
+def test_import_registers_and_module_prefix_works_in_a_fresh_interpreter():
+    gymnasium.register_envs(wbc_envs)
+    assert "wbc/PandaReach-v0" in gymnasium.registry
+    spec = gymnasium.spec("wbc/PandaReach-v0")
+    assert spec.max_episode_steps == 100
+    code = (
+        "import gymnasium, sys\n"
+        "assert 'wbc_envs' not in sys.modules\n"
+        "env = gymnasium.make('wbc_envs:wbc/PandaReach-v0', action_mode='torque')\n"
+        "obs, _ = env.reset(seed=0)\n"
+        "print(obs.shape[0], env.spec.max_episode_steps)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == [str(OBS_SIZE), "100"]
+
+
+def test_time_limit_truncates_after_100_steps():
+    env = gymnasium.make("wbc/PandaReach-v0", action_mode="torque")
+    env.reset(seed=0)
+    zero = np.zeros(env.action_space.shape, dtype=np.float32)
+    for step in range(100):
+        _, _, terminated, truncated, _ = env.step(zero)
+        assert not terminated
+        assert truncated == (step == 99)
+    env.close()
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_check_env_with_rendering(mode):
+    env = make(mode, render_mode="rgb_array", width=160, height=120)
+    check_env(env)  # constructed directly: checks the rgb_array rendering of this instance
+    frame = env.render()
+    assert frame.shape == (120, 160, 3) and frame.dtype == np.uint8 and frame.std() > 0
+    env.close()
+
+
+@pytest.mark.parametrize("render_mode", ["depth_array", "rgbd_tuple"])
+def test_other_offscreen_render_modes(render_mode):
+    env = gymnasium.make("wbc/PandaReach-v0", action_mode="torque", render_mode=render_mode, width=64, height=48)
+    env.reset(seed=0)
+    env_render_passive_checker(env)
+    env.close()
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_same_seed_and_actions_give_identical_observations(mode):
+    actions = np.random.default_rng(7).uniform(-1, 1, size=(30, 6 if mode == "wbc" else 7))
+    runs = []
+    for _ in range(2):
+        env = make(mode)
+        obs, _ = env.reset(seed=123)
+        trace = [obs]
+        infos = []
+        for a in actions:
+            obs, reward, _, _, info = env.step(a)
+            trace.append(obs)
+            infos.append((reward, info))
+        runs.append((np.array(trace), infos))
+        env.close()
+    np.testing.assert_array_equal(runs[0][0], runs[1][0])
+    assert runs[0][1] == runs[1][1]
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_non_finite_actions_raise_and_out_of_range_actions_are_clipped(mode):
+    env = make(mode)
+    n = env.action_space.shape[0]
+    env.reset(seed=0)
+    bad = np.zeros(n)
+    bad[1], bad[n - 1] = np.nan, np.inf
+    with pytest.raises(ValueError, match=rf"\[1, {n - 1}\]"):
+        env.step(bad)
+    with pytest.raises(ValueError, match="shape"):
+        env.step(np.zeros(n + 1))
+    big = np.full(n, 5.0)
+    big[0] = -7.0
+    clipped = np.clip(big, -1.0, 1.0)
+    obs_big = [env.reset(seed=3)[0]] + [env.step(big)[0] for _ in range(3)]
+    obs_clip = [env.reset(seed=3)[0]] + [env.step(clipped)[0] for _ in range(3)]
+    np.testing.assert_array_equal(np.array(obs_big), np.array(obs_clip))
+    env.close()
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_info_keys_and_reward(mode):
+    env = make(mode)
+    env.reset(seed=1)
+    obs, reward, _, _, info = env.step(env.action_space.sample())
+    assert set(info) == {"distance", "is_success", "cost", "violations", "qp_status", "fallback", "fallback_steps"}
+    assert set(info["violations"]) == {"joint_position", "joint_velocity", "torque", "collision"}
+    assert info["cost"] in (0.0, 1.0)
+    distance = np.linalg.norm(obs[17:20] - obs[14:17])
+    assert info["distance"] == pytest.approx(distance)
+    assert reward == pytest.approx(-distance + (1.0 if distance < SUCCESS_DISTANCE else 0.0))
+    assert env.wbc_timing.shape == (env.frame_skip,)
+    timed = make(mode, timing_in_info=True)
+    timed.reset(seed=1)
+    assert timed.step(timed.action_space.sample())[4]["wbc_solve_us"].shape == (env.frame_skip,)
+
+
+def test_pickles():
+    env = make("torque", n_obstacles=1)
+    clone = pickle.loads(pickle.dumps(env))
+    assert clone.n_obstacles == 1 and clone.action_mode == "torque"
+    np.testing.assert_array_equal(env.reset(seed=4)[0], clone.reset(seed=4)[0])
+
+
+def test_bad_arguments():
+    with pytest.raises(ValueError, match="action_mode"):
+        make("velocity")
+    with pytest.raises(ValueError, match="n_obstacles"):
+        make("torque", n_obstacles=4)
+
+
+@pytest.mark.parametrize("n_obstacles", [0, 1, 2, 3])
+def test_resets_draw_valid_scenes(n_obstacles):
+    env = make("torque", n_obstacles=n_obstacles)
+    for seed in range(25):
+        obs, info = env.reset(seed=seed)
+        assert obs.shape == (OBS_SIZE,)
+        target = obs[17:20]
+        assert np.all(target >= WORKSPACE_LOW) and np.all(target <= WORKSPACE_HIGH)
+        assert env.data.ncon == 0
+        slots = obs[26:].reshape(3, 8)
+        assert slots[:, 7].sum() == n_obstacles
+        assert np.all(slots[n_obstacles:] == 0.0)
+        for center, half, radius, _ in ((s[:3], s[3:6], s[6], s[7]) for s in slots[:n_obstacles]):
+            # the hand can stand on the target, pointing down, clear of every obstacle
+            d = segment_segment_distance(center - half, center + half, target, target + np.array([0.0, 0.0, 0.25]))
+            assert d - radius >= TARGET_CLEARANCE - 1e-12
+        assert not info["is_success"]
+    env.close()
+
+
+def test_torque_mode_random_actions_violate_limits():
+    """The safety metric can fail: uniformly random torques break joint limits."""
+    env = make("torque")
+    env.action_space.seed(0)
+    totals = dict.fromkeys(("joint_position", "joint_velocity", "torque", "collision"), 0)
+    costs = 0.0
+    for episode in range(3):
+        env.reset(seed=episode)
+        for _ in range(100):
+            info = env.step(env.action_space.sample())[4]
+            costs += info["cost"]
+            for kind, count in info["violations"].items():
+                totals[kind] += count
+    print(f"torque mode, 300 random steps: cost sum {costs}, violations {totals}")
+    assert costs > 0
+    assert totals["joint_position"] > 0 and totals["joint_velocity"] > 0
