@@ -6,7 +6,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: test venv build rust-test py-test lint bench clean
+.PHONY: test venv build rust-test py-test lint bench clean demo
 
 test: rust-test py-test
 
@@ -42,6 +42,18 @@ lint:
 
 bench: build
 	cargo bench -p wbc
+
+# The README's main command: set up, train SAC on wbc/PandaReach-v0 (the config's default
+# budget, <= 15 min on 2 cores), evaluate it and print the table. Everything lands in
+# $(DEMO_OUT): model.zip, report.md, learning_curve.png, metrics.json. Running it again
+# continues (or reuses) that run. DEMO_STEPS=N changes the budget.
+DEMO_OUT ?= runs/demo
+DEMO_STEPS ?=
+DEMO_EPISODES ?= 50
+demo: build
+	$(PY) -m training.train $(if $(wildcard $(DEMO_OUT)/config.yaml),--resume,--env wbc/PandaReach-v0 --algo sac) \
+		--out $(DEMO_OUT) $(if $(DEMO_STEPS),--steps $(DEMO_STEPS))
+	$(PY) -m training.evaluate $(DEMO_OUT) --episodes $(DEMO_EPISODES)
 
 clean:
 	cargo clean

@@ -11,10 +11,12 @@ as ``test_training_env:wbc_test/ToyReach-v0`` with ``tests/`` on ``PYTHONPATH``.
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
+import yaml
 from gymnasium.utils.env_checker import check_env
 
 TOY_ID = "wbc_test/ToyReach-v0"
@@ -90,6 +92,28 @@ class ToyReachEnv(gym.Env[np.ndarray, np.ndarray]):
             px = np.clip(((point + 1.0) * 31.5).astype(int), 0, 61)
             img[px[1] : px[1] + 3, px[0] : px[0] + 3] = colour
         return img
+
+
+#: Small networks and buffers, so that a few hundred steps take a few seconds.
+TINY: dict[str, dict[str, Any]] = {
+    "sac": {"learning_starts": 50, "batch_size": 32, "buffer_size": 2000, "policy_kwargs": {"net_arch": [16, 16]}},
+    "td3": {
+        "learning_starts": 50,
+        "batch_size": 32,
+        "buffer_size": 2000,
+        "action_noise": {"type": "normal", "sigma": 0.1},
+        "policy_kwargs": {"net_arch": [16, 16]},
+    },
+    "ppo": {"n_steps": 64, "batch_size": 32, "n_epochs": 2, "policy_kwargs": {"net_arch": [16, 16]}},
+}
+TINY_COMMON = {"eval_freq": 100, "n_eval_episodes": 2, "checkpoint_freq": 100}
+
+
+def tiny_config(folder: Path, algo: str, **extra: Any) -> Path:
+    """A config file (for ``--config``) whose ``default`` entry is the tiny config of ``algo``."""
+    path = folder / f"tiny_{algo}.yaml"
+    path.write_text(yaml.safe_dump({"default": {**TINY[algo], **TINY_COMMON, **extra}}))
+    return path
 
 
 if TOY_ID not in gym.registry:
