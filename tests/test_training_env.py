@@ -12,7 +12,7 @@ as ``test_training_env:wbc_test/ToyReach-v0`` with ``tests/`` on ``PYTHONPATH``.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
@@ -31,7 +31,7 @@ class ToyReachEnv(gym.Env[np.ndarray, np.ndarray]):
     action as an acceleration, so the point can overshoot and leave the box.
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 10}
 
     def __init__(self, action_mode: str = "wbc", render_mode: str | None = None) -> None:
         if action_mode not in ("wbc", "torque"):
@@ -59,9 +59,7 @@ class ToyReachEnv(gym.Env[np.ndarray, np.ndarray]):
         self.wbc_timing = np.zeros(2)
         return self._obs(), {}
 
-    def step(
-        self, action: np.ndarray
-    ) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         a = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
         if self.action_mode == "wbc":
             self._vel = 0.2 * a

@@ -26,10 +26,16 @@ def _env() -> dict[str, str]:
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
-        ({"env_id": "wbc_test/ToyReech-v0"}, "unknown env id 'wbc_test/ToyReech-v0'; did you mean wbc_test/ToyReach-v0"),
+        (
+            {"env_id": "wbc_test/ToyReech-v0"},
+            "unknown env id 'wbc_test/ToyReech-v0'; did you mean wbc_test/ToyReach-v0",
+        ),
         ({"env_id": "no_such_module:Foo-v0"}, "cannot import module 'no_such_module'"),
         ({"algo": "a2c"}, "unknown algorithm 'a2c'"),
-        ({"overrides": {"learning_rat": 1e-3}}, "unknown hyperparameter 'learning_rat' for SAC; did you mean learning_rate"),
+        (
+            {"overrides": {"learning_rat": 1e-3}},
+            "unknown hyperparameter 'learning_rat' for SAC; did you mean learning_rate",
+        ),
         ({"overrides": {"n_steps_": 8}}, "unknown hyperparameter 'n_steps_'"),
         ({"overrides": {"seed": 1}}, "use --seed"),
         ({"overrides": {"policy_kwargs": {"net_arc": [8]}}}, "unknown policy_kwargs key 'net_arc'"),
@@ -54,7 +60,7 @@ def test_bad_env_kwargs_and_unknown_keys_in_a_file(tmp_path: Path) -> None:
         train(TOY_ID, "sac", steps=100, env_kwargs={"colour": "red"}, out=tmp_path / "a", progress_bar=False)
     bad = tmp_path / "bad.yaml"
     bad.write_text("default:\n  gama: 0.9\n")
-    with pytest.raises(ConfigError, match="unknown hyperparameter 'gama'.*did you mean gamma"):
+    with pytest.raises(ConfigError, match=r"unknown hyperparameter 'gama'.*did you mean gamma"):
         resolve_config(TOY_ID, "sac", config=bad)
     with pytest.raises(ConfigError, match="key=value"):
         parse_overrides(["learning_rate"])
@@ -68,7 +74,11 @@ def test_resume_needs_a_run(tmp_path: Path) -> None:
 def test_cli_reports_bad_input_with_exit_code_2(tmp_path: Path) -> None:
     proc = subprocess.run(
         [sys.executable, "-m", "training.train", "--env", "Nope-v9", "--algo", "sac", "--out", str(tmp_path / "r")],
-        cwd=REPO, env=_env(), capture_output=True, text=True, timeout=120,
+        cwd=REPO,
+        env=_env(),
+        capture_output=True,
+        text=True,
+        timeout=120,
     )
     assert proc.returncode == 2
     assert "error: unknown env id 'Nope-v9'" in proc.stderr and "Traceback" not in proc.stderr
@@ -79,8 +89,19 @@ def test_sigint_leaves_a_loadable_checkpoint(tmp_path: Path) -> None:
 
     run = tmp_path / "run"
     cmd = [
-        sys.executable, "training/train.py", "--env", TOY_MODULE_ID, "--algo", "sac", "--steps", "1000000",
-        "--config", str(tiny_config(tmp_path, "sac", checkpoint_freq=100_000)), "--out", str(run), "--no-progress",
+        sys.executable,
+        "training/train.py",
+        "--env",
+        TOY_MODULE_ID,
+        "--algo",
+        "sac",
+        "--steps",
+        "1000000",
+        "--config",
+        str(tiny_config(tmp_path, "sac", checkpoint_freq=100_000)),
+        "--out",
+        str(run),
+        "--no-progress",
     ]
     proc = subprocess.Popen(cmd, cwd=REPO, env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:

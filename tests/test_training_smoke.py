@@ -27,8 +27,13 @@ MODES = ("wbc", "torque")
 def test_train_then_evaluate_toy(tmp_path: Path, algo: str, mode: str) -> None:
     run = tmp_path / "run"
     result = train(
-        TOY_ID, algo, steps=200, config=tiny_config(tmp_path, algo), env_kwargs={"action_mode": mode},
-        out=run, progress_bar=False,
+        TOY_ID,
+        algo,
+        steps=200,
+        config=tiny_config(tmp_path, algo),
+        env_kwargs={"action_mode": mode},
+        out=run,
+        progress_bar=False,
     )
     assert result.num_timesteps >= 200
     for name in ("config.yaml", "model.zip", "monitor/0.monitor.csv", "eval/evaluations.npz"):
@@ -52,8 +57,14 @@ def test_normalised_run_with_two_subproc_envs(tmp_path: Path) -> None:
     run = tmp_path / "run"
     cfg = tiny_config(tmp_path, "sac", normalize={"norm_obs": True, "norm_reward": False})
     result = train(
-        f"test_training_env:{TOY_ID}", "sac", steps=200, n_envs=2, vec_env="subproc", config=cfg,
-        out=run, progress_bar=False,
+        f"test_training_env:{TOY_ID}",
+        "sac",
+        steps=200,
+        n_envs=2,
+        vec_env="subproc",
+        config=cfg,
+        out=run,
+        progress_bar=False,
     )
     assert result.num_timesteps == 200
     assert (run / "vecnormalize.pkl").is_file()
@@ -80,8 +91,9 @@ def test_same_seed_same_first_evaluation(tmp_path: Path) -> None:
     firsts = []
     for name in ("a", "b"):
         run = tmp_path / name
-        train(TOY_ID, "sac", steps=100, seed=3, n_envs=1, config=tiny_config(tmp_path, "sac"), out=run,
-              progress_bar=False)
+        train(
+            TOY_ID, "sac", steps=100, seed=3, n_envs=1, config=tiny_config(tmp_path, "sac"), out=run, progress_bar=False
+        )
         firsts.append(load_evaluations(run)["results"][0])
     np.testing.assert_array_equal(firsts[0], firsts[1])
 
@@ -104,8 +116,9 @@ def test_panda_reach_smoke(tmp_path: Path, algo: str, mode: str) -> None:
         pytest.skip(f"wbc/PandaReach-v0 action_mode={mode} is not available: {err}")
     run = tmp_path / "run"
     cfg = tiny_config(tmp_path, algo, eval_freq=150, n_eval_episodes=1, checkpoint_freq=150)
-    train("wbc/PandaReach-v0", algo, steps=150, config=cfg, env_kwargs={"action_mode": mode}, out=run,
-          progress_bar=False)
+    train(
+        "wbc/PandaReach-v0", algo, steps=150, config=cfg, env_kwargs={"action_mode": mode}, out=run, progress_bar=False
+    )
     metrics = evaluate(run, episodes=1, progress=False)
     assert set(json.loads((run / "metrics.json").read_text())) == set(METRIC_KEYS)
     assert metrics["length_mean"] == 100

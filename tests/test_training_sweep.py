@@ -26,8 +26,15 @@ def test_local_ray_sweep_of_two_trials(tmp_path: Path, monkeypatch: pytest.Monke
     # Ray workers import the toy env through its module:id and tests/ on PYTHONPATH
     monkeypatch.setenv("PYTHONPATH", os.pathsep.join([str(REPO / "tests"), os.environ.get("PYTHONPATH", "")]))
     rows = sweep(
-        TOY_MODULE_ID, "sac", seeds=[0], out=tmp_path / "sweep", variants=parse_grid(["gamma=0.9,0.99"]),
-        steps=200, config=str(tiny_config(tmp_path, "sac")), episodes=2, num_cpus=2,
+        TOY_MODULE_ID,
+        "sac",
+        seeds=[0],
+        out=tmp_path / "sweep",
+        variants=parse_grid(["gamma=0.9,0.99"]),
+        steps=200,
+        config=str(tiny_config(tmp_path, "sac")),
+        episodes=2,
+        num_cpus=2,
     )
     assert [(r["variant"], r["seed"]) for r in rows] == [("gamma=0.9", 0), ("gamma=0.99", 0)]
     table = (tmp_path / "sweep" / "sweep.md").read_text()
@@ -48,7 +55,13 @@ def test_sweep_rejects_a_bad_variant_before_ray_starts(tmp_path: Path) -> None:
 def test_compare_two_modes(tmp_path: Path) -> None:
     out = tmp_path / "cmp"
     summary = compare(
-        TOY_ID, "sac", seeds=[0], out=out, steps=200, config=str(tiny_config(tmp_path, "sac")), episodes=2,
+        TOY_ID,
+        "sac",
+        seeds=[0],
+        out=out,
+        steps=200,
+        config=str(tiny_config(tmp_path, "sac")),
+        episodes=2,
         progress=False,
     )
     assert set(summary["modes"]) == {"wbc", "torque"}
@@ -56,6 +69,14 @@ def test_compare_two_modes(tmp_path: Path) -> None:
     text = (out / "compare.md").read_text()
     assert "| wbc | 1 |" in text and "| torque | 1 |" in text
     # a second call reuses the finished runs
-    again = compare(TOY_ID, "sac", seeds=[0], out=out, steps=200, config=str(tiny_config(tmp_path, "sac")),
-                    episodes=2, progress=False)
+    again = compare(
+        TOY_ID,
+        "sac",
+        seeds=[0],
+        out=out,
+        steps=200,
+        config=str(tiny_config(tmp_path, "sac")),
+        episodes=2,
+        progress=False,
+    )
     assert again["runs"]["wbc"][0]["eval_wall_time_s"] == summary["runs"]["wbc"][0]["eval_wall_time_s"]

@@ -272,9 +272,7 @@ def constructor_kwargs(cls: type) -> set[str]:
 def _policy_class(cls: type, policy: str) -> type:
     aliases: dict[str, type] = getattr(cls, "policy_aliases", {})
     if policy not in aliases:
-        raise ConfigError(
-            f"unknown policy {policy!r} for {cls.__name__}; choose one of {sorted(aliases)}"
-        )
+        raise ConfigError(f"unknown policy {policy!r} for {cls.__name__}; choose one of {sorted(aliases)}")
     return aliases[policy]
 
 
@@ -311,9 +309,7 @@ def validate_hyperparams(algo: str, policy: str | None, hyperparams: dict[str, A
     noise = hyperparams.get("action_noise")
     if noise is not None:
         if not isinstance(noise, dict) or noise.get("type") not in NOISE_TYPES or set(noise) - {"type", "sigma"}:
-            raise ConfigError(
-                f"action_noise must be {{type: {' | '.join(NOISE_TYPES)}, sigma: float}}, got {noise!r}"
-            )
+            raise ConfigError(f"action_noise must be {{type: {' | '.join(NOISE_TYPES)}, sigma: float}}, got {noise!r}")
     lr = hyperparams.get("learning_rate")
     if isinstance(lr, str) and not re.fullmatch(r"lin_[0-9.eE+-]+", lr):
         raise ConfigError(f"learning_rate must be a number or 'lin_<number>', got {lr!r}")
@@ -497,9 +493,7 @@ CURVE_PANELS: tuple[tuple[str, str], ...] = (
 )
 
 
-def plot_curves(
-    groups: dict[str, list[dict[str, np.ndarray]]], path: Path, title: str
-) -> Path:
+def plot_curves(groups: dict[str, list[dict[str, np.ndarray]]], path: Path, title: str) -> Path:
     """Plot return, success and cost against env steps: per group, mean over runs and spread.
 
     ``groups`` maps a label (e.g. ``"wbc"``) to the evaluations of its runs (one per seed).
@@ -512,7 +506,7 @@ def plot_curves(
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, len(CURVE_PANELS), figsize=(4.2 * len(CURVE_PANELS), 3.4))
-    for (key, label), ax in zip(CURVE_PANELS, axes):
+    for (key, label), ax in zip(CURVE_PANELS, axes, strict=True):
         for group, runs in groups.items():
             series = [
                 (r["timesteps"], np.nanmean(r[key], axis=1))
@@ -555,4 +549,3 @@ def markdown_table(headers: list[str], rows: list[list[str]]) -> str:
     lines = ["| " + " | ".join(headers) + " |", "|" + "|".join("---" for _ in headers) + "|"]
     lines += ["| " + " | ".join(row) + " |" for row in rows]
     return "\n".join(lines)
-

@@ -69,8 +69,16 @@ def run_one(
         train(out=run_dir, resume=True, steps=steps, progress_bar=progress)
     else:
         train(
-            env_id, algo, steps=steps, seed=seed, n_envs=n_envs, config=config,
-            overrides=overrides, env_kwargs=env_kwargs, out=run_dir, progress_bar=progress,
+            env_id,
+            algo,
+            steps=steps,
+            seed=seed,
+            n_envs=n_envs,
+            config=config,
+            overrides=overrides,
+            env_kwargs=env_kwargs,
+            out=run_dir,
+            progress_bar=progress,
         )
     return evaluate(run_dir, episodes=episodes, progress=progress)
 
@@ -85,8 +93,15 @@ def _mean_std(values: list[float | None], scale: float = 1.0, digits: int = 2) -
 def aggregate(metrics: list[dict[str, Any]]) -> dict[str, Any]:
     """Mean and spread over seeds of one mode's final evaluations."""
     reached = [m["steps_to_success"] for m in metrics if m["steps_to_success"] is not None]
-    keys = ("return_mean", "success_rate", "cost_mean", "cost_rate", "wbc_solve_time_p50_us",
-            "wbc_solve_time_p99_us", "train_wall_time_s")
+    keys = (
+        "return_mean",
+        "success_rate",
+        "cost_mean",
+        "cost_rate",
+        "wbc_solve_time_p50_us",
+        "wbc_solve_time_p99_us",
+        "train_wall_time_s",
+    )
     out: dict[str, Any] = {"seeds": len(metrics)}
     for key in keys:
         vals = [m[key] for m in metrics if m[key] is not None]
@@ -130,20 +145,23 @@ def compare_rows(per_mode: dict[str, list[dict[str, Any]]]) -> list[list[str]]:
         reach = agg["steps_to_success"]
         p50 = _mean_std([m["wbc_solve_time_p50_us"] for m in metrics], digits=1).split(" ± ")[0]
         p99 = _mean_std([m["wbc_solve_time_p99_us"] for m in metrics], digits=1).split(" ± ")[0]
-        rows.append([
-            mode,
-            str(len(metrics)),
-            _mean_std([m["return_mean"] for m in metrics]),
-            _mean_std([m["success_rate"] for m in metrics], scale=100, digits=0).replace(" ±", "% ±") + "%"
-            if any(m["success_rate"] is not None for m in metrics) else "n/a",
-            _mean_std([m["cost_mean"] for m in metrics]),
-            _mean_std([m["cost_rate"] for m in metrics], digits=4),
-            str(agg["violation_steps"]),
-            str(agg["fallback_count"]),
-            f"{fmt(reach['mean'], 0)} ({reach['reached']}/{len(metrics)} seeds)",
-            f"{p50} / {p99}",
-            _mean_std([m["train_wall_time_s"] for m in metrics], digits=0),
-        ])
+        rows.append(
+            [
+                mode,
+                str(len(metrics)),
+                _mean_std([m["return_mean"] for m in metrics]),
+                _mean_std([m["success_rate"] for m in metrics], scale=100, digits=0).replace(" ±", "% ±") + "%"
+                if any(m["success_rate"] is not None for m in metrics)
+                else "n/a",
+                _mean_std([m["cost_mean"] for m in metrics]),
+                _mean_std([m["cost_rate"] for m in metrics], digits=4),
+                str(agg["violation_steps"]),
+                str(agg["fallback_count"]),
+                f"{fmt(reach['mean'], 0)} ({reach['reached']}/{len(metrics)} seeds)",
+                f"{p50} / {p99}",
+                _mean_std([m["train_wall_time_s"] for m in metrics], digits=0),
+            ]
+        )
     return rows
 
 
@@ -180,33 +198,48 @@ def compare(
         kwargs = {**(env_kwargs or {}), MODE_KWARG: mode}
         per_mode[mode].append(
             run_one(
-                env_id, algo, out / mode / f"seed_{seed}", seed=seed, steps=budget, env_kwargs=kwargs,
-                config=config, overrides=overrides, n_envs=n_envs, episodes=episodes, progress=progress,
+                env_id,
+                algo,
+                out / mode / f"seed_{seed}",
+                seed=seed,
+                steps=budget,
+                env_kwargs=kwargs,
+                config=config,
+                overrides=overrides,
+                n_envs=n_envs,
+                episodes=episodes,
+                progress=progress,
             )
         )
-    curves = {
-        mode: [load_evaluations(out / mode / f"seed_{s}") for s in seeds] for mode in modes
-    }
+    curves = {mode: [load_evaluations(out / mode / f"seed_{s}") for s in seeds] for mode in modes}
     png = plot_curves(curves, out / "learning_curves.png", f"{algo.upper()} on {env_id}: {' vs '.join(modes)}")
     table = markdown_table(COMPARE_HEADERS, compare_rows(per_mode))
     date = time.strftime("%Y-%m-%d")
     machine = f"{platform.machine()}, {os.cpu_count()} cores, {platform.system()}"
-    text = "\n".join([
-        f"# {algo.upper()} on `{env_id}`: {' vs '.join(modes)}",
-        "",
-        f"{len(seeds)} seeds per mode ({', '.join(map(str, seeds))}), {budget} environment steps each, "
-        f"final evaluation over {episodes} deterministic episodes per seed on fresh seeds "
-        f"(mean ± std over seeds). {date}, {machine}.",
-        "",
-        table,
-        "",
-        f"![learning curves]({png.name})",
-        "",
-    ])
+    text = "\n".join(
+        [
+            f"# {algo.upper()} on `{env_id}`: {' vs '.join(modes)}",
+            "",
+            f"{len(seeds)} seeds per mode ({', '.join(map(str, seeds))}), {budget} environment steps each, "
+            f"final evaluation over {episodes} deterministic episodes per seed on fresh seeds "
+            f"(mean ± std over seeds). {date}, {machine}.",
+            "",
+            table,
+            "",
+            f"![learning curves]({png.name})",
+            "",
+        ]
+    )
     (out / "compare.md").write_text(text)
     summary = {
-        "env_id": env_id, "algo": algo, "seeds": seeds, "steps": budget, "episodes": episodes,
-        "date": date, "machine": machine, "wall_time_s": round(time.perf_counter() - start, 1),
+        "env_id": env_id,
+        "algo": algo,
+        "seeds": seeds,
+        "steps": budget,
+        "episodes": episodes,
+        "date": date,
+        "machine": machine,
+        "wall_time_s": round(time.perf_counter() - start, 1),
         "modes": {m: aggregate(ms) for m, ms in per_mode.items()},
         "runs": {m: ms for m, ms in per_mode.items()},
     }
@@ -234,9 +267,18 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     try:
         compare(
-            args.env, args.algo, seeds=args.seeds, out=args.out, steps=args.steps, modes=tuple(args.modes),
-            config=args.config, overrides=parse_overrides(args.hp), env_kwargs=parse_overrides(args.env_kwarg),
-            n_envs=args.n_envs, episodes=args.episodes, progress=not args.no_progress,
+            args.env,
+            args.algo,
+            seeds=args.seeds,
+            out=args.out,
+            steps=args.steps,
+            modes=tuple(args.modes),
+            config=args.config,
+            overrides=parse_overrides(args.hp),
+            env_kwargs=parse_overrides(args.env_kwarg),
+            n_envs=args.n_envs,
+            episodes=args.episodes,
+            progress=not args.no_progress,
         )
     except ConfigError as err:
         print(f"error: {err}", file=sys.stderr)

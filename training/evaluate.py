@@ -7,8 +7,9 @@ Example::
 Runs N deterministic episodes on fresh seeds (never used in training or in the periodic
 evaluations) and reports mean +- std return, success rate, episodic cost, cost rate (cost per
 step), violations by constraint kind (summed as the env counts them), violation steps (policy
-steps with any violation), fallback count (policy steps that used the fallback controller) and the WBC solve time p50/p99 (read from
-``env.unwrapped.wbc_timing`` when the env has it, "n/a" otherwise). Every key of
+steps with any violation), fallback count (policy steps that used the fallback controller) and
+the WBC solve time p50/p99 (read from ``env.unwrapped.wbc_timing`` when the env has it, "n/a"
+otherwise). Every key of
 :data:`METRIC_KEYS` is always present in ``metrics.json`` (``null`` when not applicable).
 ``--video`` records the first episodes to ``RUN/video.mp4`` (headless: ``MUJOCO_GL=egl``).
 """
@@ -22,7 +23,6 @@ import os
 import platform
 import sys
 import time
-from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
@@ -168,7 +168,7 @@ def steps_to_success(run_dir: Path, threshold: float = SUCCESS_THRESHOLD) -> int
     evals = load_evaluations(run_dir)
     if "successes" not in evals or not evals["successes"].size:
         return None
-    for step, successes in zip(evals["timesteps"], evals["successes"]):
+    for step, successes in zip(evals["timesteps"], evals["successes"], strict=True):
         if float(np.mean(successes)) >= threshold:
             return int(step)
     return None
@@ -281,9 +281,7 @@ def evaluate(
         "wbc_solve_time_samples": len(timing.samples),
         "steps_to_success": steps_to_success(run),
         "train_wall_time_s": (
-            float(sum(h["wall_time_s"] for h in json.loads(train_time.read_text())))
-            if train_time.is_file()
-            else None
+            float(sum(h["wall_time_s"] for h in json.loads(train_time.read_text()))) if train_time.is_file() else None
         ),
         "eval_wall_time_s": round(eval_time, 3),
         "video": str(video_path) if video_path else None,
@@ -384,8 +382,13 @@ def main(argv: list[str] | None = None) -> int:
         os.environ.setdefault("MUJOCO_GL", "egl")
     try:
         metrics = evaluate(
-            args.run, episodes=args.episodes, seed=args.seed, which=args.model,
-            deterministic=not args.stochastic, video=args.video, video_episodes=args.video_episodes,
+            args.run,
+            episodes=args.episodes,
+            seed=args.seed,
+            which=args.model,
+            deterministic=not args.stochastic,
+            video=args.video,
+            video_episodes=args.video_episodes,
             progress=not args.no_progress,
         )
     except ConfigError as err:

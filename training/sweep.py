@@ -42,9 +42,18 @@ from training.common import (
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 SCALAR_METRICS = (
-    "return_mean", "return_std", "success_rate", "cost_mean", "cost_rate", "violation_steps",
-    "fallback_count", "steps_to_success", "wbc_solve_time_p50_us", "wbc_solve_time_p99_us",
-    "train_wall_time_s", "num_timesteps",
+    "return_mean",
+    "return_std",
+    "success_rate",
+    "cost_mean",
+    "cost_rate",
+    "violation_steps",
+    "fallback_count",
+    "steps_to_success",
+    "wbc_solve_time_p50_us",
+    "wbc_solve_time_p99_us",
+    "train_wall_time_s",
+    "num_timesteps",
 )
 
 
@@ -59,7 +68,7 @@ def parse_grid(items: list[str] | None) -> list[dict[str, Any]]:
         axes.append((key.strip(), values))
     if not axes:
         return [{}]
-    return [dict(zip([k for k, _ in axes], combo)) for combo in itertools.product(*(v for _, v in axes))]
+    return [dict(zip([k for k, _ in axes], combo, strict=True)) for combo in itertools.product(*(v for _, v in axes))]
 
 
 def _split_top_level(raw: str) -> list[str]:
@@ -94,9 +103,16 @@ def run_trial(params: dict[str, Any], settings: dict[str, Any], variants: list[d
     run_dir = Path(settings["out"]) / "runs" / f"{variant_name(overrides)}_seed{seed}"
     resume = (run_dir / "config.yaml").is_file()
     train(
-        settings["env_id"] if not resume else None, settings["algo"] if not resume else None,
-        steps=settings["steps"], seed=seed, n_envs=settings["n_envs"], config=settings["config"],
-        overrides=overrides, env_kwargs=settings["env_kwargs"], out=run_dir, resume=resume,
+        settings["env_id"] if not resume else None,
+        settings["algo"] if not resume else None,
+        steps=settings["steps"],
+        seed=seed,
+        n_envs=settings["n_envs"],
+        config=settings["config"],
+        overrides=overrides,
+        env_kwargs=settings["env_kwargs"],
+        out=run_dir,
+        resume=resume,
         progress_bar=False,
     )
     metrics = evaluate(run_dir, episodes=settings["episodes"], progress=False)
@@ -139,8 +155,14 @@ def sweep(
     for overrides in variants:  # every config error before Ray starts
         resolve_config(env_id, algo, steps=steps, n_envs=n_envs, config=config, overrides=overrides)
     settings = {
-        "env_id": env_id, "algo": algo, "steps": steps, "n_envs": n_envs, "config": config,
-        "env_kwargs": env_kwargs or {}, "episodes": episodes, "out": str(out),
+        "env_id": env_id,
+        "algo": algo,
+        "steps": steps,
+        "n_envs": n_envs,
+        "config": config,
+        "env_kwargs": env_kwargs or {},
+        "episodes": episodes,
+        "out": str(out),
     }
     out.mkdir(parents=True, exist_ok=True)
     started_here = not ray.is_initialized()
@@ -197,17 +219,35 @@ def write_table(
     out: Path, rows: list[dict[str, Any]], variants: list[dict[str, Any]], env_id: str, algo: str, wall: float
 ) -> Path:
     """``OUT/sweep.md`` (per trial, then per variant over seeds) and ``OUT/sweep.json``."""
-    headers = ["variant", "seed", "return", "success", "episodic cost", "cost rate", "violation steps",
-               "fallbacks", "steps to 90%", "train time (s)"]
+    headers = [
+        "variant",
+        "seed",
+        "return",
+        "success",
+        "episodic cost",
+        "cost rate",
+        "violation steps",
+        "fallbacks",
+        "steps to 90%",
+        "train time (s)",
+    ]
     trial_rows = []
     for r in rows:
         success = _num(r["success_rate"])
-        trial_rows.append([
-            str(r["variant"]), str(r["seed"]), fmt(_num(r["return_mean"])),
-            "n/a" if success is None else f"{100 * success:.0f}%", fmt(_num(r["cost_mean"])),
-            fmt(_num(r["cost_rate"]), 4), str(int(r["violation_steps"])), str(int(r["fallback_count"])),
-            fmt(_num(r["steps_to_success"]), 0), fmt(_num(r["train_wall_time_s"]), 0),
-        ])
+        trial_rows.append(
+            [
+                str(r["variant"]),
+                str(r["seed"]),
+                fmt(_num(r["return_mean"])),
+                "n/a" if success is None else f"{100 * success:.0f}%",
+                fmt(_num(r["cost_mean"])),
+                fmt(_num(r["cost_rate"]), 4),
+                str(int(r["violation_steps"])),
+                str(int(r["fallback_count"])),
+                fmt(_num(r["steps_to_success"]), 0),
+                fmt(_num(r["train_wall_time_s"]), 0),
+            ]
+        )
     agg_rows = []
     for name in dict.fromkeys(str(r["variant"]) for r in rows):
         group = [r for r in rows if str(r["variant"]) == name]
@@ -216,26 +256,37 @@ def write_table(
             vals = [v * scale for r in group if (v := _num(r[key])) is not None]
             return "n/a" if not vals else f"{np.mean(vals):.{digits}f} ± {np.std(vals):.{digits}f}"
 
-        agg_rows.append([name, str(len(group)), ms("return_mean"), ms("success_rate", 100, 0),
-                         ms("cost_mean"), ms("cost_rate", digits=4)])
-    text = "\n".join([
-        f"# Sweep: {algo.upper()} on `{env_id}`",
-        "",
-        f"{len(rows)} trials ({len(variants)} variants), {time.strftime('%Y-%m-%d')}, {wall:.0f} s on Ray Tune.",
-        "",
-        "## Per variant (mean ± std over seeds)",
-        "",
-        markdown_table(["variant", "seeds", "return", "success (%)", "episodic cost", "cost rate"], agg_rows),
-        "",
-        "## Per trial",
-        "",
-        markdown_table(headers, trial_rows),
-        "",
-    ])
+        agg_rows.append(
+            [
+                name,
+                str(len(group)),
+                ms("return_mean"),
+                ms("success_rate", 100, 0),
+                ms("cost_mean"),
+                ms("cost_rate", digits=4),
+            ]
+        )
+    text = "\n".join(
+        [
+            f"# Sweep: {algo.upper()} on `{env_id}`",
+            "",
+            f"{len(rows)} trials ({len(variants)} variants), {time.strftime('%Y-%m-%d')}, {wall:.0f} s on Ray Tune.",
+            "",
+            "## Per variant (mean ± std over seeds)",
+            "",
+            markdown_table(["variant", "seeds", "return", "success (%)", "episodic cost", "cost rate"], agg_rows),
+            "",
+            "## Per trial",
+            "",
+            markdown_table(headers, trial_rows),
+            "",
+        ]
+    )
     path = out / "sweep.md"
     path.write_text(text)
-    (out / "sweep.json").write_text(json.dumps({"env_id": env_id, "algo": algo, "variants": variants,
-                                                "trials": rows}, indent=2, default=str) + "\n")
+    (out / "sweep.json").write_text(
+        json.dumps({"env_id": env_id, "algo": algo, "variants": variants, "trials": rows}, indent=2, default=str) + "\n"
+    )
     print(text)
     return path
 
@@ -259,10 +310,19 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     try:
         sweep(
-            args.env, args.algo, seeds=args.seeds, out=args.out, variants=parse_grid(args.grid),
-            steps=args.steps, n_envs=args.n_envs, config=args.config,
-            env_kwargs=parse_overrides(args.env_kwarg), episodes=args.episodes, address=args.address,
-            num_cpus=args.num_cpus, cpus_per_trial=args.cpus_per_trial,
+            args.env,
+            args.algo,
+            seeds=args.seeds,
+            out=args.out,
+            variants=parse_grid(args.grid),
+            steps=args.steps,
+            n_envs=args.n_envs,
+            config=args.config,
+            env_kwargs=parse_overrides(args.env_kwarg),
+            episodes=args.episodes,
+            address=args.address,
+            num_cpus=args.num_cpus,
+            cpus_per_trial=args.cpus_per_trial,
         )
     except ConfigError as err:
         print(f"error: {err}", file=sys.stderr)

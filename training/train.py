@@ -272,8 +272,14 @@ def train(
         if env_id is None or algo is None:
             raise ConfigError("--env and --algo are required (or --resume with --out of an existing run)")
         cfg = resolve_config(
-            env_id, algo, seed=seed, steps=steps, n_envs=n_envs, vec_env=vec_env,
-            config=config, overrides=overrides,
+            env_id,
+            algo,
+            seed=seed,
+            steps=steps,
+            n_envs=n_envs,
+            vec_env=vec_env,
+            config=config,
+            overrides=overrides,
         )
         if env_kwargs:
             cfg.env_kwargs = {**cfg.env_kwargs, **env_kwargs}
@@ -314,8 +320,12 @@ def train(
             )
             try:
                 model = cls(
-                    cfg.policy, train_env, seed=cfg.seed, tensorboard_log=str(run_dir / "tb"),
-                    verbose=verbose, **kwargs,
+                    cfg.policy,
+                    train_env,
+                    seed=cfg.seed,
+                    tensorboard_log=str(run_dir / "tb"),
+                    verbose=verbose,
+                    **kwargs,
                 )
             except (TypeError, ValueError, AssertionError) as err:
                 (run_dir / "config.yaml").unlink()
@@ -400,10 +410,20 @@ def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
     try:
         result = train(
-            args.env, args.algo, steps=args.steps, seed=args.seed, n_envs=args.n_envs,
-            vec_env=args.vec_env, config=args.config, overrides=parse_overrides(args.hp),
-            env_kwargs=parse_overrides(args.env_kwarg), out=args.out, resume=args.resume,
-            progress_bar=not args.no_progress, torch_threads=args.torch_threads, verbose=args.verbose,
+            args.env,
+            args.algo,
+            steps=args.steps,
+            seed=args.seed,
+            n_envs=args.n_envs,
+            vec_env=args.vec_env,
+            config=args.config,
+            overrides=parse_overrides(args.hp),
+            env_kwargs=parse_overrides(args.env_kwarg),
+            out=args.out,
+            resume=args.resume,
+            progress_bar=not args.no_progress,
+            torch_threads=args.torch_threads,
+            verbose=args.verbose,
         )
     except ConfigError as err:
         print(f"error: {err}", file=sys.stderr)

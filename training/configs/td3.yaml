@@ -23,7 +23,7 @@ wbc/PandaReach-v0:
   tau: 0.01
   action_noise: {type: normal, sigma: 0.1}
   policy_kwargs:
-    net_arch: [256, 256]
-  eval_freq: 2000
-  n_eval_episodes: 20
+    net_arch: [128, 128]
+  eval_freq: 3000
+  n_eval_episodes: 10
   checkpoint_freq: 5000
