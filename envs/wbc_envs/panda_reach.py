@@ -34,7 +34,9 @@ Reward (both modes): ``-|target - hand| + success_bonus * [|target - hand| < 0.0
 contains the cost. ``info``: ``is_success``, ``distance``, ``cost`` (1.0 if any safety violation
 happened during the policy step, Safety-Gymnasium's convention), ``violations`` (counts per kind
 over the policy step's physics steps, measured in the simulation), ``qp_status`` (the worst
-status of the step; ``"none"`` in torque mode), ``fallback`` (whether any physics step used the
+status of the step: ``"optimal"``, ``"upper_levels"`` (the posture level failed: the hand
+level's solution), ``"relaxed"`` (slack QP fallback) or ``"damping"``
+(damping + gravity compensation fallback); ``"none"`` in torque mode), ``fallback`` (whether any physics step used the
 fallback controller), ``fallback_steps``. With ``timing_in_info=True`` also ``wbc_solve_us``.
 """
 
@@ -73,6 +75,9 @@ DEFAULT_CAMERA_CONFIG: dict[str, Any] = {
     "elevation": -25.0,
     "lookat": np.array([0.35, 0.0, 0.35]),
 }
+
+#: ``info["qp_status"]`` is the worst of the policy step's physics steps, in this order.
+STATUS_RANK = {"none": -1, "optimal": 0, "upper_levels": 1, "relaxed": 2, "damping": 3}
 
 OBS_SIZE = 7 + 7 + 3 + 3 + 3 + 3 + 8 * MAX_OBSTACLES
 
@@ -239,7 +244,6 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
         if self.controller is not None:
             self.controller.reset(
                 obstacles=self.obstacles,
-                floor_height=0.0,
                 hand_rotation=self.hand_rotation_ref,
                 posture=self.home,
                 command=self.command,
@@ -362,7 +366,7 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
                 timing[k] = result.solve_us
                 if result.fallback:
                     fallback_steps += 1
-                if result.status != "optimal":
+                if STATUS_RANK[result.status] > STATUS_RANK[worst_status]:
                     worst_status = result.status
             data.ctrl[:] = torque
             mujoco.mj_step2(model, data)

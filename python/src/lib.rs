@@ -2,11 +2,13 @@
 
 use pyo3::prelude::*;
 
+mod constraints_acceleration;
 mod convert;
 mod errors;
 mod model;
 mod qp;
 mod stack;
+mod tasks_acceleration;
 
 /// The compiled core of the `wbc` package.
 #[pymodule]
@@ -15,5 +17,7 @@ fn _wbc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     model::register(m)?;
     qp::register(m)?;
     stack::register(m)?;
+    tasks_acceleration::register(m)?;
+    constraints_acceleration::register(m)?;
     Ok(())
 }

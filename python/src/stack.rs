@@ -185,7 +185,7 @@ impl PyOptvarHelper {
 }
 
 /// The variable `x` itself when none is given: `y = x` of size `n`.
-fn variable_or_identity(variable: Option<PyAffineHelper>, n: usize) -> AffineHelper {
+pub(crate) fn variable_or_identity(variable: Option<PyAffineHelper>, n: usize) -> AffineHelper {
     variable.map_or_else(|| AffineHelper::identity(n), |v| v.inner)
 }
 

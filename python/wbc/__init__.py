@@ -18,6 +18,7 @@ from wbc._wbc import (
     SolverError,
     Task,
     WbcError,
+    computed_torque,
     eHQP,
     iHQP,
 )
@@ -32,6 +33,7 @@ __all__ = [
     "SolverError",
     "Task",
     "WbcError",
+    "computed_torque",
     "constraints",
     "eHQP",
     "iHQP",

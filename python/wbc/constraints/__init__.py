@@ -5,5 +5,6 @@
 """
 
 from wbc._wbc import Bounds, GenericConstraint
+from wbc.constraints import acceleration
 
-__all__ = ["Bounds", "GenericConstraint"]
+__all__ = ["Bounds", "GenericConstraint", "acceleration"]

@@ -5,5 +5,6 @@ and ``wbc.tasks.acceleration`` (x = qddot, or an OptvarHelper variable).
 """
 
 from wbc._wbc import GenericTask
+from wbc.tasks import acceleration
 
-__all__ = ["GenericTask"]
+__all__ = ["GenericTask", "acceleration"]

@@ -1,0 +1,403 @@
+//! `wbc.constraints.acceleration`: the acceleration-level constraints (`x = qddot`, or any
+//! affine variable holding `qddot`) as subclasses of `wbc.Constraint`.
+//!
+//! Discrete-time limits are written for MuJoCo's semi-implicit Euler integrator (`v⁺ = v +
+//! dt qddot`, `q⁺ = q + dt v⁺`) with the control period `dt`. Like the tasks, every constraint
+//! keeps its `wbc.Model` object and is updated once at construction.
+
+use std::collections::HashMap;
+
+use nalgebra::{DVector, Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use pyo3::types::PyTuple;
+
+use wbc::constraints::acceleration::{
+    AccelerationDamper, Capsule, CollisionAvoidance, JointLimits, Obstacle, TorqueLimits,
+    VelocityLimits,
+};
+use wbc::constraints::{Constraint, ConstraintKernel};
+
+use crate::convert::{py_to_mat, py_to_vec, vec_to_py};
+use crate::errors::{to_py_err, WbcError};
+use crate::model::PyModel;
+use crate::stack::{variable_or_identity, PyAffineHelper, PyConstraint};
+
+/// A leaf constraint named `name` running `kernel` on `variable` (default `x = qddot`),
+/// updated once from `model`.
+fn new_constraint(
+    model: &Bound<'_, PyModel>,
+    name: &str,
+    kernel: impl ConstraintKernel,
+    variable: Option<PyAffineHelper>,
+) -> PyResult<PyConstraint> {
+    let n = kernel.variable_size();
+    let mut c = Constraint::new(name, Box::new(kernel), variable_or_identity(variable, n))
+        .map_err(to_py_err)?;
+    {
+        let mut guard = model.borrow_mut();
+        let PyModel { model, data } = &mut *guard;
+        c.update(model, data).map_err(to_py_err)?;
+    }
+    Ok(PyConstraint::leaf(c, Some(model.clone().unbind())))
+}
+
+/// Run `f` on the constraint's kernel of type `K`.
+fn with_kernel<K: ConstraintKernel, R>(c: &PyConstraint, f: impl FnOnce(&mut K) -> R) -> PyResult<R> {
+    c.inner
+        .with_leaf(|c| c.kernel_as::<K>().map(f))
+        .map_err(to_py_err)?
+        .ok_or_else(|| WbcError::new_err("internal error: the constraint's kernel has another type"))
+}
+
+/// Run the fallible `f` on the constraint's kernel of type `K`.
+fn try_with_kernel<K: ConstraintKernel, R>(
+    c: &PyConstraint,
+    f: impl FnOnce(&mut K) -> Result<R, wbc::WbcError>,
+) -> PyResult<R> {
+    with_kernel(c, f)?.map_err(to_py_err)
+}
+
+/// An optional per-joint vector (`None` when absent).
+fn optional_vec(obj: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Option<DVector<f64>>> {
+    obj.map(|o| py_to_vec(o, what)).transpose()
+}
+
+/// A 3-vector of finite numbers.
+fn vector3(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vector3<f64>> {
+    let v = py_to_vec(obj, what)?;
+    if v.len() != 3 {
+        return Err(WbcError::new_err(format!("{what} must have 3 entries, got {}", v.len())));
+    }
+    if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+        return Err(WbcError::new_err(format!("{what}[{i}] is not finite ({})", v[i])));
+    }
+    Ok(Vector3::new(v[0], v[1], v[2]))
+}
+
+/// `JointLimits(model, dt, variable=None, name="JointLimits", q_min=None, q_max=None,
+/// a_max=None)`: joint position limits as viability bounds on the joint accelerations (Del
+/// Prete, RA-L 2018), for MuJoCo's semi-implicit Euler with step `dt`.
+///
+/// The bounds keep the next position within the limits, the next velocity within the URDF
+/// velocity limits, and the joint able to stop before either limit with the deceleration
+/// `a_max`; they never cross for a viable state. `a_max` defaults to `0.5 τ_max / M_jj` at the
+/// model's current state; `q_min` / `q_max` default to the URDF limits.
+#[pyclass(name = "JointLimits", module = "wbc.constraints.acceleration", extends = PyConstraint)]
+pub struct PyJointLimits;
+
+#[pymethods]
+impl PyJointLimits {
+    #[new]
+    #[pyo3(signature = (model, dt, variable = None, name = "JointLimits", q_min = None, q_max = None, a_max = None))]
+    fn new(
+        model: &Bound<'_, PyModel>,
+        dt: f64,
+        variable: Option<PyAffineHelper>,
+        name: &str,
+        q_min: Option<&Bound<'_, PyAny>>,
+        q_max: Option<&Bound<'_, PyAny>>,
+        a_max: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let mut kernel = {
+            let mut guard = model.borrow_mut();
+            let PyModel { model, data } = &mut *guard;
+            JointLimits::new(model, data, dt).map_err(to_py_err)?
+        };
+        let lo = optional_vec(q_min, "q_min")?.unwrap_or_else(|| kernel.q_min().clone());
+        let hi = optional_vec(q_max, "q_max")?.unwrap_or_else(|| kernel.q_max().clone());
+        kernel.set_limits(lo.as_slice(), hi.as_slice()).map_err(to_py_err)?;
+        if let Some(a) = optional_vec(a_max, "a_max")? {
+            kernel.set_acceleration_limits(a.as_slice()).map_err(to_py_err)?;
+        }
+        let base = new_constraint(model, name, kernel, variable)?;
+        Ok(PyClassInitializer::from(base).add_subclass(Self))
+    }
+
+    /// Replace the position limits (one per movable joint; ±inf for none).
+    fn set_limits(slf: PyRef<'_, Self>, q_min: &Bound<'_, PyAny>, q_max: &Bound<'_, PyAny>) -> PyResult<()> {
+        let (lo, hi) = (py_to_vec(q_min, "q_min")?, py_to_vec(q_max, "q_max")?);
+        try_with_kernel(slf.as_super(), |k: &mut JointLimits| k.set_limits(lo.as_slice(), hi.as_slice()))
+    }
+
+    /// Replace the velocity limits (one per movable joint, each >= 0).
+    fn set_velocity_limits(slf: PyRef<'_, Self>, v_max: &Bound<'_, PyAny>) -> PyResult<()> {
+        let v = py_to_vec(v_max, "v_max")?;
+        try_with_kernel(slf.as_super(), |k: &mut JointLimits| k.set_velocity_limits(v.as_slice()))
+    }
+
+    /// Replace the maximum decelerations (one per movable joint, each > 0, inf for none).
+    fn set_acceleration_limits(slf: PyRef<'_, Self>, a_max: &Bound<'_, PyAny>) -> PyResult<()> {
+        let a = py_to_vec(a_max, "a_max")?;
+        try_with_kernel(slf.as_super(), |k: &mut JointLimits| k.set_acceleration_limits(a.as_slice()))
+    }
+
+    /// The maximum decelerations `a_max`.
+    #[getter]
+    fn a_max<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super(), |k: &mut JointLimits| vec_to_py(py, k.a_max()))
+    }
+
+    /// The lower position limits.
+    #[getter]
+    fn q_min<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super(), |k: &mut JointLimits| vec_to_py(py, k.q_min()))
+    }
+
+    /// The upper position limits.
+    #[getter]
+    fn q_max<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super(), |k: &mut JointLimits| vec_to_py(py, k.q_max()))
+    }
+
+    /// Whether joint `j` at `(q, v)` is viable (within its velocity limit and able to stop
+    /// before both position limits).
+    fn is_viable(slf: PyRef<'_, Self>, j: usize, q: f64, v: f64) -> PyResult<bool> {
+        with_kernel(slf.as_super(), |k: &mut JointLimits| (j < k.q_min().len()).then(|| k.is_viable(j, q, v)))?
+            .ok_or_else(|| WbcError::new_err(format!("joint index {j} out of range")))
+    }
+}
+
+/// `VelocityLimits(model, dt, variable=None, name="VelocityLimits", v_max=None)`:
+/// `−v_max ≤ v + dt qddot ≤ v_max` on every movable joint (URDF limits by default).
+#[pyclass(name = "VelocityLimits", module = "wbc.constraints.acceleration", extends = PyConstraint)]
+pub struct PyVelocityLimits;
+
+#[pymethods]
+impl PyVelocityLimits {
+    #[new]
+    #[pyo3(signature = (model, dt, variable = None, name = "VelocityLimits", v_max = None))]
+    fn new(
+        model: &Bound<'_, PyModel>,
+        dt: f64,
+        variable: Option<PyAffineHelper>,
+        name: &str,
+        v_max: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let mut kernel = VelocityLimits::new(&model.borrow().model, dt).map_err(to_py_err)?;
+        if let Some(v) = optional_vec(v_max, "v_max")? {
+            kernel.set_limits(v.as_slice()).map_err(to_py_err)?;
+        }
+        let base = new_constraint(model, name, kernel, variable)?;
+        Ok(PyClassInitializer::from(base).add_subclass(Self))
+    }
+
+    /// Replace the limits (one per movable joint, each >= 0).
+    fn set_limits(slf: PyRef<'_, Self>, v_max: &Bound<'_, PyAny>) -> PyResult<()> {
+        let v = py_to_vec(v_max, "v_max")?;
+        try_with_kernel(slf.as_super(), |k: &mut VelocityLimits| k.set_limits(v.as_slice()))
+    }
+
+    /// The limits.
+    #[getter]
+    fn v_max<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super(), |k: &mut VelocityLimits| vec_to_py(py, k.v_max()))
+    }
+}
+
+/// `TorqueLimits(model, variable=None, name="TorqueLimits", tau_max=None, contacts=None)`:
+/// `|M qddot + h − Σ Jᵢᵀ fᵢ| ≤ τ_max` on the movable joints (URDF effort limits by default).
+///
+/// Without contacts the variable is `qddot` (nv). `contacts` lists `(frame, dim)` pairs (dim 3
+/// for a force, 6 for a wrench, world axes, at the frame origin); the variable is then
+/// `[qddot; f₁; …]` and must be given (e.g. `qddot.vstack(f1)` of an `OptvarHelper`).
+#[pyclass(name = "TorqueLimits", module = "wbc.constraints.acceleration", extends = PyConstraint)]
+pub struct PyTorqueLimits;
+
+#[pymethods]
+impl PyTorqueLimits {
+    #[new]
+    #[pyo3(signature = (model, variable = None, name = "TorqueLimits", tau_max = None, contacts = None))]
+    fn new(
+        model: &Bound<'_, PyModel>,
+        variable: Option<PyAffineHelper>,
+        name: &str,
+        tau_max: Option<&Bound<'_, PyAny>>,
+        contacts: Option<Vec<(String, usize)>>,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let contacts = contacts.unwrap_or_default();
+        if !contacts.is_empty() && variable.is_none() {
+            return Err(WbcError::new_err(
+                "TorqueLimits with contacts needs the variable [qddot; forces...]",
+            ));
+        }
+        let refs: Vec<(&str, usize)> = contacts.iter().map(|(f, d)| (f.as_str(), *d)).collect();
+        let mut kernel = TorqueLimits::with_contacts(&model.borrow().model, &refs).map_err(to_py_err)?;
+        if let Some(t) = optional_vec(tau_max, "tau_max")? {
+            kernel.set_limits(t.as_slice()).map_err(to_py_err)?;
+        }
+        let base = new_constraint(model, name, kernel, variable)?;
+        Ok(PyClassInitializer::from(base).add_subclass(Self))
+    }
+
+    /// Replace the effort limits (one per movable joint, each >= 0).
+    fn set_limits(slf: PyRef<'_, Self>, tau_max: &Bound<'_, PyAny>) -> PyResult<()> {
+        let t = py_to_vec(tau_max, "tau_max")?;
+        try_with_kernel(slf.as_super(), |k: &mut TorqueLimits| k.set_limits(t.as_slice()))
+    }
+
+    /// The effort limits.
+    #[getter]
+    fn tau_max<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super(), |k: &mut TorqueLimits| vec_to_py(py, k.tau_max()))
+    }
+}
+
+/// An obstacle from its Python description: `("sphere", center, radius)`,
+/// `("capsule", p0, p1, radius)` or `("box", position, rotation[3, 3], half_extents)` (world).
+fn obstacle_from_py(spec: &Bound<'_, PyAny>, what: &str) -> PyResult<Obstacle> {
+    let items = spec.cast::<PyTuple>().map_err(|_| {
+        WbcError::new_err(format!(
+            "{what} must be a tuple ('sphere', center, radius), ('capsule', p0, p1, radius) or \
+             ('box', position, rotation, half_extents)"
+        ))
+    })?;
+    let kind: String = items.get_item(0)?.extract()?;
+    let n = items.len();
+    let arity = |expected: usize| -> PyResult<()> {
+        if n == expected {
+            Ok(())
+        } else {
+            Err(WbcError::new_err(format!("{what}: a {kind} takes {} values, got {}", expected - 1, n - 1)))
+        }
+    };
+    match kind.as_str() {
+        "sphere" => {
+            arity(3)?;
+            Ok(Obstacle::sphere(vector3(&items.get_item(1)?, &format!("{what} center"))?, items.get_item(2)?.extract()?))
+        }
+        "capsule" => {
+            arity(4)?;
+            Ok(Obstacle::capsule(
+                vector3(&items.get_item(1)?, &format!("{what} p0"))?,
+                vector3(&items.get_item(2)?, &format!("{what} p1"))?,
+                items.get_item(3)?.extract()?,
+            ))
+        }
+        "box" => {
+            arity(4)?;
+            let p = vector3(&items.get_item(1)?, &format!("{what} position"))?;
+            let r = py_to_mat(&items.get_item(2)?, &format!("{what} rotation"))?;
+            if r.shape() != (3, 3) {
+                return Err(WbcError::new_err(format!("{what} rotation must be 3x3")));
+            }
+            let r = Matrix3::from_iterator(r.iter().copied());
+            if !((r.transpose() * r - Matrix3::identity()).amax() <= 1e-6) || !(r.determinant() > 0.0) {
+                return Err(WbcError::new_err(format!("{what} rotation is not a rotation matrix")));
+            }
+            let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
+            let pose = Isometry3::from_parts(Translation3::new(p.x, p.y, p.z), q);
+            Ok(Obstacle::cuboid(pose, vector3(&items.get_item(3)?, &format!("{what} half extents"))?))
+        }
+        other => Err(WbcError::new_err(format!(
+            "{what}: unknown obstacle kind {other:?} (expected 'sphere', 'capsule' or 'box')"
+        ))),
+    }
+}
+
+/// `CollisionAvoidance(model, dt, link_capsules, obstacles, pairs, influence_distance=0.1,
+/// safety_distance=0.01, kp=100.0, kd=None, variable=None, name="CollisionAvoidance")`: link
+/// capsules kept apart from each other and from obstacles by a second-order damper.
+///
+/// One row per pair, `d̈ ≥ max(−Kd ḋ − Kp (d − d_s), (d_s − d − dt ḋ) / dt²)` while the pair's
+/// distance `d` is below the influence distance (an inactive row otherwise); `Kd` defaults to
+/// `2 √Kp`. The pairs fix the number of rows, so everything is given at construction:
+/// `link_capsules` is a list of `(name, link, p0[3], p1[3], radius)` (segment in the link's
+/// axes), `obstacles` a dict `name -> ("sphere", center, radius) | ("capsule", p0, p1, radius)
+/// | ("box", position, rotation, half_extents)` (world), `pairs` a list of `(capsule, capsule
+/// or obstacle)` names. Obstacles can be moved or re-shaped afterwards with `set_obstacle`.
+#[pyclass(name = "CollisionAvoidance", module = "wbc.constraints.acceleration", extends = PyConstraint)]
+pub struct PyCollisionAvoidance;
+
+#[pymethods]
+impl PyCollisionAvoidance {
+    #[new]
+    #[pyo3(signature = (model, dt, link_capsules, obstacles, pairs, influence_distance = 0.1, safety_distance = 0.01, kp = 100.0, kd = None, variable = None, name = "CollisionAvoidance"))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        model: &Bound<'_, PyModel>,
+        dt: f64,
+        link_capsules: Vec<(String, String, Bound<'_, PyAny>, Bound<'_, PyAny>, f64)>,
+        obstacles: Vec<(String, Bound<'_, PyAny>)>,
+        pairs: Vec<(String, String)>,
+        influence_distance: f64,
+        safety_distance: f64,
+        kp: f64,
+        kd: Option<f64>,
+        variable: Option<PyAffineHelper>,
+        name: &str,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let params = AccelerationDamper {
+            influence_distance,
+            safety_distance,
+            kp,
+            kd: kd.unwrap_or_else(|| 2.0 * kp.max(0.0).sqrt()),
+            dt,
+        };
+        let kernel = {
+            let m = model.borrow();
+            let mut k = CollisionAvoidance::new(&m.model, params).map_err(to_py_err)?;
+            for (capsule, link, p0, p1, radius) in &link_capsules {
+                let what = format!("link capsule '{capsule}'");
+                let c = Capsule {
+                    p0: vector3(p0, &format!("{what} p0"))?,
+                    p1: vector3(p1, &format!("{what} p1"))?,
+                    radius: *radius,
+                };
+                k.add_link_capsule(&m.model, capsule, link, c).map_err(to_py_err)?;
+            }
+            for (obstacle, spec) in &obstacles {
+                let o = obstacle_from_py(spec, &format!("obstacle '{obstacle}'"))?;
+                k.add_obstacle(obstacle, o).map_err(to_py_err)?;
+            }
+            for (a, b) in &pairs {
+                k.add_pair(a, b).map_err(to_py_err)?;
+            }
+            k
+        };
+        let base = new_constraint(model, name, kernel, variable)?;
+        Ok(PyClassInitializer::from(base).add_subclass(Self))
+    }
+
+    /// Replace the obstacle `name` (same description as at construction); the rows stay.
+    fn set_obstacle(slf: PyRef<'_, Self>, name: &str, obstacle: &Bound<'_, PyAny>) -> PyResult<()> {
+        let o = obstacle_from_py(obstacle, &format!("obstacle '{name}'"))?;
+        try_with_kernel(slf.as_super(), |k: &mut CollisionAvoidance| k.set_obstacle(name, o))
+    }
+
+    /// The pairs `(a, b)` in row order.
+    #[getter]
+    fn pairs(slf: PyRef<'_, Self>) -> PyResult<Vec<(String, String)>> {
+        with_kernel(slf.as_super(), |k: &mut CollisionAvoidance| k.pairs())
+    }
+
+    /// The signed distance of every pair at the last update (row order).
+    fn distances<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super(), |k: &mut CollisionAvoidance| PyArray1::from_slice(py, k.distances()))
+    }
+
+    /// The damper parameters as a dict.
+    #[getter]
+    fn parameters(slf: PyRef<'_, Self>) -> PyResult<HashMap<&'static str, f64>> {
+        with_kernel(slf.as_super(), |k: &mut CollisionAvoidance| {
+            let p = k.parameters();
+            HashMap::from([
+                ("influence_distance", p.influence_distance),
+                ("safety_distance", p.safety_distance),
+                ("kp", p.kp),
+                ("kd", p.kd),
+                ("dt", p.dt),
+            ])
+        })
+    }
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let sub = PyModule::new(m.py(), "constraints_acceleration")?;
+    sub.add_class::<PyJointLimits>()?;
+    sub.add_class::<PyVelocityLimits>()?;
+    sub.add_class::<PyTorqueLimits>()?;
+    sub.add_class::<PyCollisionAvoidance>()?;
+    m.add_submodule(&sub)?;
+    Ok(())
+}

@@ -1,0 +1,438 @@
+//! `wbc.tasks.acceleration`: the acceleration-level tasks (`x = qddot`, or any affine variable
+//! of size `nv` holding `qddot`) as subclasses of `wbc.Task`, and `wbc.computed_torque`.
+//!
+//! Every task keeps the `wbc.Model` object it was built on, so that `stack.update()` re-reads
+//! the state of the user's last `model.set_state(q, v)`. A new task is updated once at
+//! construction (its rows are readable at once) and holds the current state with zero
+//! reference velocity and acceleration. Gains: `Kp = 100 s⁻²` and `Kd = 2 √Kp` (critically
+//! damped) by default; `Kd` keeps following `Kp` until it is set itself.
+
+use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3, Vector6};
+use numpy::{PyArray1, PyArray2};
+use pyo3::prelude::*;
+
+use wbc::tasks::acceleration::{computed_torque as torque_of, Cartesian, CoM, Gains, Postural};
+use wbc::tasks::{Task, TaskKernel};
+
+use crate::convert::{mat_to_py, py_to_mat, py_to_vec, vec_to_py};
+use crate::errors::{to_py_err, WbcError};
+use crate::model::PyModel;
+use crate::stack::{variable_or_identity, PyAffineHelper, PyTask};
+
+/// A leaf task named `name` running `kernel` on `variable` (default `x = qddot`), updated once.
+fn new_task(
+    model: &Bound<'_, PyModel>,
+    name: &str,
+    kernel: impl TaskKernel,
+    variable: Option<PyAffineHelper>,
+) -> PyResult<PyTask> {
+    let nv = kernel.variable_size();
+    let task =
+        Task::new(name, Box::new(kernel), variable_or_identity(variable, nv)).map_err(to_py_err)?;
+    let base = PyTask::leaf(task, Some(model.clone().unbind()));
+    {
+        let mut guard = model.borrow_mut();
+        let PyModel { model, data } = &mut *guard;
+        base.inner.update(model, data).map_err(to_py_err)?;
+    }
+    Ok(base)
+}
+
+/// Run `f` on the task's kernel of type `K`.
+fn with_kernel<K: TaskKernel, R>(task: &PyTask, f: impl FnOnce(&mut K) -> R) -> PyResult<R> {
+    task.inner
+        .with_leaf(|t| t.kernel_as::<K>().map(f))
+        .map_err(to_py_err)?
+        .ok_or_else(|| WbcError::new_err("internal error: the task's kernel has another type"))
+}
+
+/// Run the fallible `f` on the task's kernel of type `K`.
+fn try_with_kernel<K: TaskKernel, R>(
+    task: &PyTask,
+    f: impl FnOnce(&mut K) -> Result<R, wbc::WbcError>,
+) -> PyResult<R> {
+    with_kernel(task, f)?.map_err(to_py_err)
+}
+
+/// A vector of exactly `n` finite entries, or zeros when absent.
+fn vector_or_zeros(obj: Option<&Bound<'_, PyAny>>, what: &str, n: usize) -> PyResult<DVector<f64>> {
+    let v = match obj {
+        Some(o) => py_to_vec(o, what)?,
+        None => return Ok(DVector::zeros(n)),
+    };
+    if v.len() != n {
+        return Err(WbcError::new_err(format!(
+            "{what} must have {n} entries, got {}",
+            v.len()
+        )));
+    }
+    if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+        return Err(WbcError::new_err(format!("{what}[{i}] is not finite ({})", v[i])));
+    }
+    Ok(v)
+}
+
+/// A pose from a `(position[3], rotation[3, 3])` tuple or a 4x4 homogeneous matrix, the
+/// rotation orthonormal with determinant +1 within 1e-6.
+fn pose_from_py(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Isometry3<f64>> {
+    let (p, r) = match obj.extract::<(Bound<'_, PyAny>, Bound<'_, PyAny>)>() {
+        Ok((p, r)) => (
+            vector_or_zeros(Some(&p), &format!("{what} position"), 3)?,
+            py_to_mat(&r, &format!("{what} rotation"))?,
+        ),
+        Err(_) => {
+            let h = py_to_mat(obj, what)?;
+            if h.shape() != (4, 4) {
+                return Err(WbcError::new_err(format!(
+                    "{what} must be a (position[3], rotation[3, 3]) tuple or a 4x4 matrix, got {}x{}",
+                    h.nrows(),
+                    h.ncols()
+                )));
+            }
+            let last = h.row(3).transpose() - DVector::from_column_slice(&[0.0, 0.0, 0.0, 1.0]);
+            if last.iter().any(|x| !(x.abs() <= 1e-9)) {
+                return Err(WbcError::new_err(format!(
+                    "{what}: the last row of a homogeneous matrix must be [0, 0, 0, 1]"
+                )));
+            }
+            (h.view((0, 3), (3, 1)).column(0).into_owned(), h.view((0, 0), (3, 3)).into_owned())
+        }
+    };
+    if r.shape() != (3, 3) {
+        return Err(WbcError::new_err(format!(
+            "{what} rotation must be 3x3, got {}x{}",
+            r.nrows(),
+            r.ncols()
+        )));
+    }
+    let r = Matrix3::from_iterator(r.iter().copied());
+    let orthogonality = (r.transpose() * r - Matrix3::identity()).amax();
+    if !(orthogonality <= 1e-6) || !(r.determinant() > 0.0) {
+        return Err(WbcError::new_err(format!(
+            "{what} rotation is not a rotation matrix (max |RᵀR − I| = {orthogonality:e})"
+        )));
+    }
+    let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
+    Ok(Isometry3::from_parts(Translation3::new(p[0], p[1], p[2]), rotation))
+}
+
+/// A pose as `(position[3], rotation[3, 3])`.
+type Pose<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
+
+fn pose_to_py<'py>(py: Python<'py>, pose: &Isometry3<f64>) -> Pose<'py> {
+    let r = pose.rotation.to_rotation_matrix();
+    (
+        PyArray1::from_slice(py, pose.translation.vector.as_slice()),
+        mat_to_py(py, &DMatrix::from_iterator(3, 3, r.matrix().iter().copied())),
+    )
+}
+
+/// Set `Kp` from a scalar, a diagonal (1-D) or a full matrix (2-D).
+fn set_gain(gains: &mut Gains, value: &Bound<'_, PyAny>, kp: bool, what: &str) -> PyResult<()> {
+    let result = if let Ok(s) = value.extract::<f64>() {
+        if kp {
+            gains.set_kp(s)
+        } else {
+            gains.set_kd(s)
+        }
+    } else if let Ok(d) = py_to_vec(value, what) {
+        if kp {
+            gains.set_kp_diagonal(d.as_slice())
+        } else {
+            gains.set_kd_diagonal(d.as_slice())
+        }
+    } else {
+        let m = py_to_mat(value, what)?;
+        if kp {
+            gains.set_kp_matrix(&m)
+        } else {
+            gains.set_kd_matrix(&m)
+        }
+    };
+    result.map_err(to_py_err)
+}
+
+/// Which kernel an [`PyAccelerationTask`] holds (to reach its [`Gains`]).
+#[derive(Clone, Copy)]
+enum GainsOf {
+    Cartesian,
+    Postural,
+    CoM,
+}
+
+/// Base class of the acceleration tasks: the PD gains `Kp`, `Kd` they all have.
+#[pyclass(name = "AccelerationTask", module = "wbc.tasks.acceleration", extends = PyTask, subclass)]
+pub struct PyAccelerationTask {
+    kind: GainsOf,
+}
+
+impl PyAccelerationTask {
+    /// Run `f` on the task's gains.
+    fn with_gains<R>(slf: &PyRef<'_, Self>, f: impl FnOnce(&mut Gains) -> R) -> PyResult<R> {
+        let task = slf.as_super();
+        match slf.kind {
+            GainsOf::Cartesian => with_kernel(task, |k: &mut Cartesian| f(k.gains_mut())),
+            GainsOf::Postural => with_kernel(task, |k: &mut Postural| f(k.gains_mut())),
+            GainsOf::CoM => with_kernel(task, |k: &mut CoM| f(k.gains_mut())),
+        }
+    }
+
+    /// The initializer of a subclass: task `base` holding a `kind` kernel.
+    fn init(base: PyTask, kind: GainsOf) -> PyClassInitializer<Self> {
+        PyClassInitializer::from(base).add_subclass(Self { kind })
+    }
+}
+
+#[pymethods]
+impl PyAccelerationTask {
+    /// Set the stiffness `Kp` (scalar, diagonal or symmetric PSD matrix). While `Kd` was never
+    /// set it follows as `2 √Kp` (critical damping).
+    fn set_kp(slf: PyRef<'_, Self>, kp: &Bound<'_, PyAny>) -> PyResult<()> {
+        Self::with_gains(&slf, |g| set_gain(g, kp, true, "Kp"))?
+    }
+
+    /// Set the damping `Kd` (scalar, diagonal or symmetric PSD matrix); it then stays.
+    fn set_kd(slf: PyRef<'_, Self>, kd: &Bound<'_, PyAny>) -> PyResult<()> {
+        Self::with_gains(&slf, |g| set_gain(g, kd, false, "Kd"))?
+    }
+
+    /// Make `Kd = 2 √Kp` (critical damping) again, and keep it following `Kp`.
+    fn set_critical_damping(slf: PyRef<'_, Self>) -> PyResult<()> {
+        Self::with_gains(&slf, |g| g.set_critical_damping())
+    }
+
+    /// The stiffness matrix `Kp`.
+    fn get_kp<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        Self::with_gains(&slf, |g| mat_to_py(py, g.kp()))
+    }
+
+    /// The damping matrix `Kd`.
+    fn get_kd<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        Self::with_gains(&slf, |g| mat_to_py(py, g.kd()))
+    }
+}
+
+/// `Cartesian(name, model, distal_link, base_link="world", variable=None)`: the 6D pose of
+/// `distal_link` relative to `base_link` (or the world) at acceleration level.
+///
+/// Rows `A qddot ≈ b` with `A` the 6 x nv relative Jacobian (`[linear; angular]`, base-link
+/// axes) and `b = a_ref + Kd (v_ref − v) + lambda Kp e − J̇ v`, `e = [p_ref − p; rotation
+/// vector of R_ref Rᵀ]`. Use `task % [0, 1, 2]` and `task % [3, 4, 5]` for the position and
+/// orientation parts. Poses are `(position[3], rotation[3, 3])` tuples or 4x4 matrices.
+#[pyclass(name = "Cartesian", module = "wbc.tasks.acceleration", extends = PyAccelerationTask)]
+pub struct PyCartesian {
+    distal: String,
+    base: String,
+}
+
+#[pymethods]
+impl PyCartesian {
+    #[new]
+    #[pyo3(signature = (name, model, distal_link, base_link = "world", variable = None))]
+    fn new(
+        name: &str,
+        model: &Bound<'_, PyModel>,
+        distal_link: &str,
+        base_link: &str,
+        variable: Option<PyAffineHelper>,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let kernel = {
+            let m = model.borrow();
+            Cartesian::new(&m.model, &m.data, distal_link, base_link).map_err(to_py_err)?
+        };
+        let base = new_task(model, name, kernel, variable)?;
+        Ok(PyAccelerationTask::init(base, GainsOf::Cartesian).add_subclass(Self {
+            distal: distal_link.into(),
+            base: base_link.into(),
+        }))
+    }
+
+    /// Set the reference pose and optionally the reference twist `[v; ω]` and acceleration
+    /// `[a; α]` (6 each, base-link axes; zero when omitted).
+    #[pyo3(signature = (pose, twist = None, acceleration = None))]
+    fn set_reference(
+        slf: PyRef<'_, Self>,
+        pose: &Bound<'_, PyAny>,
+        twist: Option<&Bound<'_, PyAny>>,
+        acceleration: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let pose = pose_from_py(pose, "Cartesian reference")?;
+        let twist = vector_or_zeros(twist, "Cartesian reference twist", 6)?;
+        let acc = vector_or_zeros(acceleration, "Cartesian reference acceleration", 6)?;
+        let (twist, acc) = (Vector6::from_column_slice(twist.as_slice()), Vector6::from_column_slice(acc.as_slice()));
+        try_with_kernel(slf.as_super().as_super(), |k: &mut Cartesian| k.set_reference(&pose, &twist, &acc))
+    }
+
+    /// Move only the reference position (3, base-link axes), keeping its orientation, with
+    /// zero reference twist and acceleration.
+    fn set_position_reference(slf: PyRef<'_, Self>, position: &Bound<'_, PyAny>) -> PyResult<()> {
+        let p = vector_or_zeros(Some(position), "Cartesian reference position", 3)?;
+        try_with_kernel(slf.as_super().as_super(), |k: &mut Cartesian| {
+            let mut pose = *k.reference();
+            pose.translation.vector = Vector3::new(p[0], p[1], p[2]);
+            k.set_pose_reference(&pose)
+        })
+    }
+
+    /// The reference pose `(position[3], rotation[3, 3])`.
+    fn get_reference<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Pose<'py>> {
+        with_kernel(slf.as_super().as_super(), |k: &mut Cartesian| pose_to_py(py, k.reference()))
+    }
+
+    /// The pose of the distal link in the base link at the last update.
+    fn get_actual_pose<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Pose<'py>> {
+        with_kernel(slf.as_super().as_super(), |k: &mut Cartesian| pose_to_py(py, k.actual_pose()))
+    }
+
+    /// The twist `[v; ω]` (6) of the distal link relative to the base at the last update.
+    fn get_actual_twist<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super().as_super(), |k: &mut Cartesian| PyArray1::from_slice(py, k.actual_twist().as_slice()))
+    }
+
+    /// `[p_ref − p; orientation error]` (6) at the last update.
+    fn get_error<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super().as_super(), |k: &mut Cartesian| PyArray1::from_slice(py, k.error().as_slice()))
+    }
+
+    /// The distal link's name.
+    #[getter]
+    fn distal_link(&self) -> String {
+        self.distal.clone()
+    }
+
+    /// The base link's name (`"world"` for the world).
+    #[getter]
+    fn base_link(&self) -> String {
+        self.base.clone()
+    }
+}
+
+/// `Postural(model, variable=None, name="Postural")`: every movable joint towards a reference
+/// at acceleration level, `qddot_j ≈ qdd_ref + Kd (qd_ref − qd) + lambda Kp (q_ref − q)`.
+#[pyclass(name = "Postural", module = "wbc.tasks.acceleration", extends = PyAccelerationTask)]
+pub struct PyPostural {
+    joints: usize,
+}
+
+#[pymethods]
+impl PyPostural {
+    #[new]
+    #[pyo3(signature = (model, variable = None, name = "Postural"))]
+    fn new(
+        model: &Bound<'_, PyModel>,
+        variable: Option<PyAffineHelper>,
+        name: &str,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let (kernel, joints) = {
+            let m = model.borrow();
+            (Postural::new(&m.model, &m.data).map_err(to_py_err)?, m.model.joint_names().len())
+        };
+        let base = new_task(model, name, kernel, variable)?;
+        Ok(PyAccelerationTask::init(base, GainsOf::Postural).add_subclass(Self { joints }))
+    }
+
+    /// Set the reference joint positions (one per movable joint, or a whole configuration of
+    /// size nq) and optionally velocities and accelerations (one per movable joint).
+    #[pyo3(signature = (q, qd = None, qdd = None))]
+    fn set_reference(
+        slf: PyRef<'_, Self>,
+        q: &Bound<'_, PyAny>,
+        qd: Option<&Bound<'_, PyAny>>,
+        qdd: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let q = py_to_vec(q, "Postural reference")?;
+        let qd = vector_or_zeros(qd, "Postural reference velocity", slf.joints)?;
+        let qdd = vector_or_zeros(qdd, "Postural reference acceleration", slf.joints)?;
+        try_with_kernel(slf.as_super().as_super(), |k: &mut Postural| {
+            k.set_reference(q.as_slice(), qd.as_slice(), qdd.as_slice())
+        })
+    }
+
+    /// The reference joint positions.
+    fn get_reference<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super().as_super(), |k: &mut Postural| vec_to_py(py, k.reference()))
+    }
+
+    /// `q_ref − q` on the movable joints at the last update.
+    fn get_error<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super().as_super(), |k: &mut Postural| vec_to_py(py, k.error()))
+    }
+}
+
+/// `CoM(model, variable=None, name="CoM")`: the centre of mass (world) at acceleration level,
+/// `J_com qddot ≈ a_ref + Kd (v_ref − v) + lambda Kp (c_ref − c) − J̇ v`.
+#[pyclass(name = "CoM", module = "wbc.tasks.acceleration", extends = PyAccelerationTask)]
+pub struct PyCoM;
+
+#[pymethods]
+impl PyCoM {
+    #[new]
+    #[pyo3(signature = (model, variable = None, name = "CoM"))]
+    fn new(
+        model: &Bound<'_, PyModel>,
+        variable: Option<PyAffineHelper>,
+        name: &str,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let kernel = {
+            let m = model.borrow();
+            CoM::new(&m.model, &m.data).map_err(to_py_err)?
+        };
+        let base = new_task(model, name, kernel, variable)?;
+        Ok(PyAccelerationTask::init(base, GainsOf::CoM).add_subclass(Self))
+    }
+
+    /// Set the reference position (3, world) and optionally velocity and acceleration (3 each).
+    #[pyo3(signature = (position, velocity = None, acceleration = None))]
+    fn set_reference(
+        slf: PyRef<'_, Self>,
+        position: &Bound<'_, PyAny>,
+        velocity: Option<&Bound<'_, PyAny>>,
+        acceleration: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let as3 = |v: DVector<f64>| Vector3::new(v[0], v[1], v[2]);
+        let p = as3(vector_or_zeros(Some(position), "CoM reference", 3)?);
+        let v = as3(vector_or_zeros(velocity, "CoM reference velocity", 3)?);
+        let a = as3(vector_or_zeros(acceleration, "CoM reference acceleration", 3)?);
+        try_with_kernel(slf.as_super().as_super(), |k: &mut CoM| k.set_reference(&p, &v, &a))
+    }
+
+    /// The reference position.
+    fn get_reference<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super().as_super(), |k: &mut CoM| PyArray1::from_slice(py, k.reference().as_slice()))
+    }
+
+    /// `c_ref − c` (3) at the last update.
+    fn get_error<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super().as_super(), |k: &mut CoM| PyArray1::from_slice(py, k.error().as_slice()))
+    }
+}
+
+/// `computed_torque(model, qddot)`: the torques of the movable joints (`joint_names` order)
+/// that realise the acceleration `qddot` (nv) at the model's state: the joint rows of
+/// `M(q) qddot + h(q, v)`, armature included (the floating-base rows are left out).
+#[pyfunction]
+fn computed_torque<'py>(
+    py: Python<'py>,
+    model: &Bound<'py, PyModel>,
+    qddot: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let qddot = py_to_vec(qddot, "qddot")?;
+    if let Some(i) = qddot.iter().position(|x| !x.is_finite()) {
+        return Err(WbcError::new_err(format!("qddot[{i}] is not finite ({})", qddot[i])));
+    }
+    let mut guard = model.borrow_mut();
+    let PyModel { model, data } = &mut *guard;
+    let tau = torque_of(model, data, qddot.as_slice()).map_err(to_py_err)?;
+    Ok(vec_to_py(py, &tau))
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let sub = PyModule::new(m.py(), "tasks_acceleration")?;
+    sub.add_class::<PyAccelerationTask>()?;
+    sub.add_class::<PyCartesian>()?;
+    sub.add_class::<PyPostural>()?;
+    sub.add_class::<PyCoM>()?;
+    m.add_submodule(&sub)?;
+    m.add_function(wrap_pyfunction!(computed_torque, m)?)?;
+    Ok(())
+}
