@@ -10,13 +10,16 @@ Stack (OpenSoT algebra, solved by ``wbc.iHQP`` every physics step)::
 then ``tau = wbc.computed_torque(model, qddot)``. When the hierarchical QP fails
 (``wbc.SolverError``), the controller falls back, and says so in :class:`ControlResult`:
 
-0. **upper levels**: when a lower level fails (the posture), the solution of the levels
-   above it, which satisfies every constraint;
-1. **relaxed QP**: one QP on ``z = [qddot; s]`` that keeps the torque limits hard (always
-   feasible: ``M`` is invertible) and relaxes the joint-limit bounds and the active
-   collision rows by slacks ``s >= 0`` penalised by ``1e6 |s|^2``; cost: the level-1 task rows
-   plus a small posture term. Solved by the same back-end, then by Clarabel.
-2. **damping + gravity compensation**: ``tau = g(q) - D v`` (``D`` from the joints' inertia),
+0. **upper levels** (``"upper_levels"``): when a lower level fails (the posture), the solution
+   of the levels above it, which satisfies every constraint;
+1. **Clarabel** (``"clarabel"``): the same stack solved by the interior-point back-end, for
+   when the active-set back-end fails on a feasible QP;
+2. **relaxed QP** (``"relaxed"``): one QP on ``z = [qddot; s]`` that keeps the torque limits
+   hard (always feasible: ``M`` is invertible) and relaxes the active collision rows by slacks
+   ``s >= 0`` penalised by ``1e6 |s|^2``, and if that is still infeasible the joint-limit
+   bounds as well (penalty ``1e10``); cost: the level-1 task rows plus a small posture term.
+   Solved by the same back-end, then by Clarabel.
+3. **damping + gravity compensation** (``"damping"``): ``tau = g(q) - D v`` (``D`` from the joints' inertia),
    clipped to the effort limits.
 
 The joint-limit constraint's maximum decelerations ``a_max`` come from the torque left after
@@ -43,6 +46,8 @@ FloatArray = npt.NDArray[np.float64]
 PARKED_OBSTACLE = ("sphere", (0.0, 0.0, -10.0), 0.0)
 FLOOR_NAME = "floor"
 SLACK_PENALTY = 1e6
+#: Joint-limit slacks cost much more than collision slacks: joint limits are relaxed last.
+JOINT_SLACK_PENALTY = 1e10
 
 
 @dataclass(frozen=True)
@@ -58,9 +63,10 @@ class ControllerParams:
     #: Fraction of the torque left after gravity used for braking at the joint limits.
     braking_fraction: float = 0.5
     #: Regularisation ``eps |qddot|^2`` of every level (level 1 has 6 rows for 7 joints: its
-    #: Hessian is singular without it; 1e-9, wbc's default, leaves the active-set back-end
-    #: with a nearly singular problem that it sometimes fails on).
-    eps_regularisation: float = 1e-7
+    #: Hessian is singular without it. With wbc's default 1e-9 (and still with 1e-7) the
+    #: active-set back-end reports NumericalFailure on some of these QPs that Clarabel solves;
+    #: 1e-5 costs < 0.1 % of the smallest task weight.)
+    eps_regularisation: float = 1e-5
     #: Damping of the last-resort fallback, as a rate (1/s) times the joint inertia.
     fallback_damping: float = 20.0
 
@@ -70,17 +76,15 @@ class ControlResult:
     """One physics step of the controller."""
 
     torque: FloatArray
-    #: ``"optimal"`` (hierarchical QP), ``"upper_levels"`` (a lower level failed), ``"relaxed"``
-    #: (slack QP), ``"damping"`` (last resort).
+    #: ``"optimal"`` (hierarchical QP), ``"upper_levels"`` (a lower level failed), ``"clarabel"``
+    #: (the reference back-end), ``"relaxed"`` (slack QP), ``"damping"`` (last resort).
     status: str
     fallback: bool
     #: Wall time of set_state + update + solve + computed torque (µs).
     solve_us: float
 
 
-def braking_accelerations(
-    model: wbc.Model, fraction: float, samples: int = 500, seed: int = 0
-) -> FloatArray:
+def braking_accelerations(model: wbc.Model, fraction: float, samples: int = 500, seed: int = 0) -> FloatArray:
     """Decelerations ``a_max`` (one per joint) for the joint-limit constraint.
 
     ``a_j = fraction * (tau_j - max|g_j|) / max M_jj`` over ``samples`` random joint positions
@@ -154,14 +158,14 @@ class ReachController:
         )
         self.constraints = (self.joint_limits, self.velocity_limits, self.torque_limits, self.collision)
         self.stack = (
-            (self.position + self.orientation)
-            / self.posture
+            (self.position + self.orientation) / self.posture
             << self.joint_limits
             << self.velocity_limits
             << self.torque_limits
             << self.collision
         )
         self.solver = wbc.iHQP(self.stack, backend=backend, eps_regularisation=p.eps_regularisation)
+        self._reference: wbc.iHQP | None = None
         self._qddot = np.zeros(model.nv)
 
     # -- references ------------------------------------------------------------------------
@@ -191,6 +195,7 @@ class ReachController:
         self.posture.set_reference(np.asarray(posture, dtype=float))
         self.set_references(command=command, position_weight=1.0, orientation_weight=1.0, stiffness=100.0)
         self.solver = wbc.iHQP(self.stack, backend=self.backend, eps_regularisation=self.params.eps_regularisation)
+        self._reference = None
 
     def set_references(
         self, *, command: FloatArray, position_weight: float, orientation_weight: float, stiffness: float
@@ -218,6 +223,9 @@ class ReachController:
             if self.solver.level_status[0] == "optimal":
                 # a lower level failed: the levels above hold every constraint already
                 status, qddot = "upper_levels", self.solver.last_solution
+            if qddot is None and self.backend != "clarabel":
+                qddot = self._reference_qddot()
+                status = "clarabel"
             if qddot is None:
                 status, qddot = "relaxed", self._relaxed_qddot()
         if qddot is not None:
@@ -231,6 +239,19 @@ class ReachController:
         elapsed = (time.perf_counter_ns() - start) * 1e-3
         return ControlResult(torque=torque, status=status, fallback=fallback, solve_us=elapsed)
 
+    def _reference_qddot(self) -> FloatArray | None:
+        """The same stack solved by Clarabel (the back-end failed, or the QP is infeasible)."""
+        if self._reference is None:
+            self._reference = wbc.iHQP(
+                self.stack, backend="clarabel", eps_regularisation=self.params.eps_regularisation
+            )
+        try:
+            return self._reference.solve()
+        except wbc.SolverError:
+            if self._reference.level_status[0] == "optimal":
+                return self._reference.last_solution
+            return None
+
     def _damping_torque(self, qvel: FloatArray) -> FloatArray:
         """``g(q) - D v`` within the effort limits (the model holds the current state)."""
         inertia = np.diag(self.model.mass_matrix())
@@ -239,45 +260,71 @@ class ReachController:
         return np.clip(torque, -self.effort_max, self.effort_max)
 
     def _relaxed_qddot(self) -> FloatArray | None:
-        """Fallback 1: the slack-relaxed QP (see the module docstring), or None if it fails."""
+        """Fallback 1: the slack-relaxed QP (see the module docstring), or None if it fails.
+
+        First only the collision rows are relaxed (joint, velocity and torque limits hard);
+        if that is infeasible too, the joint-limit bounds get slacks as well.
+        """
         n = self.model.nv
-        level1 = [self.position, self.orientation]
-        h = 1e-6 * np.eye(n)
+        h = 2.0 * self.params.eps_regularisation * np.eye(n)
         g = np.zeros(n)
-        for task in level1:
+        for task, scale in ((self.position, 1.0), (self.orientation, 1.0), (self.posture, 1e-3)):
             a, b, w = task.get_A(), task.get_b(), task.get_weight()
-            h += a.T @ w @ a
-            g -= a.T @ w @ b
-        a, b = self.posture.get_A(), self.posture.get_b()
-        h += 1e-3 * a.T @ a
-        g -= 1e-3 * a.T @ b
-        # soft rows: joint-limit bounds and the active collision rows; hard: torque limits
-        jl_lo, jl_hi = self.joint_limits.get_lower_bound(), self.joint_limits.get_upper_bound()
-        c_ca = self.collision.get_C()
-        l_ca = self.collision.get_lower_bound()
+            h += 2.0 * scale * a.T @ w @ a
+            g -= 2.0 * scale * a.T @ w @ b
+        lo = np.maximum(self.joint_limits.get_lower_bound(), self.velocity_limits.get_lower_bound())
+        hi = np.minimum(self.joint_limits.get_upper_bound(), self.velocity_limits.get_upper_bound())
+        c_ca, l_ca = self.collision.get_C(), self.collision.get_lower_bound()
         active = np.isfinite(l_ca)
         c_ca, l_ca = c_ca[active], l_ca[active]
-        n_soft = n + c_ca.shape[0]
-        c_tl = self.torque_limits.get_C()
-        rows = [
-            np.hstack([np.eye(n), np.eye(n), np.zeros((n, n_soft - n))]),  # qdd + s >= lo
-            np.hstack([np.eye(n), -np.eye(n), np.zeros((n, n_soft - n))]),  # qdd - s <= hi
-            np.hstack([c_ca, np.zeros((c_ca.shape[0], n)), np.eye(c_ca.shape[0])]),  # C qdd + s >= l
-            np.hstack([c_tl, np.zeros((c_tl.shape[0], n_soft))]),
-        ]
-        inf = np.full(n, np.inf)
-        lower = np.concatenate([jl_lo, -inf, l_ca, self.torque_limits.get_lower_bound()])
-        upper = np.concatenate([inf, jl_hi, np.full(c_ca.shape[0], np.inf), self.torque_limits.get_upper_bound()])
-        hz = np.zeros((n + n_soft, n + n_soft))
+        c_tl, l_tl, u_tl = (
+            self.torque_limits.get_C(),
+            self.torque_limits.get_lower_bound(),
+            self.torque_limits.get_upper_bound(),
+        )
+        for soft_joints in (False, True):
+            qddot = self._slack_qp(h, g, lo, hi, c_ca, l_ca, (c_tl, l_tl, u_tl), soft_joints)
+            if qddot is not None:
+                return qddot
+        return None
+
+    def _slack_qp(
+        self,
+        h: FloatArray,
+        g: FloatArray,
+        lo: FloatArray,
+        hi: FloatArray,
+        c_ca: FloatArray,
+        l_ca: FloatArray,
+        torque_rows: tuple[FloatArray, FloatArray, FloatArray],
+        soft_joints: bool,
+    ) -> FloatArray | None:
+        """``min cost(qddot) + penalty |s|^2`` with ``C_ca qddot + s_ca >= l_ca``, torque rows
+        hard, and the joint bounds hard or (``soft_joints``) relaxed as ``lo - s <= qddot <= hi + s``."""
+        n, k = h.shape[0], c_ca.shape[0]
+        n_slack = k + (n if soft_joints else 0)
+        size = n + n_slack
+        c_tl, l_tl, u_tl = torque_rows
+        rows = [np.hstack([c_ca, np.eye(k), np.zeros((k, n_slack - k))]), np.hstack([c_tl, np.zeros((n, n_slack))])]
+        lower, upper = [l_ca, l_tl], [np.full(k, np.inf), u_tl]
+        lb = np.concatenate([np.full(n, -np.inf), np.zeros(n_slack)])
+        ub = np.full(size, np.inf)
+        if soft_joints:
+            joint_slack = np.hstack([np.eye(n), np.zeros((n, k)), np.eye(n)])
+            rows += [joint_slack, joint_slack * np.concatenate([np.ones(n), np.ones(k), -np.ones(n)])]
+            lower += [lo, np.full(n, -np.inf)]
+            upper += [np.full(n, np.inf), hi]
+        else:
+            lb[:n], ub[:n] = lo, hi
+        hz = np.zeros((size, size))
         hz[:n, :n] = h
-        hz[n:, n:] = SLACK_PENALTY * np.eye(n_soft)
-        gz = np.concatenate([g, np.zeros(n_soft)])
-        lb = np.concatenate([np.full(n, -np.inf), np.zeros(n_soft)])
-        ub = np.full(n + n_soft, np.inf)
+        penalty = np.concatenate([np.full(k, SLACK_PENALTY), np.full(n_slack - k, JOINT_SLACK_PENALTY)])
+        hz[n:, n:] = np.diag(2.0 * penalty)
+        gz = np.concatenate([g, np.zeros(n_slack)])
         a_all = np.vstack(rows)
         for backend in dict.fromkeys((self.backend, "clarabel")):
-            qp = wbc.QP(n + n_soft, a_all.shape[0], backend=backend)
-            z = qp.solve(hz, gz, a_all, lower, upper, lb, ub)
+            qp = wbc.QP(size, a_all.shape[0], backend=backend)
+            z = qp.solve(hz, gz, a_all, np.concatenate(lower), np.concatenate(upper), lb, ub)
             if qp.status == "optimal" and np.all(np.isfinite(z)):
                 return z[:n]
         return None

@@ -35,7 +35,8 @@ contains the cost. ``info``: ``is_success``, ``distance``, ``cost`` (1.0 if any 
 happened during the policy step, Safety-Gymnasium's convention), ``violations`` (counts per kind
 over the policy step's physics steps, measured in the simulation), ``qp_status`` (the worst
 status of the step: ``"optimal"``, ``"upper_levels"`` (the posture level failed: the hand
-level's solution), ``"relaxed"`` (slack QP fallback) or ``"damping"``
+level's solution), ``"clarabel"`` (the active-set back-end failed: Clarabel's solution),
+``"relaxed"`` (slack QP fallback) or ``"damping"``
 (damping + gravity compensation fallback); ``"none"`` in torque mode), ``fallback`` (whether any physics step used the
 fallback controller), ``fallback_steps``. With ``timing_in_info=True`` also ``wbc_solve_us``.
 """
@@ -77,7 +78,7 @@ DEFAULT_CAMERA_CONFIG: dict[str, Any] = {
 }
 
 #: ``info["qp_status"]`` is the worst of the policy step's physics steps, in this order.
-STATUS_RANK = {"none": -1, "optimal": 0, "upper_levels": 1, "relaxed": 2, "damping": 3}
+STATUS_RANK = {"none": -1, "optimal": 0, "upper_levels": 1, "clarabel": 2, "relaxed": 3, "damping": 4}
 
 OBS_SIZE = 7 + 7 + 3 + 3 + 3 + 3 + 8 * MAX_OBSTACLES
 
