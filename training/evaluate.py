@@ -202,6 +202,7 @@ def evaluate(
     if norm_path is not None:
         normaliser = VecNormalize.load(str(norm_path), DummyVecEnv([factory]))
         normaliser.training = False
+        normaliser.venv.close()  # only its statistics are used (normalize_obs)
     model = algo_class(cfg.algo).load(str(model_path), device="cpu")
 
     base = (FRESH_SEED_BASE + 1000 * cfg.seed) if seed is None else seed
