@@ -21,8 +21,10 @@ import dataclasses
 import json
 import math
 import platform
+import signal
 import sys
 import time
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -146,6 +148,8 @@ def _callbacks(cfg: RunConfig, run_dir: Path, eval_env: Any, resumed: bool) -> l
                 _prune_replay_buffers(run_dir, keep=self.num_timesteps)
             return result
 
+    # The eval env is always a DummyVecEnv of one env; SB3 warns when training uses subprocesses.
+    warnings.filterwarnings("ignore", message="Training and eval env are not of the same type")
     eval_cb = SafetyEvalCallback(
         eval_env,
         n_eval_episodes=cfg.n_eval_episodes,
@@ -408,6 +412,9 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit code (2 bad input, 130 interrupted)."""
     args = parse_args(argv)
+    # A shell starts background jobs with SIGINT ignored; an explicit SIGINT should still stop
+    # training with a checkpoint.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
         result = train(
             args.env,
