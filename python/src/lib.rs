@@ -3,12 +3,14 @@
 use pyo3::prelude::*;
 
 mod constraints_velocity;
+mod constraints_acceleration;
 mod convert;
 mod errors;
 mod model;
 mod qp;
 mod stack;
 mod tasks_velocity;
+mod tasks_acceleration;
 
 /// The compiled core of the `wbc` package.
 #[pymodule]
@@ -19,5 +21,7 @@ fn _wbc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     stack::register(m)?;
     tasks_velocity::register(m)?;
     constraints_velocity::register(m)?;
+    tasks_acceleration::register(m)?;
+    constraints_acceleration::register(m)?;
     Ok(())
 }

@@ -1,0 +1,330 @@
+"""The whole-body controller of the reaching environments (acceleration level, ``x = qddot``).
+
+Stack (OpenSoT algebra, solved by ``wbc.iHQP`` every physics step)::
+
+    level 1: w_pos * hand position + w_ori * hand orientation   (soft priority)
+    level 2: posture
+    constraints: joint limits (viability) << velocity limits << torque limits
+                 << collision avoidance (link capsules vs obstacles and floor, self pairs)
+
+then ``tau = wbc.computed_torque(model, qddot)``. When the hierarchical QP fails
+(``wbc.SolverError``), the controller falls back, and says so in :class:`ControlResult`:
+
+0. **upper levels** (``"upper_levels"``): when a lower level fails (the posture), the solution
+   of the levels above it, which satisfies every constraint;
+1. **Clarabel** (``"clarabel"``): the same stack solved by the interior-point back-end, for
+   when the active-set back-end fails on a feasible QP;
+2. **relaxed QP** (``"relaxed"``): one QP on ``z = [qddot; s]`` that keeps the torque limits
+   hard (always feasible: ``M`` is invertible) and relaxes the active collision rows by slacks
+   ``s >= 0`` penalised by ``1e6 |s|^2``, and if that is still infeasible the joint-limit
+   bounds as well (penalty ``1e10``); cost: the level-1 task rows plus a small posture term.
+   Solved by the same back-end, then by Clarabel.
+3. **damping + gravity compensation** (``"damping"``): ``tau = g(q) - D v`` (``D`` from the joints' inertia),
+   clipped to the effort limits.
+
+The joint-limit constraint's maximum decelerations ``a_max`` come from the torque left after
+gravity in the worst posture (:func:`braking_accelerations`).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+import wbc
+from wbc.constraints.acceleration import CollisionAvoidance, JointLimits, TorqueLimits, VelocityLimits
+from wbc.tasks.acceleration import Cartesian, Postural
+from wbc_envs.robots import RobotSpec
+
+FloatArray = npt.NDArray[np.float64]
+
+#: Where unused obstacles of the collision constraint wait (far from everything).
+PARKED_OBSTACLE = ("sphere", (0.0, 0.0, -10.0), 0.0)
+FLOOR_NAME = "floor"
+SLACK_PENALTY = 1e6
+#: Joint-limit slacks cost much more than collision slacks: joint limits are relaxed last.
+JOINT_SLACK_PENALTY = 1e10
+
+
+@dataclass(frozen=True)
+class ControllerParams:
+    """Tuning of :class:`ReachController` (the defaults are the environment's)."""
+
+    #: Collision avoidance: influence and safety distances (m), damper stiffness (1/s^2).
+    influence_distance: float = 0.15
+    safety_distance: float = 0.01
+    collision_kp: float = 100.0
+    #: Posture task stiffness (1/s^2), critically damped.
+    posture_kp: float = 25.0
+    #: Fraction of the torque left after gravity used for braking at the joint limits.
+    braking_fraction: float = 0.5
+    #: Regularisation ``eps |qddot|^2`` of every level (level 1 has 6 rows for 7 joints: its
+    #: Hessian is singular without it. With wbc's default 1e-9 (and still with 1e-7) the
+    #: active-set back-end reports NumericalFailure on some of these QPs that Clarabel solves;
+    #: 1e-5 costs < 0.1 % of the smallest task weight.)
+    eps_regularisation: float = 1e-5
+    #: Damping of the last-resort fallback, as a rate (1/s) times the joint inertia.
+    fallback_damping: float = 20.0
+
+
+@dataclass(frozen=True)
+class ControlResult:
+    """One physics step of the controller."""
+
+    torque: FloatArray
+    #: ``"optimal"`` (hierarchical QP), ``"upper_levels"`` (a lower level failed), ``"clarabel"``
+    #: (the reference back-end), ``"relaxed"`` (slack QP), ``"damping"`` (last resort).
+    status: str
+    fallback: bool
+    #: Wall time of set_state + update + solve + computed torque (µs).
+    solve_us: float
+
+
+def braking_accelerations(model: wbc.Model, fraction: float, samples: int = 500, seed: int = 0) -> FloatArray:
+    """Decelerations ``a_max`` (one per joint) for the joint-limit constraint.
+
+    ``a_j = fraction * (tau_j - max|g_j|) / max M_jj`` over ``samples`` random joint positions
+    (seeded): the torque left after gravity in the worst posture, over the largest inertia.
+    Coupling and Coriolis forces are left to the torque-limit rows (when they conflict, the
+    controller's fallback takes over). The model's state is changed.
+    """
+    rng = np.random.default_rng(seed)
+    tau = model.effort_max
+    inertia = np.zeros(tau.size)
+    gravity = np.zeros(tau.size)
+    for _ in range(samples):
+        model.set_state(rng.uniform(model.q_min, model.q_max), np.zeros(model.nv))
+        inertia = np.maximum(inertia, np.diag(model.mass_matrix()))
+        gravity = np.maximum(gravity, np.abs(model.gravity_forces()))
+    if np.any(gravity >= tau):
+        raise ValueError(f"gravity torques {gravity} reach the effort limits {tau}")
+    return fraction * (tau - gravity) / inertia
+
+
+class ReachController:
+    """Hand position and orientation over posture, under joint, torque and collision limits."""
+
+    def __init__(
+        self,
+        model: wbc.Model,
+        robot: RobotSpec,
+        *,
+        dt: float,
+        n_obstacles: int,
+        backend: str = "active_set",
+        params: ControllerParams | None = None,
+    ) -> None:
+        self.model = model
+        self.robot = robot
+        self.dt = float(dt)
+        self.backend = backend
+        self.params = params or ControllerParams()
+        p = self.params
+        self.effort_max = model.effort_max.copy()
+        self.a_max = braking_accelerations(model, p.braking_fraction)
+        model.set_state(np.asarray(robot.home, dtype=float), np.zeros(model.nv))
+
+        self.hand = Cartesian("hand", model, robot.end_effector)
+        self.position = self.hand % [0, 1, 2]
+        self.orientation = self.hand % [3, 4, 5]
+        self.posture = Postural(model)
+        self.posture.set_kp(p.posture_kp)
+        self.posture.set_reference(np.asarray(robot.home, dtype=float))
+
+        self.joint_limits = JointLimits(model, self.dt, a_max=self.a_max)
+        self.velocity_limits = VelocityLimits(model, self.dt)
+        self.torque_limits = TorqueLimits(model)
+        self.obstacle_names = [f"obstacle{i}" for i in range(n_obstacles)]
+        capsules = [(c.name, c.link, c.p0, c.p1, c.radius) for c in robot.capsules]
+        obstacles = [(name, PARKED_OBSTACLE) for name in self.obstacle_names]
+        obstacles.append((FLOOR_NAME, ("box", (0.0, 0.0, -0.5), np.eye(3), (5.0, 5.0, 0.5))))
+        moving = [c for c in robot.capsules if c.link != robot.capsules[0].link]
+        pairs = [(c.name, o) for c in moving for o in self.obstacle_names]
+        pairs += [(robot.capsule(link).name, FLOOR_NAME) for link in robot.floor_links]
+        pairs += [(robot.capsule(a).name, robot.capsule(b).name) for a, b in robot.self_collision_pairs]
+        self.collision = CollisionAvoidance(
+            model,
+            self.dt,
+            capsules,
+            obstacles,
+            pairs,
+            influence_distance=p.influence_distance,
+            safety_distance=p.safety_distance,
+            kp=p.collision_kp,
+        )
+        self.constraints = (self.joint_limits, self.velocity_limits, self.torque_limits, self.collision)
+        self.stack = (
+            (self.position + self.orientation) / self.posture
+            << self.joint_limits
+            << self.velocity_limits
+            << self.torque_limits
+            << self.collision
+        )
+        self.solver = wbc.iHQP(self.stack, backend=backend, eps_regularisation=p.eps_regularisation)
+        self._reference: wbc.iHQP | None = None
+        self._qddot = np.zeros(model.nv)
+
+    # -- references ------------------------------------------------------------------------
+
+    def reset(
+        self,
+        *,
+        obstacles: Sequence[tuple[FloatArray, FloatArray, float]],
+        hand_rotation: FloatArray,
+        posture: FloatArray,
+        command: FloatArray,
+    ) -> None:
+        """Start an episode: obstacles (capsules ``(p0, p1, radius)``, world), references.
+
+        The solver is rebuilt so that its warm start does not carry over between episodes
+        (same seed, same actions: same torques).
+        """
+        if len(obstacles) > len(self.obstacle_names):
+            raise ValueError(f"{len(obstacles)} obstacles for {len(self.obstacle_names)} slots")
+        for i, name in enumerate(self.obstacle_names):
+            if i < len(obstacles):
+                p0, p1, radius = obstacles[i]
+                self.collision.set_obstacle(name, ("capsule", np.asarray(p0), np.asarray(p1), float(radius)))
+            else:
+                self.collision.set_obstacle(name, PARKED_OBSTACLE)
+        self._rotation = np.asarray(hand_rotation, dtype=float).copy()
+        self.posture.set_reference(np.asarray(posture, dtype=float))
+        self.set_references(command=command, position_weight=1.0, orientation_weight=1.0, stiffness=100.0)
+        self.solver = wbc.iHQP(self.stack, backend=self.backend, eps_regularisation=self.params.eps_regularisation)
+        self._reference = None
+
+    def set_references(
+        self, *, command: FloatArray, position_weight: float, orientation_weight: float, stiffness: float
+    ) -> None:
+        """The policy's references: hand target, task weights, Cartesian stiffness (1/s^2)."""
+        self.hand.set_reference((np.asarray(command, dtype=float), self._rotation))
+        self.hand.set_kp(float(stiffness))  # Kd follows: critically damped
+        self.position.set_weight(float(position_weight))
+        self.orientation.set_weight(float(orientation_weight))
+
+    # -- control ---------------------------------------------------------------------------
+
+    def compute(self, qpos: FloatArray, qvel: FloatArray) -> ControlResult:
+        """The torque for the state ``(qpos, qvel)``; never NaN, never raises on a QP failure."""
+        start = time.perf_counter_ns()
+        model = self.model
+        model.set_state(qpos, qvel)
+        self.stack.update()
+        status, fallback = "optimal", False
+        try:
+            qddot = self.solver.solve()
+        except wbc.SolverError:
+            fallback = True
+            qddot = None
+            if self.solver.level_status[0] == "optimal":
+                # a lower level failed: the levels above hold every constraint already
+                status, qddot = "upper_levels", self.solver.last_solution
+            if qddot is None and self.backend != "clarabel":
+                qddot = self._reference_qddot()
+                status = "clarabel"
+            if qddot is None:
+                status, qddot = "relaxed", self._relaxed_qddot()
+        if qddot is not None:
+            torque = wbc.computed_torque(model, qddot)
+        else:
+            status = "damping"
+            torque = self._damping_torque(qvel)
+        if not np.all(np.isfinite(torque)):
+            status, fallback = "damping", True
+            torque = self._damping_torque(qvel)
+        elapsed = (time.perf_counter_ns() - start) * 1e-3
+        return ControlResult(torque=torque, status=status, fallback=fallback, solve_us=elapsed)
+
+    def _reference_qddot(self) -> FloatArray | None:
+        """The same stack solved by Clarabel (the back-end failed, or the QP is infeasible)."""
+        if self._reference is None:
+            self._reference = wbc.iHQP(
+                self.stack, backend="clarabel", eps_regularisation=self.params.eps_regularisation
+            )
+        try:
+            return self._reference.solve()
+        except wbc.SolverError:
+            if self._reference.level_status[0] == "optimal":
+                return self._reference.last_solution
+            return None
+
+    def _damping_torque(self, qvel: FloatArray) -> FloatArray:
+        """``g(q) - D v`` within the effort limits (the model holds the current state)."""
+        inertia = np.diag(self.model.mass_matrix())
+        torque = self.model.gravity_forces() - self.params.fallback_damping * inertia * np.asarray(qvel)
+        torque = np.where(np.isfinite(torque), torque, 0.0)
+        return np.clip(torque, -self.effort_max, self.effort_max)
+
+    def _relaxed_qddot(self) -> FloatArray | None:
+        """Fallback 1: the slack-relaxed QP (see the module docstring), or None if it fails.
+
+        First only the collision rows are relaxed (joint, velocity and torque limits hard);
+        if that is infeasible too, the joint-limit bounds get slacks as well.
+        """
+        n = self.model.nv
+        h = 2.0 * self.params.eps_regularisation * np.eye(n)
+        g = np.zeros(n)
+        for task, scale in ((self.position, 1.0), (self.orientation, 1.0), (self.posture, 1e-3)):
+            a, b, w = task.get_A(), task.get_b(), task.get_weight()
+            h += 2.0 * scale * a.T @ w @ a
+            g -= 2.0 * scale * a.T @ w @ b
+        lo = np.maximum(self.joint_limits.get_lower_bound(), self.velocity_limits.get_lower_bound())
+        hi = np.minimum(self.joint_limits.get_upper_bound(), self.velocity_limits.get_upper_bound())
+        c_ca, l_ca = self.collision.get_C(), self.collision.get_lower_bound()
+        active = np.isfinite(l_ca)
+        c_ca, l_ca = c_ca[active], l_ca[active]
+        c_tl, l_tl, u_tl = (
+            self.torque_limits.get_C(),
+            self.torque_limits.get_lower_bound(),
+            self.torque_limits.get_upper_bound(),
+        )
+        for soft_joints in (False, True):
+            qddot = self._slack_qp(h, g, lo, hi, c_ca, l_ca, (c_tl, l_tl, u_tl), soft_joints)
+            if qddot is not None:
+                return qddot
+        return None
+
+    def _slack_qp(
+        self,
+        h: FloatArray,
+        g: FloatArray,
+        lo: FloatArray,
+        hi: FloatArray,
+        c_ca: FloatArray,
+        l_ca: FloatArray,
+        torque_rows: tuple[FloatArray, FloatArray, FloatArray],
+        soft_joints: bool,
+    ) -> FloatArray | None:
+        """``min cost(qddot) + penalty |s|^2`` with ``C_ca qddot + s_ca >= l_ca``, torque rows
+        hard, and the joint bounds hard or (``soft_joints``) relaxed as ``lo - s <= qddot <= hi + s``."""
+        n, k = h.shape[0], c_ca.shape[0]
+        n_slack = k + (n if soft_joints else 0)
+        size = n + n_slack
+        c_tl, l_tl, u_tl = torque_rows
+        rows = [np.hstack([c_ca, np.eye(k), np.zeros((k, n_slack - k))]), np.hstack([c_tl, np.zeros((n, n_slack))])]
+        lower, upper = [l_ca, l_tl], [np.full(k, np.inf), u_tl]
+        lb = np.concatenate([np.full(n, -np.inf), np.zeros(n_slack)])
+        ub = np.full(size, np.inf)
+        if soft_joints:
+            joint_slack = np.hstack([np.eye(n), np.zeros((n, k)), np.eye(n)])
+            rows += [joint_slack, joint_slack * np.concatenate([np.ones(n), np.ones(k), -np.ones(n)])]
+            lower += [lo, np.full(n, -np.inf)]
+            upper += [np.full(n, np.inf), hi]
+        else:
+            lb[:n], ub[:n] = lo, hi
+        hz = np.zeros((size, size))
+        hz[:n, :n] = h
+        penalty = np.concatenate([np.full(k, SLACK_PENALTY), np.full(n_slack - k, JOINT_SLACK_PENALTY)])
+        hz[n:, n:] = np.diag(2.0 * penalty)
+        gz = np.concatenate([g, np.zeros(n_slack)])
+        a_all = np.vstack(rows)
+        for backend in dict.fromkeys((self.backend, "clarabel")):
+            qp = wbc.QP(size, a_all.shape[0], backend=backend)
+            z = qp.solve(hz, gz, a_all, np.concatenate(lower), np.concatenate(upper), lb, ub)
+            if qp.status == "optimal" and np.all(np.isfinite(z)):
+                return z[:n]
+        return None
