@@ -6,7 +6,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: test venv build rust-test py-test lint bench clean
+.PHONY: test venv build rust-test py-test lint bench clean demo
 
 test: rust-test py-test
 
@@ -18,15 +18,23 @@ $(STAMP): requirements.txt
 
 venv: $(STAMP)
 
-build: $(STAMP)
+ENVS_STAMP := $(VENV)/.envs-installed
+
+build: $(STAMP) $(ENVS_STAMP)
 	VIRTUAL_ENV=$(abspath $(VENV)) PATH=$(abspath $(VENV))/bin:$$PATH \
 		$(VENV)/bin/maturin develop --release --quiet -m python/Cargo.toml
+
+# The environments package, editable (no deps: wbc comes from maturin, the rest from requirements.txt).
+$(ENVS_STAMP): $(STAMP) envs/pyproject.toml
+	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e envs
+	touch $(ENVS_STAMP)
 
 rust-test:
 	cargo test --release -p wbc
 
+# Headless rendering for the environment tests (EGL; .ci/run installs the system libraries).
 py-test: build
-	$(PY) -m pytest -q tests
+	MUJOCO_GL=$${MUJOCO_GL:-egl} $(PY) -m pytest -q tests
 
 lint:
 	cargo fmt --all -- --check
@@ -34,6 +42,18 @@ lint:
 
 bench: build
 	cargo bench -p wbc
+
+# The README's main command: set up, train SAC on wbc/PandaReach-v0 (the config's default
+# budget, <= 15 min on 2 cores), evaluate it and print the table. Everything lands in
+# $(DEMO_OUT): model.zip, report.md, learning_curve.png, metrics.json. Running it again
+# continues (or reuses) that run. DEMO_STEPS=N changes the budget.
+DEMO_OUT ?= runs/demo
+DEMO_STEPS ?=
+DEMO_EPISODES ?= 50
+demo: build
+	$(PY) -m training.train $(if $(wildcard $(DEMO_OUT)/config.yaml),--resume,--env wbc/PandaReach-v0 --algo sac) \
+		--out $(DEMO_OUT) $(if $(DEMO_STEPS),--steps $(DEMO_STEPS))
+	$(PY) -m training.evaluate $(DEMO_OUT) --episodes $(DEMO_EPISODES)
 
 clean:
 	cargo clean

@@ -64,7 +64,7 @@ def test_joint_types() -> None:
     [
         ("0", 'ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"', "joint `j` moves only massless links"),
         ("-2", 'ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"', "mass -2 is negative"),
-        ("1", 'ixx="0.1" ixy="0" ixz="0" iyy="-0.1" iyz="0" izz="0.1"', "the inertia tensor is not positive definite"),
+        ("1", 'ixx="0.1" ixy="0" ixz="0" iyy="-0.1" iyz="0" izz="0.1"', "the inertia tensor is neither positive definite nor zero"),
     ],
 )
 def test_bad_inertia(mass: str, inertia: str, message: str) -> None:
@@ -83,6 +83,13 @@ def test_wrong_lengths(floating: wbc.Model) -> None:
         floating.inverse_dynamics(np.zeros(1))
     with pytest.raises(wbc.WbcError, match="armature has length 2, expected 1"):
         floating.set_armature([0.1, 0.2])
+
+
+def test_inputs_must_be_vectors(floating: wbc.Model) -> None:
+    with pytest.raises(wbc.WbcError, match="q must be a 1-D array of floats"):
+        floating.set_state(np.zeros((2, 4)), np.zeros(7))
+    with pytest.raises(wbc.WbcError, match="v must be a 1-D array of floats"):
+        floating.set_state(floating.neutral_configuration(), "fast")
 
 
 def test_non_finite_state(floating: wbc.Model) -> None:

@@ -136,7 +136,7 @@ fn check_shape(
 }
 
 fn check_finite(name: &'static str, values: &[f64]) -> Result<(), QpError> {
-    // Fast path without early exit, so that it vectorises: v · 0 is ±0 for finite v and NaN
+    // Fast path without early exit, so that it vectorises: v · 0 is 0 for finite v and NaN
     // for NaN or ±inf; four partial sums avoid one long dependency chain. The slow scan below
     // finds the index.
     let mut acc = [0.0_f64; 4];
