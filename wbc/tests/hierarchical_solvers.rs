@@ -5,7 +5,10 @@ use nalgebra::{DMatrix, DVector};
 use wbc::constraints::generic::{Bounds, GenericConstraint};
 use wbc::constraints::{Constraint, ConstraintRef};
 use wbc::model::{Data, Model, ModelOptions};
-use wbc::solvers::backend::{create_backend, BackendKind};
+use wbc::solvers::backend::{
+    create_backend, BackendKind, QpBackend, QpError, QpProblem, QpSolution, QpStatus,
+};
+use wbc::solvers::clarabel_backend::ClarabelBackend;
 use wbc::solvers::ehqp::EHqp;
 use wbc::solvers::ihqp::IHqp;
 use wbc::stack::AutoStack;
@@ -105,8 +108,38 @@ fn random_stack(rng: &mut Rng, n: usize, with_constraints: bool) -> AutoStack {
     stack
 }
 
+/// Clarabel as the reference: tight tolerances first, the defaults when it stalls there
+/// (interior points lose accuracy on the degenerate faces a cascade creates).
+struct Reference {
+    tight: ClarabelBackend,
+    default: ClarabelBackend,
+}
+
+impl QpBackend for Reference {
+    fn name(&self) -> &'static str {
+        "clarabel reference"
+    }
+    fn solve(&mut self, p: &QpProblem) -> Result<&QpSolution, QpError> {
+        if self.tight.solve(p)?.status == QpStatus::Optimal {
+            return self.tight.solve(p);
+        }
+        self.default.solve(p)
+    }
+    fn reset(&mut self) {
+        self.tight.reset();
+        self.default.reset();
+    }
+}
+
+/// iHQP with the given back-end (Clarabel as [`Reference`]).
 fn solve_with(stack: &AutoStack, kind: BackendKind, eps: f64) -> Result<DVector<f64>, WbcError> {
-    let factory = move |n, m| create_backend(kind, n, m);
+    let factory = move |n, m| match kind {
+        BackendKind::Clarabel => Box::new(Reference {
+            tight: ClarabelBackend::tight(n, m, 1e-10),
+            default: ClarabelBackend::new(n, m),
+        }) as Box<dyn QpBackend + Send>,
+        _ => create_backend(kind, n, m),
+    };
     let mut solver = IHqp::new(stack.clone(), eps, &factory)?;
     solver.solve().cloned()
 }

@@ -372,43 +372,6 @@ fn degenerate_duplicates_at_the_optimum() {
     assert!(kkt(&p, &s).max() < 1e-12);
 }
 
-/// Reproduce one generated case with details:
-/// `KIND=deg|sd N=.. SEED=.. cargo test --release --test qp_props debug_case -- --ignored --nocapture`.
-#[test]
-#[ignore]
-fn debug_case() {
-    let kind = match std::env::var("KIND").unwrap().as_str() {
-        "deg" => Kind::Degenerate,
-        _ => Kind::Semidefinite,
-    };
-    let n: usize = std::env::var("N").unwrap().parse().unwrap();
-    let seed: u64 = std::env::var("SEED").unwrap().parse().unwrap();
-    let p = generate(kind, n, seed);
-    let mut a = ActiveSet::new(n, p.m());
-    let sa = a.solve(&p).unwrap().clone();
-    println!(
-        "as {:?} it {} kkt {:?}",
-        sa.status,
-        sa.iterations,
-        kkt(&p, &sa)
-    );
-    let sw = a.solve(&p).unwrap().clone();
-    println!(
-        "warm {:?} it {} kkt {:?}",
-        sw.status,
-        sw.iterations,
-        kkt(&p, &sw)
-    );
-    let sc = clarabel_reference(&p);
-    println!(
-        "cl {:?} it {} kkt {:?} diff {:e}",
-        sc.status,
-        sc.iterations,
-        kkt(&p, &sc),
-        rel_diff(&sa.x, &sc.x)
-    );
-}
-
 #[test]
 fn unbounded_problem_is_never_optimal() {
     // H = 0, g ≠ 0, no limits: the proximal iterations drift and stop at the cap.

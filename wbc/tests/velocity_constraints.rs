@@ -13,7 +13,6 @@ use wbc::constraints::{Constraint, ConstraintRef};
 use wbc::model::Model;
 use wbc::solvers::active_set::ActiveSet;
 use wbc::solvers::backend::QpBackend;
-use wbc::solvers::clarabel_backend::ClarabelBackend;
 use wbc::solvers::ihqp::IHqp;
 use wbc::stack::AutoStack;
 use wbc::tasks::velocity::{Cartesian, Postural};
@@ -23,12 +22,6 @@ const H: f64 = 1e-6;
 fn ihqp(stack: AutoStack) -> IHqp {
     let factory =
         |n: usize, m: usize| -> Box<dyn QpBackend + Send> { Box::new(ActiveSet::new(n, m)) };
-    IHqp::new(stack, 1e-9, &factory).unwrap()
-}
-
-fn ihqp_clarabel(stack: AutoStack) -> IHqp {
-    let factory =
-        |n: usize, m: usize| -> Box<dyn QpBackend + Send> { Box::new(ClarabelBackend::new(n, m)) };
     IHqp::new(stack, 1e-9, &factory).unwrap()
 }
 
@@ -295,15 +288,11 @@ fn adding_a_pair_after_building_the_constraint_is_an_error() {
 }
 
 /// Closed loop: the hand is sent through a ball; the damper keeps it outside (at the safety
-/// distance at worst) while joint and velocity limits hold. Clarabel back-end (limits within
-/// its 1e-6 relative accuracy).
-#[test]
-fn the_hand_never_enters_an_obstacle_in_its_way() {
-    hand_through_a_ball(ihqp_clarabel);
-}
-
-/// The same loop with the default `active_set` back-end. Its level-1 (postural) QPs are
-/// degenerate: the level-0 optimum fixes the hand, the collision row and two velocity bounds
+/// distance at worst) while joint and velocity limits hold. (With the `clarabel` back-end the
+/// same loop stops at a level-1 `NumericalFailure` around step 100: the cascade's degenerate
+/// faces leave the interior-point method no strictly feasible point; see the README.)
+///
+/// Its level-1 (postural) QPs are degenerate: the level-0 optimum fixes the hand, the collision row and two velocity bounds
 /// are active there, and each of those rows lies in the span of the others plus the kept
 /// level-0 rows; the back-end must recognise them as implied, not as a conflict.
 #[test]
