@@ -2,7 +2,7 @@
 
 Stack (OpenSoT algebra, solved by ``wbc.iHQP`` every physics step)::
 
-    level 1: w_pos * hand position + w_ori * hand orientation   (soft priority)
+    level 1: hand pose, W = diag(w_pos I3, w_ori I3)   (soft priority: position vs orientation)
     level 2: posture
     constraints: joint limits (viability) << velocity limits << torque limits
                  << collision avoidance (link capsules vs obstacles and floor, self pairs)
@@ -128,9 +128,9 @@ class ReachController:
         self.a_max = braking_accelerations(model, p.braking_fraction)
         model.set_state(np.asarray(robot.home, dtype=float), np.zeros(model.nv))
 
+        # One Cartesian task with block weights: the same cost as w_pos * (hand % [0, 1, 2]) +
+        # w_ori * (hand % [3, 4, 5]), with the task computed once per update.
         self.hand = Cartesian("hand", model, robot.end_effector)
-        self.position = self.hand % [0, 1, 2]
-        self.orientation = self.hand % [3, 4, 5]
         self.posture = Postural(model)
         self.posture.set_kp(p.posture_kp)
         self.posture.set_reference(np.asarray(robot.home, dtype=float))
@@ -158,7 +158,7 @@ class ReachController:
         )
         self.constraints = (self.joint_limits, self.velocity_limits, self.torque_limits, self.collision)
         self.stack = (
-            (self.position + self.orientation) / self.posture
+            self.hand / self.posture
             << self.joint_limits
             << self.velocity_limits
             << self.torque_limits
@@ -166,7 +166,7 @@ class ReachController:
         )
         self.solver = wbc.iHQP(self.stack, backend=backend, eps_regularisation=p.eps_regularisation)
         self._reference: wbc.iHQP | None = None
-        self._qddot = np.zeros(model.nv)
+        self._weight = np.ones(6)
 
     # -- references ------------------------------------------------------------------------
 
@@ -203,8 +203,9 @@ class ReachController:
         """The policy's references: hand target, task weights, Cartesian stiffness (1/s^2)."""
         self.hand.set_reference((np.asarray(command, dtype=float), self._rotation))
         self.hand.set_kp(float(stiffness))  # Kd follows: critically damped
-        self.position.set_weight(float(position_weight))
-        self.orientation.set_weight(float(orientation_weight))
+        self._weight[:3] = position_weight
+        self._weight[3:] = orientation_weight
+        self.hand.set_weight(np.diag(self._weight))
 
     # -- control ---------------------------------------------------------------------------
 
@@ -268,7 +269,7 @@ class ReachController:
         n = self.model.nv
         h = 2.0 * self.params.eps_regularisation * np.eye(n)
         g = np.zeros(n)
-        for task, scale in ((self.position, 1.0), (self.orientation, 1.0), (self.posture, 1e-3)):
+        for task, scale in ((self.hand, 1.0), (self.posture, 1e-3)):
             a, b, w = task.get_A(), task.get_b(), task.get_weight()
             h += 2.0 * scale * a.T @ w @ a
             g -= 2.0 * scale * a.T @ w @ b
