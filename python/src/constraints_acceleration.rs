@@ -7,7 +7,7 @@
 
 use std::collections::HashMap;
 
-use nalgebra::{DVector, Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::DVector;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
@@ -18,7 +18,7 @@ use wbc::constraints::acceleration::{
 };
 use wbc::constraints::{Constraint, ConstraintKernel};
 
-use crate::convert::{py_to_mat, py_to_vec, vec_to_py};
+use crate::convert::{py_to_pose, py_to_vec, py_to_vector3, vec_to_py};
 use crate::errors::{to_py_err, WbcError};
 use crate::model::PyModel;
 use crate::stack::{variable_or_identity, PyAffineHelper, PyConstraint};
@@ -43,11 +43,16 @@ fn new_constraint(
 }
 
 /// Run `f` on the constraint's kernel of type `K`.
-fn with_kernel<K: ConstraintKernel, R>(c: &PyConstraint, f: impl FnOnce(&mut K) -> R) -> PyResult<R> {
+fn with_kernel<K: ConstraintKernel, R>(
+    c: &PyConstraint,
+    f: impl FnOnce(&mut K) -> R,
+) -> PyResult<R> {
     c.inner
         .with_leaf(|c| c.kernel_as::<K>().map(f))
         .map_err(to_py_err)?
-        .ok_or_else(|| WbcError::new_err("internal error: the constraint's kernel has another type"))
+        .ok_or_else(|| {
+            WbcError::new_err("internal error: the constraint's kernel has another type")
+        })
 }
 
 /// Run the fallible `f` on the constraint's kernel of type `K`.
@@ -61,18 +66,6 @@ fn try_with_kernel<K: ConstraintKernel, R>(
 /// An optional per-joint vector (`None` when absent).
 fn optional_vec(obj: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Option<DVector<f64>>> {
     obj.map(|o| py_to_vec(o, what)).transpose()
-}
-
-/// A 3-vector of finite numbers.
-fn vector3(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vector3<f64>> {
-    let v = py_to_vec(obj, what)?;
-    if v.len() != 3 {
-        return Err(WbcError::new_err(format!("{what} must have 3 entries, got {}", v.len())));
-    }
-    if let Some(i) = v.iter().position(|x| !x.is_finite()) {
-        return Err(WbcError::new_err(format!("{what}[{i}] is not finite ({})", v[i])));
-    }
-    Ok(Vector3::new(v[0], v[1], v[2]))
 }
 
 /// `JointLimits(model, dt, variable=None, name="JointLimits", q_min=None, q_max=None,
@@ -106,55 +99,77 @@ impl PyJointLimits {
         };
         let lo = optional_vec(q_min, "q_min")?.unwrap_or_else(|| kernel.q_min().clone());
         let hi = optional_vec(q_max, "q_max")?.unwrap_or_else(|| kernel.q_max().clone());
-        kernel.set_limits(lo.as_slice(), hi.as_slice()).map_err(to_py_err)?;
+        kernel
+            .set_limits(lo.as_slice(), hi.as_slice())
+            .map_err(to_py_err)?;
         if let Some(a) = optional_vec(a_max, "a_max")? {
-            kernel.set_acceleration_limits(a.as_slice()).map_err(to_py_err)?;
+            kernel
+                .set_acceleration_limits(a.as_slice())
+                .map_err(to_py_err)?;
         }
         let base = new_constraint(model, name, kernel, variable)?;
         Ok(PyClassInitializer::from(base).add_subclass(Self))
     }
 
     /// Replace the position limits (one per movable joint; ±inf for none).
-    fn set_limits(slf: PyRef<'_, Self>, q_min: &Bound<'_, PyAny>, q_max: &Bound<'_, PyAny>) -> PyResult<()> {
+    fn set_limits(
+        slf: PyRef<'_, Self>,
+        q_min: &Bound<'_, PyAny>,
+        q_max: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
         let (lo, hi) = (py_to_vec(q_min, "q_min")?, py_to_vec(q_max, "q_max")?);
-        try_with_kernel(slf.as_super(), |k: &mut JointLimits| k.set_limits(lo.as_slice(), hi.as_slice()))
+        try_with_kernel(slf.as_super(), |k: &mut JointLimits| {
+            k.set_limits(lo.as_slice(), hi.as_slice())
+        })
     }
 
     /// Replace the velocity limits (one per movable joint, each >= 0).
     fn set_velocity_limits(slf: PyRef<'_, Self>, v_max: &Bound<'_, PyAny>) -> PyResult<()> {
         let v = py_to_vec(v_max, "v_max")?;
-        try_with_kernel(slf.as_super(), |k: &mut JointLimits| k.set_velocity_limits(v.as_slice()))
+        try_with_kernel(slf.as_super(), |k: &mut JointLimits| {
+            k.set_velocity_limits(v.as_slice())
+        })
     }
 
     /// Replace the maximum decelerations (one per movable joint, each > 0, inf for none).
     fn set_acceleration_limits(slf: PyRef<'_, Self>, a_max: &Bound<'_, PyAny>) -> PyResult<()> {
         let a = py_to_vec(a_max, "a_max")?;
-        try_with_kernel(slf.as_super(), |k: &mut JointLimits| k.set_acceleration_limits(a.as_slice()))
+        try_with_kernel(slf.as_super(), |k: &mut JointLimits| {
+            k.set_acceleration_limits(a.as_slice())
+        })
     }
 
     /// The maximum decelerations `a_max`.
     #[getter]
     fn a_max<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super(), |k: &mut JointLimits| vec_to_py(py, k.a_max()))
+        with_kernel(slf.as_super(), |k: &mut JointLimits| {
+            vec_to_py(py, k.a_max())
+        })
     }
 
     /// The lower position limits.
     #[getter]
     fn q_min<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super(), |k: &mut JointLimits| vec_to_py(py, k.q_min()))
+        with_kernel(slf.as_super(), |k: &mut JointLimits| {
+            vec_to_py(py, k.q_min())
+        })
     }
 
     /// The upper position limits.
     #[getter]
     fn q_max<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super(), |k: &mut JointLimits| vec_to_py(py, k.q_max()))
+        with_kernel(slf.as_super(), |k: &mut JointLimits| {
+            vec_to_py(py, k.q_max())
+        })
     }
 
     /// Whether joint `j` at `(q, v)` is viable (within its velocity limit and able to stop
     /// before both position limits).
     fn is_viable(slf: PyRef<'_, Self>, j: usize, q: f64, v: f64) -> PyResult<bool> {
-        with_kernel(slf.as_super(), |k: &mut JointLimits| (j < k.q_min().len()).then(|| k.is_viable(j, q, v)))?
-            .ok_or_else(|| WbcError::new_err(format!("joint index {j} out of range")))
+        with_kernel(slf.as_super(), |k: &mut JointLimits| {
+            (j < k.q_min().len()).then(|| k.is_viable(j, q, v))
+        })?
+        .ok_or_else(|| WbcError::new_err(format!("joint index {j} out of range")))
     }
 }
 
@@ -185,13 +200,17 @@ impl PyVelocityLimits {
     /// Replace the limits (one per movable joint, each >= 0).
     fn set_limits(slf: PyRef<'_, Self>, v_max: &Bound<'_, PyAny>) -> PyResult<()> {
         let v = py_to_vec(v_max, "v_max")?;
-        try_with_kernel(slf.as_super(), |k: &mut VelocityLimits| k.set_limits(v.as_slice()))
+        try_with_kernel(slf.as_super(), |k: &mut VelocityLimits| {
+            k.set_limits(v.as_slice())
+        })
     }
 
     /// The limits.
     #[getter]
     fn v_max<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super(), |k: &mut VelocityLimits| vec_to_py(py, k.v_max()))
+        with_kernel(slf.as_super(), |k: &mut VelocityLimits| {
+            vec_to_py(py, k.v_max())
+        })
     }
 }
 
@@ -222,7 +241,8 @@ impl PyTorqueLimits {
             ));
         }
         let refs: Vec<(&str, usize)> = contacts.iter().map(|(f, d)| (f.as_str(), *d)).collect();
-        let mut kernel = TorqueLimits::with_contacts(&model.borrow().model, &refs).map_err(to_py_err)?;
+        let mut kernel =
+            TorqueLimits::with_contacts(&model.borrow().model, &refs).map_err(to_py_err)?;
         if let Some(t) = optional_vec(tau_max, "tau_max")? {
             kernel.set_limits(t.as_slice()).map_err(to_py_err)?;
         }
@@ -233,13 +253,17 @@ impl PyTorqueLimits {
     /// Replace the effort limits (one per movable joint, each >= 0).
     fn set_limits(slf: PyRef<'_, Self>, tau_max: &Bound<'_, PyAny>) -> PyResult<()> {
         let t = py_to_vec(tau_max, "tau_max")?;
-        try_with_kernel(slf.as_super(), |k: &mut TorqueLimits| k.set_limits(t.as_slice()))
+        try_with_kernel(slf.as_super(), |k: &mut TorqueLimits| {
+            k.set_limits(t.as_slice())
+        })
     }
 
     /// The effort limits.
     #[getter]
     fn tau_max<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super(), |k: &mut TorqueLimits| vec_to_py(py, k.tau_max()))
+        with_kernel(slf.as_super(), |k: &mut TorqueLimits| {
+            vec_to_py(py, k.tau_max())
+        })
     }
 }
 
@@ -258,42 +282,46 @@ fn obstacle_from_py(spec: &Bound<'_, PyAny>, what: &str) -> PyResult<Obstacle> {
         if n == expected {
             Ok(())
         } else {
-            Err(WbcError::new_err(format!("{what}: a {kind} takes {} values, got {}", expected - 1, n - 1)))
+            Err(WbcError::new_err(format!(
+                "{what}: a {kind} takes {} values, got {}",
+                expected - 1,
+                n - 1
+            )))
         }
     };
     match kind.as_str() {
         "sphere" => {
             arity(3)?;
-            Ok(Obstacle::sphere(vector3(&items.get_item(1)?, &format!("{what} center"))?, items.get_item(2)?.extract()?))
+            Ok(Obstacle::sphere(
+                py_to_vector3(&items.get_item(1)?, &format!("{what} center"))?,
+                items.get_item(2)?.extract()?,
+            ))
         }
         "capsule" => {
             arity(4)?;
             Ok(Obstacle::capsule(
-                vector3(&items.get_item(1)?, &format!("{what} p0"))?,
-                vector3(&items.get_item(2)?, &format!("{what} p1"))?,
+                py_to_vector3(&items.get_item(1)?, &format!("{what} p0"))?,
+                py_to_vector3(&items.get_item(2)?, &format!("{what} p1"))?,
                 items.get_item(3)?.extract()?,
             ))
         }
         "box" => {
             arity(4)?;
-            let p = vector3(&items.get_item(1)?, &format!("{what} position"))?;
-            let r = py_to_mat(&items.get_item(2)?, &format!("{what} rotation"))?;
-            if r.shape() != (3, 3) {
-                return Err(WbcError::new_err(format!("{what} rotation must be 3x3")));
-            }
-            let r = Matrix3::from_iterator(r.iter().copied());
-            if !((r.transpose() * r - Matrix3::identity()).amax() <= 1e-6) || !(r.determinant() > 0.0) {
-                return Err(WbcError::new_err(format!("{what} rotation is not a rotation matrix")));
-            }
-            let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
-            let pose = Isometry3::from_parts(Translation3::new(p.x, p.y, p.z), q);
-            Ok(Obstacle::cuboid(pose, vector3(&items.get_item(3)?, &format!("{what} half extents"))?))
+            let placement = PyTuple::new(spec.py(), [items.get_item(1)?, items.get_item(2)?])?;
+            let pose = py_to_pose(placement.as_any(), &format!("{what} pose"))?;
+            Ok(Obstacle::cuboid(
+                pose,
+                py_to_vector3(&items.get_item(3)?, &format!("{what} half extents"))?,
+            ))
         }
         other => Err(WbcError::new_err(format!(
             "{what}: unknown obstacle kind {other:?} (expected 'sphere', 'capsule' or 'box')"
         ))),
     }
 }
+
+/// A link capsule from Python: `(name, link, p0[3], p1[3], radius)`.
+type LinkCapsule<'py> = (String, String, Bound<'py, PyAny>, Bound<'py, PyAny>, f64);
 
 /// `CollisionAvoidance(model, dt, link_capsules, obstacles, pairs, influence_distance=0.1,
 /// safety_distance=0.01, kp=100.0, kd=None, variable=None, name="CollisionAvoidance")`: link
@@ -317,7 +345,7 @@ impl PyCollisionAvoidance {
     fn new(
         model: &Bound<'_, PyModel>,
         dt: f64,
-        link_capsules: Vec<(String, String, Bound<'_, PyAny>, Bound<'_, PyAny>, f64)>,
+        link_capsules: Vec<LinkCapsule<'_>>,
         obstacles: Vec<(String, Bound<'_, PyAny>)>,
         pairs: Vec<(String, String)>,
         influence_distance: f64,
@@ -340,11 +368,12 @@ impl PyCollisionAvoidance {
             for (capsule, link, p0, p1, radius) in &link_capsules {
                 let what = format!("link capsule '{capsule}'");
                 let c = Capsule {
-                    p0: vector3(p0, &format!("{what} p0"))?,
-                    p1: vector3(p1, &format!("{what} p1"))?,
+                    p0: py_to_vector3(p0, &format!("{what} p0"))?,
+                    p1: py_to_vector3(p1, &format!("{what} p1"))?,
                     radius: *radius,
                 };
-                k.add_link_capsule(&m.model, capsule, link, c).map_err(to_py_err)?;
+                k.add_link_capsule(&m.model, capsule, link, c)
+                    .map_err(to_py_err)?;
             }
             for (obstacle, spec) in &obstacles {
                 let o = obstacle_from_py(spec, &format!("obstacle '{obstacle}'"))?;
@@ -362,7 +391,9 @@ impl PyCollisionAvoidance {
     /// Replace the obstacle `name` (same description as at construction); the rows stay.
     fn set_obstacle(slf: PyRef<'_, Self>, name: &str, obstacle: &Bound<'_, PyAny>) -> PyResult<()> {
         let o = obstacle_from_py(obstacle, &format!("obstacle '{name}'"))?;
-        try_with_kernel(slf.as_super(), |k: &mut CollisionAvoidance| k.set_obstacle(name, o))
+        try_with_kernel(slf.as_super(), |k: &mut CollisionAvoidance| {
+            k.set_obstacle(name, o)
+        })
     }
 
     /// The pairs `(a, b)` in row order.
@@ -372,8 +403,13 @@ impl PyCollisionAvoidance {
     }
 
     /// The signed distance of every pair at the last update (row order).
-    fn distances<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super(), |k: &mut CollisionAvoidance| PyArray1::from_slice(py, k.distances()))
+    fn distances<'py>(
+        slf: PyRef<'_, Self>,
+        py: Python<'py>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super(), |k: &mut CollisionAvoidance| {
+            PyArray1::from_slice(py, k.distances())
+        })
     }
 
     /// The damper parameters as a dict.

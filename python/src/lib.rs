@@ -3,12 +3,14 @@
 use pyo3::prelude::*;
 
 mod constraints_acceleration;
+mod constraints_velocity;
 mod convert;
 mod errors;
 mod model;
 mod qp;
 mod stack;
 mod tasks_acceleration;
+mod tasks_velocity;
 
 /// The compiled core of the `wbc` package.
 #[pymodule]
@@ -17,6 +19,8 @@ fn _wbc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     model::register(m)?;
     qp::register(m)?;
     stack::register(m)?;
+    tasks_velocity::register(m)?;
+    constraints_velocity::register(m)?;
     tasks_acceleration::register(m)?;
     constraints_acceleration::register(m)?;
     Ok(())

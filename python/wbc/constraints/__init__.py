@@ -5,6 +5,6 @@
 """
 
 from wbc._wbc import Bounds, GenericConstraint
-from wbc.constraints import acceleration
+from wbc.constraints import acceleration, velocity
 
-__all__ = ["Bounds", "GenericConstraint", "acceleration"]
+__all__ = ["Bounds", "GenericConstraint", "acceleration", "velocity"]

@@ -5,6 +5,6 @@ and ``wbc.tasks.acceleration`` (x = qddot, or an OptvarHelper variable).
 """
 
 from wbc._wbc import GenericTask
-from wbc.tasks import acceleration
+from wbc.tasks import acceleration, velocity
 
-__all__ = ["GenericTask", "acceleration"]
+__all__ = ["GenericTask", "acceleration", "velocity"]
