@@ -133,11 +133,23 @@ def test_info_keys_and_reward(mode):
     assert timed.step(timed.action_space.sample())[4]["wbc_solve_us"].shape == (env.frame_skip,)
 
 
-def test_pickles():
-    env = make("torque", n_obstacles=1)
+@pytest.mark.parametrize("mode", MODES)
+def test_pickles(mode):
+    env = make(mode, n_obstacles=1)
     clone = pickle.loads(pickle.dumps(env))
-    assert clone.n_obstacles == 1 and clone.action_mode == "torque"
+    assert clone.n_obstacles == 1 and clone.action_mode == mode
     np.testing.assert_array_equal(env.reset(seed=4)[0], clone.reset(seed=4)[0])
+    action = np.full(env.action_space.shape, 0.5)
+    np.testing.assert_array_equal(env.step(action)[0], clone.step(action)[0])
+
+
+def test_frame_skip_sets_the_policy_rate():
+    env = make("wbc", frame_skip=10)
+    assert env.dt == pytest.approx(0.02) and env.metadata["render_fps"] == 50
+    env.reset(seed=0)
+    assert env.step(np.zeros(6))[4]["violations"]["joint_position"] == 0
+    assert env.wbc_timing.shape == (10,)
+    assert PandaReachEnv.metadata["render_fps"] == 25  # the class default is untouched
 
 
 def test_bad_arguments():

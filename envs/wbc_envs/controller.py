@@ -273,8 +273,9 @@ class ReachController:
             a, b, w = task.get_A(), task.get_b(), task.get_weight()
             h += 2.0 * scale * a.T @ w @ a
             g -= 2.0 * scale * a.T @ w @ b
-        lo = np.maximum(self.joint_limits.get_lower_bound(), self.velocity_limits.get_lower_bound())
-        hi = np.minimum(self.joint_limits.get_upper_bound(), self.velocity_limits.get_upper_bound())
+        # the joint-limit bounds include the velocity limits and never cross, even in a state
+        # that is not viable (the velocity-limit bounds can then exclude them)
+        lo, hi = self.joint_limits.get_lower_bound(), self.joint_limits.get_upper_bound()
         c_ca, l_ca = self.collision.get_C(), self.collision.get_lower_bound()
         active = np.isfinite(l_ca)
         c_ca, l_ca = c_ca[active], l_ca[active]
@@ -325,7 +326,10 @@ class ReachController:
         a_all = np.vstack(rows)
         for backend in dict.fromkeys((self.backend, "clarabel")):
             qp = wbc.QP(size, a_all.shape[0], backend=backend)
-            z = qp.solve(hz, gz, a_all, np.concatenate(lower), np.concatenate(upper), lb, ub)
+            try:
+                z = qp.solve(hz, gz, a_all, np.concatenate(lower), np.concatenate(upper), lb, ub)
+            except wbc.WbcError:  # e.g. crossed torque bounds: no solution from this back-end
+                continue
             if qp.status == "optimal" and np.all(np.isfinite(z)):
                 return z[:n]
         return None

@@ -58,6 +58,7 @@ from wbc_envs.robots.panda import PANDA
 WORKSPACE_LOW = np.array([0.3, -0.3, 0.15])
 WORKSPACE_HIGH = np.array([0.6, 0.3, 0.6])
 MAX_OBSTACLES = 3
+TIMESTEP = 0.002
 STEP_SIZE = 0.03
 LOG_WEIGHT_RANGE = 2.0
 LOG_STIFFNESS_RANGE = 0.5
@@ -146,12 +147,15 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
         self.success_bonus = float(success_bonus)
         self.timing_in_info = bool(timing_in_info)
         observation_space = spaces.Box(-np.inf, np.inf, shape=(OBS_SIZE,), dtype=np.float64)
+        # gymnasium checks render_fps == 1 / dt: per instance, as frame_skip can change it
+        self.metadata = {**self.metadata, "render_fps": int(np.round(1.0 / (TIMESTEP * frame_skip)))}
         WbcMujocoEnv.__init__(
             self,
             PANDA,
             frame_skip,
             observation_space,
             n_obstacles=MAX_OBSTACLES,
+            timestep=TIMESTEP,
             reset_noise_scale=reset_noise_scale,
             render_mode=render_mode,
             width=width,
@@ -160,7 +164,6 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
             camera_name=camera_name,
             default_camera_config=DEFAULT_CAMERA_CONFIG if default_camera_config is None else default_camera_config,
         )
-        self.metadata = {**self.metadata, "render_fps": int(np.round(1.0 / self.dt))}
         model = self.model
         self._hand_site = self._add_hand_marker()
         self._target_mocap = model.body_mocapid[model.body("target").id]
