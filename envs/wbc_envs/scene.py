@@ -182,6 +182,9 @@ def build_spec(
     for a, b in _exclusions(robot):
         spec.add_exclude(bodyname1=a, bodyname2=b)
 
+    # discardvisual (needed to read the URDF without its visual meshes) would also drop the
+    # floor's material: the robot's meshes are gone now, so keep the scene's visuals.
+    spec.compiler.discardvisual = False
     _add_world(spec, floor_size)
     slots = []
     for i in range(n_obstacles):
