@@ -9,6 +9,9 @@
 
 from __future__ import annotations
 
+import xml.etree.ElementTree as ET
+from itertools import combinations
+
 import mujoco
 import numpy as np
 import pytest
@@ -149,6 +152,14 @@ def test_scene_has_motors_capsules_and_no_passive_forces():
     }
     for pair in PANDA.self_collision_pairs:
         assert frozenset(pair) not in excluded
+
+
+def test_self_collision_pairs_are_the_pairs_the_srdf_enables():
+    srdf = ET.parse(wbc.robots.robots_dir() / "panda_description" / "srdf" / "panda.srdf").getroot()
+    disabled = {frozenset((e.get("link1"), e.get("link2"))) for e in srdf.iter("disable_collisions")}
+    enabled = {frozenset(p) for p in combinations(PANDA.links, 2)} - disabled
+    assert {frozenset(p) for p in PANDA.self_collision_pairs} == enabled
+    assert len(set(PANDA.self_collision_pairs)) == len(PANDA.self_collision_pairs)
 
 
 def test_home_posture_is_collision_free_with_a_margin():

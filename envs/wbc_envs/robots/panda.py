@@ -26,14 +26,15 @@ CAPSULES: tuple[Capsule, ...] = (
     Capsule("panda_rightfinger", (0.0, -0.014, 0.007), (0.0, -0.011, 0.045), 0.018),
 )
 
-#: The wrist and the hand can fold back onto the shoulder and the base; the forearm onto the
-#: upper arm's base. Every other pair of capsules is either adjacent (MuJoCo and the SRDF
-#: exclude parent and child) or cannot touch within the joint limits.
+#: The link pairs the SRDF (``srdf/panda.srdf``) does not disable: the wrist, the hand and the
+#: fingers can fold back onto the base, the shoulder and the upper arm, and the fingers onto the
+#: forearm (joint 6). Every other pair is adjacent or never touches within the joint limits
+#: (``tests/test_env_scene.py`` checks the list against the SRDF).
 _WRIST = ("panda_link6", "panda_link7", "panda_hand", "panda_leftfinger", "panda_rightfinger")
 SELF_COLLISION_PAIRS: tuple[tuple[str, str], ...] = (
-    *((a, b) for a in _WRIST for b in ("panda_link0", "panda_link1", "panda_link2")),
-    ("panda_link5", "panda_link0"),
-    ("panda_link5", "panda_link1"),
+    *((a, b) for a in ("panda_link5", *_WRIST) for b in ("panda_link0", "panda_link1", "panda_link2")),
+    ("panda_link5", "panda_leftfinger"),
+    ("panda_link5", "panda_rightfinger"),
 )
 
 PANDA = RobotSpec(
