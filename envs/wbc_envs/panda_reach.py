@@ -53,6 +53,7 @@ from gymnasium.utils import EzPickle
 from wbc_envs.base import FloatArray, SafetyCounts, WbcMujocoEnv
 from wbc_envs.geometry import segment_segment_distance
 from wbc_envs.robots.panda import PANDA
+from wbc_envs.scene import PARKED_POSITION
 
 #: The box the target is drawn in and the commanded target is kept in (world, m).
 WORKSPACE_LOW = np.array([0.3, -0.3, 0.15])
@@ -165,7 +166,7 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
             default_camera_config=DEFAULT_CAMERA_CONFIG if default_camera_config is None else default_camera_config,
         )
         model = self.model
-        self._hand_site = self._add_hand_marker()
+        self._hand_body = model.body(self.robot.end_effector).id
         self._target_mocap = model.body_mocapid[model.body("target").id]
         self._command_mocap = model.body_mocapid[model.body("command").id]
         self._obstacle_mocap = [model.body_mocapid[model.body(s.body).id] for s in self.obstacle_slots]
@@ -175,7 +176,7 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
 
         self.target = np.zeros(3)
         self.command = np.zeros(3)
-        # per slot: p0 (3), p1 (3), radius; present slots first
+        # the episode's obstacles as capsules (p0, p1, radius), world; p0 == p1 for a sphere
         self.obstacles: list[tuple[FloatArray, FloatArray, float]] = []
         self.hand_rotation_ref = np.eye(3)
         self.wbc_timing = np.zeros(frame_skip)
@@ -202,14 +203,10 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
         self.action_space = spaces.Box(-1.0, 1.0, shape=(7,), dtype=np.float32)
         return self.action_space
 
-    def _add_hand_marker(self) -> int:
-        """Id of the end-effector body (the hand position is its origin)."""
-        return self.model.body(self.robot.end_effector).id
-
     @property
     def hand_position(self) -> FloatArray:
         """World position of the hand (``panda_hand_tcp``), from the current kinematics."""
-        return self.data.xpos[self._hand_site].copy()
+        return self.data.xpos[self._hand_body].copy()
 
     def reset_model(self) -> FloatArray:
         """Draw the start posture, the target and the obstacles; returns the observation."""
@@ -229,7 +226,7 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
         else:
             raise RuntimeError("could not draw a collision-free start posture")
         start = self.hand_position
-        self.hand_rotation_ref = self.data.xmat[self._hand_site].reshape(3, 3).copy()
+        self.hand_rotation_ref = self.data.xmat[self._hand_body].reshape(3, 3).copy()
         capsules = self._world_capsules()
         for _ in range(1000):
             target = rng.uniform(WORKSPACE_LOW, WORKSPACE_HIGH)
@@ -307,13 +304,14 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
 
     def _park_obstacles(self) -> None:
         for m in self._obstacle_mocap:
-            self.data.mocap_pos[m] = (0.0, 0.0, -10.0)
+            self.data.mocap_pos[m] = PARKED_POSITION
 
     def _place_scene(self) -> None:
         """Move the mocap bodies and re-size the obstacle geoms to the episode's draw."""
         data, model = self.data, self.model
         data.mocap_pos[self._target_mocap] = self.target
-        data.mocap_pos[self._command_mocap] = self.command
+        # the commanded-target marker only means something in WBC mode
+        data.mocap_pos[self._command_mocap] = self.command if self.action_mode == "wbc" else PARKED_POSITION
         self._park_obstacles()
         for i, (p0, p1, radius) in enumerate(self.obstacles):
             m, g = self._obstacle_mocap[i], self._obstacle_geom[i]
