@@ -241,7 +241,7 @@ fn unit_axis(joint: &urdf_rs::Joint) -> Result<Vector3<f64>, ModelError> {
 }
 
 /// Transform of a one-dof joint at position `q`, in its own frame.
-pub(crate) fn joint_motion(kind: &JointKind, q: f64) -> Isometry3<f64> {
+fn joint_motion(kind: &JointKind, q: f64) -> Isometry3<f64> {
     match kind {
         JointKind::Revolute(axis) => Isometry3::from_parts(
             Translation3::identity(),
@@ -261,6 +261,14 @@ fn pose(origin: &urdf_rs::Pose) -> Isometry3<f64> {
         Translation3::from(Vector3::from(origin.xyz.0)),
         UnitQuaternion::from_euler_angles(r, p, y),
     )
+}
+
+fn is_finite(origin: &urdf_rs::Pose) -> bool {
+    origin
+        .xyz
+        .iter()
+        .chain(origin.rpy.iter())
+        .all(|x| x.is_finite())
 }
 
 /// A link's inertia in its own frame, validated.
@@ -292,10 +300,13 @@ fn link_inertia(link: &urdf_rs::Link) -> Result<Inertia, ModelError> {
         }
         return Ok(Inertia::default());
     }
-    if tensor.cholesky().is_none() {
+    // A zero tensor is a point mass (sensor frames often carry one); anything else must be
+    // positive definite.
+    let point_mass = tensor.iter().all(|&x| x == 0.0);
+    if !point_mass && tensor.cholesky().is_none() {
         let moments = tensor.symmetric_eigenvalues();
         return Err(invalid(format!(
-            "the inertia tensor is not positive definite (principal moments {:?})",
+            "the inertia tensor is neither positive definite nor zero (principal moments {:?})",
             moments.as_slice()
         )));
     }
@@ -388,6 +399,12 @@ impl<'a> Builder<'a> {
         };
         let joint = &self.robot.joints[j];
         let parent = self.tree.parent_link[link];
+        if !is_finite(&joint.origin) {
+            return Err(ModelError::Parse(format!(
+                "joint `{}` has a non-finite <origin>",
+                joint.name
+            )));
+        }
         let origin = self.link_in_body[parent] * pose(&joint.origin);
         match attachment(joint, locked.get(&j).copied())? {
             Attachment::Rigid(motion) => {
@@ -519,7 +536,7 @@ impl<'a> Builder<'a> {
             .iter()
             .map(|&l| Frame {
                 body: self.link_body[l],
-                placement: self.link_in_body[l],
+                placement: Some(self.link_in_body[l]).filter(|p| *p != Isometry3::identity()),
                 parent: self.tree.parent_joint[l].map(|_| frame_of_link[self.tree.parent_link[l]]),
             })
             .collect()
