@@ -63,10 +63,11 @@ class ControllerParams:
     #: Fraction of the torque left after gravity used for braking at the joint limits.
     braking_fraction: float = 0.5
     #: Regularisation ``eps |qddot|^2`` of every level (level 1 has 6 rows for 7 joints: its
-    #: Hessian is singular without it. With wbc's default 1e-9 (and still with 1e-7) the
-    #: active-set back-end reports NumericalFailure on some of these QPs that Clarabel solves;
-    #: 1e-5 costs < 0.1 % of the smallest task weight.)
-    eps_regularisation: float = 1e-5
+    #: Hessian is singular without it). With smaller values (wbc's default 1e-9, and still
+    #: 1e-5 when the task weights are at their extremes) the active-set back-end reports
+    #: NumericalFailure on some of these QPs that Clarabel solves (tests/data/README.md);
+    #: 1e-4 weighs 1 % of the smallest task weight (1e-2).
+    eps_regularisation: float = 1e-4
     #: Damping of the last-resort fallback, as a rate (1/s) times the joint inertia.
     fallback_damping: float = 20.0
 
