@@ -16,6 +16,7 @@ from gymnasium.utils.env_checker import check_env
 from gymnasium.utils.passive_env_checker import env_render_passive_checker
 
 import wbc_envs
+from wbc_envs.controller import ControllerParams
 from wbc_envs.geometry import segment_segment_distance
 from wbc_envs.panda_reach import (
     OBS_SIZE,
@@ -141,6 +142,16 @@ def test_pickles(mode):
     np.testing.assert_array_equal(env.reset(seed=4)[0], clone.reset(seed=4)[0])
     action = np.full(env.action_space.shape, 0.5)
     np.testing.assert_array_equal(env.step(action)[0], clone.step(action)[0])
+
+
+def test_controller_params_and_backend_reach_the_controller():
+    params = ControllerParams(influence_distance=0.12, posture_kp=16.0)
+    env = make("wbc", controller_params=params, backend="clarabel")
+    assert env.controller.params is params and env.controller.backend == "clarabel"
+    assert env.controller.collision.parameters["influence_distance"] == 0.12
+    env.reset(seed=0)
+    info = env.step(np.zeros(6))[4]
+    assert info["qp_status"] == "optimal" and info["cost"] == 0.0
 
 
 def test_frame_skip_sets_the_policy_rate():

@@ -51,6 +51,7 @@ from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
 from wbc_envs.base import FloatArray, SafetyCounts, WbcMujocoEnv
+from wbc_envs.controller import ControllerParams, ReachController
 from wbc_envs.geometry import segment_segment_distance
 from wbc_envs.robots.panda import PANDA
 from wbc_envs.scene import PARKED_POSITION
@@ -98,6 +99,7 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
             identical-``info`` property ``check_env`` tests); they are always in
             :attr:`wbc_timing`.
         backend: The QP back-end of the controller (``"active_set"`` or ``"clarabel"``).
+        controller_params: Tuning of the whole-body controller (``ControllerParams()``).
         render_mode, width, height, camera_id, camera_name, default_camera_config: As in
             gymnasium's MuJoCo environments.
     """
@@ -116,6 +118,7 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
         success_bonus: float = 1.0,
         timing_in_info: bool = False,
         backend: str = "active_set",
+        controller_params: ControllerParams | None = None,
         render_mode: str | None = None,
         width: int = 480,
         height: int = 480,
@@ -136,6 +139,7 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
             success_bonus=success_bonus,
             timing_in_info=timing_in_info,
             backend=backend,
+            controller_params=controller_params,
             render_mode=render_mode,
             width=width,
             height=height,
@@ -181,16 +185,15 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
         self.hand_rotation_ref = np.eye(3)
         self.wbc_timing = np.zeros(frame_skip)
         self.last_safety = SafetyCounts()
-        self.controller = None
+        self.controller: ReachController | None = None
         if action_mode == "wbc":
-            from wbc_envs.controller import ReachController
-
             self.controller = ReachController(
                 self.wbc_model,
                 self.robot,
                 dt=float(model.opt.timestep),
                 n_obstacles=MAX_OBSTACLES,
                 backend=backend,
+                params=controller_params,
             )
             self.action_space = spaces.Box(-1.0, 1.0, shape=(6,), dtype=np.float32)
         else:
