@@ -13,7 +13,6 @@ import gymnasium
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
-from gymnasium.utils.passive_env_checker import env_render_passive_checker
 
 import wbc_envs
 from wbc_envs.controller import ControllerParams
@@ -61,21 +60,52 @@ def test_time_limit_truncates_after_100_steps():
     env.close()
 
 
+def run_python(code: str) -> str:
+    """Run ``code`` in a fresh interpreter and return its output.
+
+    The rendering tests run there: once Mesa (EGL or OSMesa) is loaded into a process,
+    importing triton (torch's compiler, which the training tests load) segfaults in it, as
+    both bring their own LLVM. A subprocess keeps Mesa out of the pytest process.
+    """
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr
+    return out.stdout
+
+
 @pytest.mark.parametrize("mode", MODES)
 def test_check_env_with_rendering(mode):
-    env = make(mode, render_mode="rgb_array", width=160, height=120)
-    check_env(env)  # constructed directly: checks the rgb_array rendering of this instance
-    frame = env.render()
-    assert frame.shape == (120, 160, 3) and frame.dtype == np.uint8 and frame.std() > 0
-    env.close()
+    code = (
+        "from gymnasium.utils.env_checker import check_env\n"
+        "from wbc_envs.panda_reach import PandaReachEnv\n"
+        f"env = PandaReachEnv(action_mode={mode!r}, render_mode='rgb_array', width=160, height=120)\n"
+        "check_env(env)  # constructed directly: checks the rgb_array rendering of this instance\n"
+        "frame = env.render()\n"
+        "print(frame.shape, frame.dtype, frame.std() > 0)\n"
+        "env.close()\n"
+    )
+    assert run_python(code).split() == ["(120,", "160,", "3)", "uint8", "True"]
 
 
 @pytest.mark.parametrize("render_mode", ["depth_array", "rgbd_tuple"])
 def test_other_offscreen_render_modes(render_mode):
-    env = gymnasium.make("wbc/PandaReach-v0", action_mode="torque", render_mode=render_mode, width=64, height=48)
-    env.reset(seed=0)
-    env_render_passive_checker(env)
-    env.close()
+    code = (
+        "import gymnasium, wbc_envs\n"
+        "from gymnasium.utils.passive_env_checker import env_render_passive_checker\n"
+        "env = gymnasium.make('wbc/PandaReach-v0', action_mode='torque',"
+        f" render_mode={render_mode!r}, width=64, height=48)\n"
+        "env.reset(seed=0)\n"
+        "env_render_passive_checker(env)\n"
+        "out = env.render()\n"
+        "print(type(out).__name__)\n"
+        "env.close()\n"
+    )
+    assert run_python(code).split() == ["tuple" if render_mode == "rgbd_tuple" else "ndarray"]
+
+
+def test_check_env_without_rendering():
+    """And in this process, without rendering (both modes)."""
+    for mode in MODES:
+        check_env(make(mode), skip_render_check=True)
 
 
 @pytest.mark.parametrize("mode", MODES)

@@ -9,8 +9,8 @@
 * A scripted policy (the commanded target moved towards the target) reaches >= 90 % of the
   targets without obstacles.
 
-Size: the env runs ~200-250 policy steps/s in WBC mode on the 2-core CI machine (20 WBC solves
-per step), so the 12,000 steps take about a minute.
+Size: the env runs 200-800 policy steps/s in WBC mode on the 2-core machine (20 WBC solves per
+step; the range is the machine's load), so the 12,000 steps take 15-60 s.
 """
 
 from __future__ import annotations
