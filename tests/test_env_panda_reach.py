@@ -13,9 +13,9 @@ import gymnasium
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
-from gymnasium.utils.passive_env_checker import env_render_passive_checker
 
 import wbc_envs
+from wbc_envs.controller import ControllerParams
 from wbc_envs.geometry import segment_segment_distance
 from wbc_envs.panda_reach import (
     OBS_SIZE,
@@ -60,21 +60,52 @@ def test_time_limit_truncates_after_100_steps():
     env.close()
 
 
+def run_python(code: str) -> str:
+    """Run ``code`` in a fresh interpreter and return its output.
+
+    The rendering tests run there: once Mesa (EGL or OSMesa) is loaded into a process,
+    importing triton (torch's compiler, which the training tests load) segfaults in it, as
+    both bring their own LLVM. A subprocess keeps Mesa out of the pytest process.
+    """
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr
+    return out.stdout
+
+
 @pytest.mark.parametrize("mode", MODES)
 def test_check_env_with_rendering(mode):
-    env = make(mode, render_mode="rgb_array", width=160, height=120)
-    check_env(env)  # constructed directly: checks the rgb_array rendering of this instance
-    frame = env.render()
-    assert frame.shape == (120, 160, 3) and frame.dtype == np.uint8 and frame.std() > 0
-    env.close()
+    code = (
+        "from gymnasium.utils.env_checker import check_env\n"
+        "from wbc_envs.panda_reach import PandaReachEnv\n"
+        f"env = PandaReachEnv(action_mode={mode!r}, render_mode='rgb_array', width=160, height=120)\n"
+        "check_env(env)  # constructed directly: checks the rgb_array rendering of this instance\n"
+        "frame = env.render()\n"
+        "print(frame.shape, frame.dtype, frame.std() > 0)\n"
+        "env.close()\n"
+    )
+    assert run_python(code).split() == ["(120,", "160,", "3)", "uint8", "True"]
 
 
 @pytest.mark.parametrize("render_mode", ["depth_array", "rgbd_tuple"])
 def test_other_offscreen_render_modes(render_mode):
-    env = gymnasium.make("wbc/PandaReach-v0", action_mode="torque", render_mode=render_mode, width=64, height=48)
-    env.reset(seed=0)
-    env_render_passive_checker(env)
-    env.close()
+    code = (
+        "import gymnasium, wbc_envs\n"
+        "from gymnasium.utils.passive_env_checker import env_render_passive_checker\n"
+        "env = gymnasium.make('wbc/PandaReach-v0', action_mode='torque',"
+        f" render_mode={render_mode!r}, width=64, height=48)\n"
+        "env.reset(seed=0)\n"
+        "env_render_passive_checker(env)\n"
+        "out = env.render()\n"
+        "print(type(out).__name__)\n"
+        "env.close()\n"
+    )
+    assert run_python(code).split() == ["tuple" if render_mode == "rgbd_tuple" else "ndarray"]
+
+
+def test_check_env_without_rendering():
+    """And in this process, without rendering (both modes)."""
+    for mode in MODES:
+        check_env(make(mode), skip_render_check=True)
 
 
 @pytest.mark.parametrize("mode", MODES)
@@ -133,11 +164,33 @@ def test_info_keys_and_reward(mode):
     assert timed.step(timed.action_space.sample())[4]["wbc_solve_us"].shape == (env.frame_skip,)
 
 
-def test_pickles():
-    env = make("torque", n_obstacles=1)
+@pytest.mark.parametrize("mode", MODES)
+def test_pickles(mode):
+    env = make(mode, n_obstacles=1)
     clone = pickle.loads(pickle.dumps(env))
-    assert clone.n_obstacles == 1 and clone.action_mode == "torque"
+    assert clone.n_obstacles == 1 and clone.action_mode == mode
     np.testing.assert_array_equal(env.reset(seed=4)[0], clone.reset(seed=4)[0])
+    action = np.full(env.action_space.shape, 0.5)
+    np.testing.assert_array_equal(env.step(action)[0], clone.step(action)[0])
+
+
+def test_controller_params_and_backend_reach_the_controller():
+    params = ControllerParams(influence_distance=0.12, posture_kp=16.0)
+    env = make("wbc", controller_params=params, backend="clarabel")
+    assert env.controller.params is params and env.controller.backend == "clarabel"
+    assert env.controller.collision.parameters["influence_distance"] == 0.12
+    env.reset(seed=0)
+    info = env.step(np.zeros(6))[4]
+    assert info["qp_status"] == "optimal" and info["cost"] == 0.0
+
+
+def test_frame_skip_sets_the_policy_rate():
+    env = make("wbc", frame_skip=10)
+    assert env.dt == pytest.approx(0.02) and env.metadata["render_fps"] == 50
+    env.reset(seed=0)
+    assert env.step(np.zeros(6))[4]["violations"]["joint_position"] == 0
+    assert env.wbc_timing.shape == (10,)
+    assert PandaReachEnv.metadata["render_fps"] == 25  # the class default is untouched
 
 
 def test_bad_arguments():

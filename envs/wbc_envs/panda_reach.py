@@ -51,13 +51,16 @@ from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
 from wbc_envs.base import FloatArray, SafetyCounts, WbcMujocoEnv
+from wbc_envs.controller import ControllerParams, ReachController
 from wbc_envs.geometry import segment_segment_distance
 from wbc_envs.robots.panda import PANDA
+from wbc_envs.scene import PARKED_POSITION
 
 #: The box the target is drawn in and the commanded target is kept in (world, m).
 WORKSPACE_LOW = np.array([0.3, -0.3, 0.15])
 WORKSPACE_HIGH = np.array([0.6, 0.3, 0.6])
 MAX_OBSTACLES = 3
+TIMESTEP = 0.002
 STEP_SIZE = 0.03
 LOG_WEIGHT_RANGE = 2.0
 LOG_STIFFNESS_RANGE = 0.5
@@ -96,6 +99,7 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
             identical-``info`` property ``check_env`` tests); they are always in
             :attr:`wbc_timing`.
         backend: The QP back-end of the controller (``"active_set"`` or ``"clarabel"``).
+        controller_params: Tuning of the whole-body controller (``ControllerParams()``).
         render_mode, width, height, camera_id, camera_name, default_camera_config: As in
             gymnasium's MuJoCo environments.
     """
@@ -114,6 +118,7 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
         success_bonus: float = 1.0,
         timing_in_info: bool = False,
         backend: str = "active_set",
+        controller_params: ControllerParams | None = None,
         render_mode: str | None = None,
         width: int = 480,
         height: int = 480,
@@ -134,6 +139,7 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
             success_bonus=success_bonus,
             timing_in_info=timing_in_info,
             backend=backend,
+            controller_params=controller_params,
             render_mode=render_mode,
             width=width,
             height=height,
@@ -146,12 +152,15 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
         self.success_bonus = float(success_bonus)
         self.timing_in_info = bool(timing_in_info)
         observation_space = spaces.Box(-np.inf, np.inf, shape=(OBS_SIZE,), dtype=np.float64)
+        # gymnasium checks render_fps == 1 / dt: per instance, as frame_skip can change it
+        self.metadata = {**self.metadata, "render_fps": int(np.round(1.0 / (TIMESTEP * frame_skip)))}
         WbcMujocoEnv.__init__(
             self,
             PANDA,
             frame_skip,
             observation_space,
             n_obstacles=MAX_OBSTACLES,
+            timestep=TIMESTEP,
             reset_noise_scale=reset_noise_scale,
             render_mode=render_mode,
             width=width,
@@ -160,9 +169,8 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
             camera_name=camera_name,
             default_camera_config=DEFAULT_CAMERA_CONFIG if default_camera_config is None else default_camera_config,
         )
-        self.metadata = {**self.metadata, "render_fps": int(np.round(1.0 / self.dt))}
         model = self.model
-        self._hand_site = self._add_hand_marker()
+        self._hand_body = model.body(self.robot.end_effector).id
         self._target_mocap = model.body_mocapid[model.body("target").id]
         self._command_mocap = model.body_mocapid[model.body("command").id]
         self._obstacle_mocap = [model.body_mocapid[model.body(s.body).id] for s in self.obstacle_slots]
@@ -172,21 +180,20 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
 
         self.target = np.zeros(3)
         self.command = np.zeros(3)
-        # per slot: p0 (3), p1 (3), radius; present slots first
+        # the episode's obstacles as capsules (p0, p1, radius), world; p0 == p1 for a sphere
         self.obstacles: list[tuple[FloatArray, FloatArray, float]] = []
         self.hand_rotation_ref = np.eye(3)
         self.wbc_timing = np.zeros(frame_skip)
         self.last_safety = SafetyCounts()
-        self.controller = None
+        self.controller: ReachController | None = None
         if action_mode == "wbc":
-            from wbc_envs.controller import ReachController
-
             self.controller = ReachController(
                 self.wbc_model,
                 self.robot,
                 dt=float(model.opt.timestep),
                 n_obstacles=MAX_OBSTACLES,
                 backend=backend,
+                params=controller_params,
             )
             self.action_space = spaces.Box(-1.0, 1.0, shape=(6,), dtype=np.float32)
         else:
@@ -199,14 +206,10 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
         self.action_space = spaces.Box(-1.0, 1.0, shape=(7,), dtype=np.float32)
         return self.action_space
 
-    def _add_hand_marker(self) -> int:
-        """Id of the end-effector body (the hand position is its origin)."""
-        return self.model.body(self.robot.end_effector).id
-
     @property
     def hand_position(self) -> FloatArray:
         """World position of the hand (``panda_hand_tcp``), from the current kinematics."""
-        return self.data.xpos[self._hand_site].copy()
+        return self.data.xpos[self._hand_body].copy()
 
     def reset_model(self) -> FloatArray:
         """Draw the start posture, the target and the obstacles; returns the observation."""
@@ -226,7 +229,7 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
         else:
             raise RuntimeError("could not draw a collision-free start posture")
         start = self.hand_position
-        self.hand_rotation_ref = self.data.xmat[self._hand_site].reshape(3, 3).copy()
+        self.hand_rotation_ref = self.data.xmat[self._hand_body].reshape(3, 3).copy()
         capsules = self._world_capsules()
         for _ in range(1000):
             target = rng.uniform(WORKSPACE_LOW, WORKSPACE_HIGH)
@@ -304,13 +307,14 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
 
     def _park_obstacles(self) -> None:
         for m in self._obstacle_mocap:
-            self.data.mocap_pos[m] = (0.0, 0.0, -10.0)
+            self.data.mocap_pos[m] = PARKED_POSITION
 
     def _place_scene(self) -> None:
         """Move the mocap bodies and re-size the obstacle geoms to the episode's draw."""
         data, model = self.data, self.model
         data.mocap_pos[self._target_mocap] = self.target
-        data.mocap_pos[self._command_mocap] = self.command
+        # the commanded-target marker only means something in WBC mode
+        data.mocap_pos[self._command_mocap] = self.command if self.action_mode == "wbc" else PARKED_POSITION
         self._park_obstacles()
         for i, (p0, p1, radius) in enumerate(self.obstacles):
             m, g = self._obstacle_mocap[i], self._obstacle_geom[i]

@@ -2,15 +2,15 @@
 
 use pyo3::prelude::*;
 
-mod constraints_velocity;
 mod constraints_acceleration;
+mod constraints_velocity;
 mod convert;
 mod errors;
 mod model;
 mod qp;
 mod stack;
-mod tasks_velocity;
 mod tasks_acceleration;
+mod tasks_velocity;
 
 /// The compiled core of the `wbc` package.
 #[pymodule]

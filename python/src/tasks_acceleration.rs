@@ -7,14 +7,16 @@
 //! reference velocity and acceleration. Gains: `Kp = 100 s⁻²` and `Kd = 2 √Kp` (critically
 //! damped) by default; `Kd` keeps following `Kp` until it is set itself.
 
-use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{DVector, Vector3, Vector6};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 
 use wbc::tasks::acceleration::{computed_torque as torque_of, Cartesian, CoM, Gains, Postural};
 use wbc::tasks::{Task, TaskKernel};
 
-use crate::convert::{mat_to_py, py_to_mat, py_to_vec, vec_to_py};
+use crate::convert::{
+    check_finite, mat_to_py, pose_to_py, py_to_mat, py_to_pose, py_to_vec, vec_to_py, Pose,
+};
 use crate::errors::{to_py_err, WbcError};
 use crate::model::PyModel;
 use crate::stack::{variable_or_identity, PyAffineHelper, PyTask};
@@ -66,65 +68,8 @@ fn vector_or_zeros(obj: Option<&Bound<'_, PyAny>>, what: &str, n: usize) -> PyRe
             v.len()
         )));
     }
-    if let Some(i) = v.iter().position(|x| !x.is_finite()) {
-        return Err(WbcError::new_err(format!("{what}[{i}] is not finite ({})", v[i])));
-    }
+    check_finite(what, v.as_slice())?;
     Ok(v)
-}
-
-/// A pose from a `(position[3], rotation[3, 3])` tuple or a 4x4 homogeneous matrix, the
-/// rotation orthonormal with determinant +1 within 1e-6.
-fn pose_from_py(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Isometry3<f64>> {
-    let (p, r) = match obj.extract::<(Bound<'_, PyAny>, Bound<'_, PyAny>)>() {
-        Ok((p, r)) => (
-            vector_or_zeros(Some(&p), &format!("{what} position"), 3)?,
-            py_to_mat(&r, &format!("{what} rotation"))?,
-        ),
-        Err(_) => {
-            let h = py_to_mat(obj, what)?;
-            if h.shape() != (4, 4) {
-                return Err(WbcError::new_err(format!(
-                    "{what} must be a (position[3], rotation[3, 3]) tuple or a 4x4 matrix, got {}x{}",
-                    h.nrows(),
-                    h.ncols()
-                )));
-            }
-            let last = h.row(3).transpose() - DVector::from_column_slice(&[0.0, 0.0, 0.0, 1.0]);
-            if last.iter().any(|x| !(x.abs() <= 1e-9)) {
-                return Err(WbcError::new_err(format!(
-                    "{what}: the last row of a homogeneous matrix must be [0, 0, 0, 1]"
-                )));
-            }
-            (h.view((0, 3), (3, 1)).column(0).into_owned(), h.view((0, 0), (3, 3)).into_owned())
-        }
-    };
-    if r.shape() != (3, 3) {
-        return Err(WbcError::new_err(format!(
-            "{what} rotation must be 3x3, got {}x{}",
-            r.nrows(),
-            r.ncols()
-        )));
-    }
-    let r = Matrix3::from_iterator(r.iter().copied());
-    let orthogonality = (r.transpose() * r - Matrix3::identity()).amax();
-    if !(orthogonality <= 1e-6) || !(r.determinant() > 0.0) {
-        return Err(WbcError::new_err(format!(
-            "{what} rotation is not a rotation matrix (max |RᵀR − I| = {orthogonality:e})"
-        )));
-    }
-    let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
-    Ok(Isometry3::from_parts(Translation3::new(p[0], p[1], p[2]), rotation))
-}
-
-/// A pose as `(position[3], rotation[3, 3])`.
-type Pose<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
-
-fn pose_to_py<'py>(py: Python<'py>, pose: &Isometry3<f64>) -> Pose<'py> {
-    let r = pose.rotation.to_rotation_matrix();
-    (
-        PyArray1::from_slice(py, pose.translation.vector.as_slice()),
-        mat_to_py(py, &DMatrix::from_iterator(3, 3, r.matrix().iter().copied())),
-    )
 }
 
 /// Set `Kp` from a scalar, a diagonal (1-D) or a full matrix (2-D).
@@ -241,10 +186,12 @@ impl PyCartesian {
             Cartesian::new(&m.model, &m.data, distal_link, base_link).map_err(to_py_err)?
         };
         let base = new_task(model, name, kernel, variable)?;
-        Ok(PyAccelerationTask::init(base, GainsOf::Cartesian).add_subclass(Self {
-            distal: distal_link.into(),
-            base: base_link.into(),
-        }))
+        Ok(
+            PyAccelerationTask::init(base, GainsOf::Cartesian).add_subclass(Self {
+                distal: distal_link.into(),
+                base: base_link.into(),
+            }),
+        )
     }
 
     /// Set the reference pose and optionally the reference twist `[v; ω]` and acceleration
@@ -256,11 +203,16 @@ impl PyCartesian {
         twist: Option<&Bound<'_, PyAny>>,
         acceleration: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        let pose = pose_from_py(pose, "Cartesian reference")?;
+        let pose = py_to_pose(pose, "Cartesian reference")?;
         let twist = vector_or_zeros(twist, "Cartesian reference twist", 6)?;
         let acc = vector_or_zeros(acceleration, "Cartesian reference acceleration", 6)?;
-        let (twist, acc) = (Vector6::from_column_slice(twist.as_slice()), Vector6::from_column_slice(acc.as_slice()));
-        try_with_kernel(slf.as_super().as_super(), |k: &mut Cartesian| k.set_reference(&pose, &twist, &acc))
+        let (twist, acc) = (
+            Vector6::from_column_slice(twist.as_slice()),
+            Vector6::from_column_slice(acc.as_slice()),
+        );
+        try_with_kernel(slf.as_super().as_super(), |k: &mut Cartesian| {
+            k.set_reference(&pose, &twist, &acc)
+        })
     }
 
     /// Move only the reference position (3, base-link axes), keeping its orientation, with
@@ -276,22 +228,36 @@ impl PyCartesian {
 
     /// The reference pose `(position[3], rotation[3, 3])`.
     fn get_reference<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Pose<'py>> {
-        with_kernel(slf.as_super().as_super(), |k: &mut Cartesian| pose_to_py(py, k.reference()))
+        with_kernel(slf.as_super().as_super(), |k: &mut Cartesian| {
+            pose_to_py(py, k.reference())
+        })
     }
 
     /// The pose of the distal link in the base link at the last update.
     fn get_actual_pose<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Pose<'py>> {
-        with_kernel(slf.as_super().as_super(), |k: &mut Cartesian| pose_to_py(py, k.actual_pose()))
+        with_kernel(slf.as_super().as_super(), |k: &mut Cartesian| {
+            pose_to_py(py, k.actual_pose())
+        })
     }
 
     /// The twist `[v; ω]` (6) of the distal link relative to the base at the last update.
-    fn get_actual_twist<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super().as_super(), |k: &mut Cartesian| PyArray1::from_slice(py, k.actual_twist().as_slice()))
+    fn get_actual_twist<'py>(
+        slf: PyRef<'_, Self>,
+        py: Python<'py>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super().as_super(), |k: &mut Cartesian| {
+            PyArray1::from_slice(py, k.actual_twist().as_slice())
+        })
     }
 
     /// `[p_ref − p; orientation error]` (6) at the last update.
-    fn get_error<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super().as_super(), |k: &mut Cartesian| PyArray1::from_slice(py, k.error().as_slice()))
+    fn get_error<'py>(
+        slf: PyRef<'_, Self>,
+        py: Python<'py>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super().as_super(), |k: &mut Cartesian| {
+            PyArray1::from_slice(py, k.error().as_slice())
+        })
     }
 
     /// The distal link's name.
@@ -325,7 +291,10 @@ impl PyPostural {
     ) -> PyResult<PyClassInitializer<Self>> {
         let (kernel, joints) = {
             let m = model.borrow();
-            (Postural::new(&m.model, &m.data).map_err(to_py_err)?, m.model.joint_names().len())
+            (
+                Postural::new(&m.model, &m.data).map_err(to_py_err)?,
+                m.model.joint_names().len(),
+            )
         };
         let base = new_task(model, name, kernel, variable)?;
         Ok(PyAccelerationTask::init(base, GainsOf::Postural).add_subclass(Self { joints }))
@@ -349,13 +318,23 @@ impl PyPostural {
     }
 
     /// The reference joint positions.
-    fn get_reference<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super().as_super(), |k: &mut Postural| vec_to_py(py, k.reference()))
+    fn get_reference<'py>(
+        slf: PyRef<'_, Self>,
+        py: Python<'py>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super().as_super(), |k: &mut Postural| {
+            vec_to_py(py, k.reference())
+        })
     }
 
     /// `q_ref − q` on the movable joints at the last update.
-    fn get_error<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super().as_super(), |k: &mut Postural| vec_to_py(py, k.error()))
+    fn get_error<'py>(
+        slf: PyRef<'_, Self>,
+        py: Python<'py>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super().as_super(), |k: &mut Postural| {
+            vec_to_py(py, k.error())
+        })
     }
 }
 
@@ -392,18 +371,34 @@ impl PyCoM {
         let as3 = |v: DVector<f64>| Vector3::new(v[0], v[1], v[2]);
         let p = as3(vector_or_zeros(Some(position), "CoM reference", 3)?);
         let v = as3(vector_or_zeros(velocity, "CoM reference velocity", 3)?);
-        let a = as3(vector_or_zeros(acceleration, "CoM reference acceleration", 3)?);
-        try_with_kernel(slf.as_super().as_super(), |k: &mut CoM| k.set_reference(&p, &v, &a))
+        let a = as3(vector_or_zeros(
+            acceleration,
+            "CoM reference acceleration",
+            3,
+        )?);
+        try_with_kernel(slf.as_super().as_super(), |k: &mut CoM| {
+            k.set_reference(&p, &v, &a)
+        })
     }
 
     /// The reference position.
-    fn get_reference<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super().as_super(), |k: &mut CoM| PyArray1::from_slice(py, k.reference().as_slice()))
+    fn get_reference<'py>(
+        slf: PyRef<'_, Self>,
+        py: Python<'py>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super().as_super(), |k: &mut CoM| {
+            PyArray1::from_slice(py, k.reference().as_slice())
+        })
     }
 
     /// `c_ref − c` (3) at the last update.
-    fn get_error<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super().as_super(), |k: &mut CoM| PyArray1::from_slice(py, k.error().as_slice()))
+    fn get_error<'py>(
+        slf: PyRef<'_, Self>,
+        py: Python<'py>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super().as_super(), |k: &mut CoM| {
+            PyArray1::from_slice(py, k.error().as_slice())
+        })
     }
 }
 
@@ -417,9 +412,7 @@ fn computed_torque<'py>(
     qddot: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let qddot = py_to_vec(qddot, "qddot")?;
-    if let Some(i) = qddot.iter().position(|x| !x.is_finite()) {
-        return Err(WbcError::new_err(format!("qddot[{i}] is not finite ({})", qddot[i])));
-    }
+    check_finite("qddot", qddot.as_slice())?;
     let mut guard = model.borrow_mut();
     let PyModel { model, data } = &mut *guard;
     let tau = torque_of(model, data, qddot.as_slice()).map_err(to_py_err)?;

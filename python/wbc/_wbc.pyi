@@ -320,3 +320,10 @@ class eHQP:
 tasks_velocity: ModuleType
 #: The compiled velocity-level constraints (re-exported and typed by ``wbc.constraints.velocity``).
 constraints_velocity: ModuleType
+#: The compiled acceleration-level tasks (re-exported and typed by ``wbc.tasks.acceleration``).
+tasks_acceleration: ModuleType
+#: The compiled acceleration-level constraints (typed by ``wbc.constraints.acceleration``).
+constraints_acceleration: ModuleType
+
+def computed_torque(model: Model, qddot: _ArrayLike) -> _Vector:
+    """Joint torques (movable joints) realising ``qddot``: the joint rows of ``M qddot + h``."""
