@@ -44,23 +44,7 @@ def test_tracks_the_circle_within_limits() -> None:
     assert np.all(np.isfinite(s.errors_m))
 
 
-@pytest.mark.parametrize(
-    "backend",
-    [
-        pytest.param(
-            "active_set",
-            marks=pytest.mark.xfail(
-                strict=True,
-                raises=wbc.SolverError,
-                reason="known back-end bug: with the joints pressed on their limits and the "
-                "Cartesian task out of reach, active_set stops with NumericalFailure (level 0, "
-                "semidefinite H = 2 AᵀA + 2 eps I) or Infeasible (level 1, degenerate vertex) "
-                "where Clarabel solves the same QPs",
-            ),
-        ),
-        "clarabel",
-    ],
-)
+@pytest.mark.parametrize("backend", ["active_set", "clarabel"])
 def test_joint_limits_hold_when_they_bind(backend: str) -> None:
     """Limits narrowed to q0 ± 0.15 rad bind on the circle: they hold at every step."""
     ik = load_example()

@@ -6,7 +6,6 @@ They run on the toy env of ``test_training_env`` (a second of env time per run) 
 
 from __future__ import annotations
 
-import importlib.util
 import json
 from pathlib import Path
 
@@ -98,10 +97,6 @@ def test_same_seed_same_first_evaluation(tmp_path: Path) -> None:
     np.testing.assert_array_equal(firsts[0], firsts[1])
 
 
-HAVE_REAL_ENV = importlib.util.find_spec("wbc_envs") is not None
-
-
-@pytest.mark.skipif(not HAVE_REAL_ENV, reason="wbc_envs is not installed")
 @pytest.mark.parametrize("algo", ALGOS)
 @pytest.mark.parametrize("mode", MODES)
 def test_panda_reach_smoke(tmp_path: Path, algo: str, mode: str) -> None:
@@ -110,10 +105,6 @@ def test_panda_reach_smoke(tmp_path: Path, algo: str, mode: str) -> None:
     import wbc_envs
 
     gym.register_envs(wbc_envs)
-    try:
-        gym.make("wbc/PandaReach-v0", action_mode=mode).close()
-    except (NotImplementedError, ImportError, ModuleNotFoundError) as err:  # WBC mode not there yet
-        pytest.skip(f"wbc/PandaReach-v0 action_mode={mode} is not available: {err}")
     run = tmp_path / "run"
     cfg = tiny_config(tmp_path, algo, eval_freq=150, n_eval_episodes=1, checkpoint_freq=150)
     train(
