@@ -6,9 +6,13 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: test venv build rust-test py-test lint bench clean demo
+.PHONY: test venv build rust-test py-test lint bench clean demo system-deps
 
-test: rust-test py-test
+test: system-deps rust-test py-test
+
+# Debian libraries for headless rendering (apt-get as root when missing).
+system-deps:
+	bash scripts/system-deps.sh
 
 $(STAMP): requirements.txt
 	$(PYTHON) -m venv $(VENV)
@@ -50,7 +54,7 @@ bench: build
 DEMO_OUT ?= runs/demo
 DEMO_STEPS ?=
 DEMO_EPISODES ?= 50
-demo: build
+demo: system-deps build
 	$(PY) -m training.train $(if $(wildcard $(DEMO_OUT)/config.yaml),--resume,--env wbc/PandaReach-v0 --algo sac) \
 		--out $(DEMO_OUT) $(if $(DEMO_STEPS),--steps $(DEMO_STEPS))
 	$(PY) -m training.evaluate $(DEMO_OUT) --episodes $(DEMO_EPISODES)
