@@ -16,7 +16,7 @@
 
 use std::ops::{Add, Div, Rem};
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 
 use crate::constraints::ConstraintRef;
 use crate::error::WbcError;
@@ -391,9 +391,4 @@ impl Div<&TaskRef> for Result<AutoStack, WbcError> {
     fn div(self, rhs: &TaskRef) -> Self::Output {
         self?.hard(AutoStack::new(rhs.clone()))
     }
-}
-
-/// `b − A x` of a task output at `x` (used by solvers and tests).
-pub fn residual(out: &TaskOutput, x: &DVector<f64>) -> DVector<f64> {
-    &out.b - &out.a * x
 }
