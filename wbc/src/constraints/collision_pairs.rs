@@ -6,7 +6,8 @@
 //! ([`velocity::CollisionAvoidance`](crate::constraints::velocity::CollisionAvoidance)) and the
 //! acceleration one
 //! ([`acceleration::CollisionAvoidance`](crate::constraints::acceleration::CollisionAvoidance))
-//! differ only in the damper they write on these rows.
+//! differ only in the damper they write on these rows
+//! ([`DampedCollisionAvoidance`](crate::constraints::collision_avoidance::DampedCollisionAvoidance)).
 
 use nalgebra::{DMatrix, Isometry3, Point3, Vector3};
 

@@ -7,6 +7,7 @@
 //! [`ConstraintRef`] handles share constraints; `C_a << C_b` aggregates them.
 
 pub mod acceleration;
+pub mod collision_avoidance;
 pub mod collision_pairs;
 pub mod generic;
 pub mod velocity;

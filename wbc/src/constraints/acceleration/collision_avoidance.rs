@@ -1,13 +1,11 @@
 //! Collision avoidance at acceleration level: the pairs of the velocity constraint kept apart
 //! by a second-order damper on their distances.
 
-use std::any::Any;
+use nalgebra::DMatrix;
 
-use nalgebra::Isometry3;
-
-use crate::constraints::collision_pairs::{CollisionPairs, Obstacle};
-use crate::constraints::velocity::distance::{Capsule, Closest};
-use crate::constraints::{ConstraintKernel, ConstraintRows};
+use crate::constraints::collision_avoidance::{DampedCollisionAvoidance, Damper};
+use crate::constraints::collision_pairs::CollisionPairs;
+use crate::constraints::velocity::distance::Closest;
 use crate::error::WbcError;
 use crate::model::{Data, Model};
 
@@ -85,128 +83,30 @@ impl AccelerationDamper {
 /// as points fixed in their links, along a fixed normal. Neglected: the rotation of the
 /// normal, `ṅᵀ (ṗ_a − ṗ_b)` — for pairs without sliding closest points (spheres) it is
 /// `‖(I − n̂n̂ᵀ)(ṗ_a − ṗ_b)‖² / ‖p_a − p_b‖ ≥ 0`, so neglecting it is conservative — and the
-/// sliding of the closest points along the capsules. Obstacles are static. A pair at
-/// `d ≥ d_i` has an inactive row (zero, `−inf`), so the row count never changes.
-pub struct CollisionAvoidance {
-    params: AccelerationDamper,
-    pairs: CollisionPairs,
-}
+/// sliding of the closest points along the capsules. Obstacles are static. The construction is
+/// that of [`DampedCollisionAvoidance`].
+pub type CollisionAvoidance = DampedCollisionAvoidance<AccelerationDamper>;
 
-impl CollisionAvoidance {
-    /// An empty set of pairs with damper `params`.
-    pub fn new(model: &Model, params: AccelerationDamper) -> Result<Self, WbcError> {
-        params.check()?;
-        Ok(Self {
-            params,
-            pairs: CollisionPairs::new(model),
-        })
+impl Damper for AccelerationDamper {
+    fn validate(&self) -> Result<(), WbcError> {
+        self.check()
     }
 
-    /// Attach the capsule `capsule` (its points in the axes of `frame`) to `frame` under the
-    /// name `name`.
-    pub fn add_link_capsule(
-        &mut self,
+    fn influence_distance(&self) -> f64 {
+        self.influence_distance
+    }
+
+    fn lower_bound(
+        &self,
+        pairs: &CollisionPairs,
         model: &Model,
-        name: &str,
-        frame: &str,
-        capsule: Capsule,
-    ) -> Result<(), WbcError> {
-        self.pairs.add_link_capsule(model, name, frame, capsule)
-    }
-
-    /// Add an environment object named `name`.
-    pub fn add_obstacle(&mut self, name: &str, obstacle: Obstacle) -> Result<(), WbcError> {
-        self.pairs.add_obstacle(name, obstacle)
-    }
-
-    /// Constrain the link capsule `a` against `b` (a link capsule or an obstacle).
-    pub fn add_pair(&mut self, a: &str, b: &str) -> Result<(), WbcError> {
-        self.pairs.add_pair(a, b)
-    }
-
-    /// Replace the obstacle `name` (shape and pose).
-    pub fn set_obstacle(&mut self, name: &str, obstacle: Obstacle) -> Result<(), WbcError> {
-        self.pairs.set_obstacle(name, obstacle)
-    }
-
-    /// Move the obstacle `name` to `pose` (world).
-    pub fn set_obstacle_pose(&mut self, name: &str, pose: &Isometry3<f64>) -> Result<(), WbcError> {
-        self.pairs.set_obstacle_pose(name, pose)
-    }
-
-    /// The obstacle `name`.
-    pub fn obstacle(&self, name: &str) -> Result<&Obstacle, WbcError> {
-        self.pairs.obstacle(name)
-    }
-
-    /// Replace the damper parameters.
-    pub fn set_parameters(&mut self, params: AccelerationDamper) -> Result<(), WbcError> {
-        params.check()?;
-        self.params = params;
-        Ok(())
-    }
-
-    /// The damper parameters.
-    pub fn parameters(&self) -> &AccelerationDamper {
-        &self.params
-    }
-
-    /// The pairs `(a, b)` by name, in row order.
-    pub fn pairs(&self) -> Vec<(String, String)> {
-        self.pairs.pairs()
-    }
-
-    /// The signed distance of every pair at the last update (`inf` before the first).
-    pub fn distances(&self) -> &[f64] {
-        self.pairs.distances()
-    }
-
-    /// Closest points of pair `pair` (row index) at the state of `data`.
-    pub fn closest_points(&self, data: &Data, pair: usize) -> Result<Closest, WbcError> {
-        self.pairs.closest_points(data, pair)
-    }
-}
-
-impl ConstraintKernel for CollisionAvoidance {
-    fn kind(&self) -> &'static str {
-        "CollisionAvoidance"
-    }
-
-    fn rows(&self) -> usize {
-        self.pairs.len()
-    }
-
-    fn variable_size(&self) -> usize {
-        self.pairs.nv()
-    }
-
-    fn compute(
-        &mut self,
-        model: &Model,
-        data: &mut Data,
-        rows: ConstraintRows<'_>,
-    ) -> Result<(), WbcError> {
-        self.pairs.check_rows(rows.l.len())?;
-        rows.c.fill(0.0);
-        rows.u.fill(f64::INFINITY);
-        for i in 0..self.pairs.len() {
-            let closest = self.pairs.update_distance(data, i);
-            if closest.distance >= self.params.influence_distance {
-                rows.l[i] = f64::NEG_INFINITY;
-                continue;
-            }
-            self.pairs
-                .write_rate_row(model, data, i, &closest, rows.c, i);
-            let d_dot: f64 = (0..self.pairs.nv())
-                .map(|j| rows.c[(i, j)] * data.v()[j])
-                .sum();
-            let drift = self.pairs.normal_drift(model, data, i, &closest);
-            rows.l[i] = self.params.min_acceleration(closest.distance, d_dot) - drift;
-        }
-        Ok(())
-    }
-
-    fn as_any_mut(&mut self) -> &mut dyn Any {
-        self
+        data: &Data,
+        pair: usize,
+        closest: &Closest,
+        c: &DMatrix<f64>,
+    ) -> f64 {
+        let d_dot: f64 = (0..pairs.nv()).map(|j| c[(pair, j)] * data.v()[j]).sum();
+        let drift = pairs.normal_drift(model, data, pair, closest);
+        self.min_acceleration(closest.distance, d_dot) - drift
     }
 }
