@@ -5,6 +5,7 @@ The WBC-mode safety and reaching tests are in ``test_env_panda_reach_safety.py``
 
 from __future__ import annotations
 
+import os
 import pickle
 import subprocess
 import sys
@@ -60,14 +61,21 @@ def test_time_limit_truncates_after_100_steps():
     env.close()
 
 
-def run_python(code: str) -> str:
-    """Run ``code`` in a fresh interpreter and return its output.
+def run_python(code: str, launcher: tuple[str, ...] = (), env: dict[str, str] | None = None) -> str:
+    """Run ``code`` in a fresh interpreter (started through ``launcher``, with the environment
+    variables ``env`` added) and return its output.
 
     The rendering tests run there: once Mesa (EGL or OSMesa) is loaded into a process,
     importing triton (torch's compiler, which the training tests load) segfaults in it, as
     both bring their own LLVM. A subprocess keeps Mesa out of the pytest process.
     """
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
+    out = subprocess.run(
+        [*launcher, sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        env={**os.environ, **(env or {})},
+    )
     assert out.returncode == 0, out.stderr
     return out.stdout
 
@@ -100,6 +108,23 @@ def test_other_offscreen_render_modes(render_mode):
         "env.close()\n"
     )
     assert run_python(code).split() == ["tuple" if render_mode == "rgbd_tuple" else "ndarray"]
+
+
+def test_human_rendering_opens_a_window():
+    """``render_mode="human"`` on a virtual X display (Xvfb, installed by scripts/system-deps.sh):
+    GLFW opens MuJoCo's window viewer and the episode renders into it at every step."""
+    code = (
+        "import gymnasium, wbc_envs\n"
+        "env = gymnasium.make('wbc/PandaReach-v0', render_mode='human', width=320, height=240)\n"
+        "env.reset(seed=0)\n"
+        "outs = [env.step(env.action_space.sample()) and env.render() for _ in range(5)]\n"
+        "viewer = env.unwrapped.mujoco_renderer.viewer\n"
+        "print(type(viewer).__name__, all(o is None for o in outs))\n"
+        "env.close()\n"
+    )
+    launcher = ("xvfb-run", "--auto-servernum", "--server-args=-screen 0 640x480x24")
+    out = run_python(code, launcher=launcher, env={"MUJOCO_GL": "glfw"})
+    assert out.split() == ["WindowViewer", "True"]
 
 
 def test_check_env_without_rendering():
