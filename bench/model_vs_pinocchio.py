@@ -85,12 +85,79 @@ def per_call(fn: Callable[[int], object], calls: int) -> float:
     return (time.perf_counter_ns() - start) / calls / 1000.0
 
 
-def side_by_side(ours: Callable[[int], object], theirs: Callable[[int], object], calls: int, rounds: int) -> tuple[float, float]:
+def side_by_side(
+    ours: Callable[[int], object], theirs: Callable[[int], object], calls: int, rounds: int
+) -> tuple[float, float]:
     a, b = [], []
     for _ in range(rounds):
         a.append(per_call(ours, calls))
         b.append(per_call(theirs, calls))
     return min(a), min(b)
+
+
+def case_rows(
+    name: str, floating: bool, locked: dict, frame: str, rng: np.random.Generator, calls: int, rounds: int
+) -> list[tuple[str, str, str, float, float]]:
+    """The timed pairs of one robot: (robot, wbc call, Pinocchio call, wbc µs, Pinocchio µs)."""
+    rows = []
+    ours = wbc.Model.from_urdf(robots.urdf_path(name), floating_base=floating, locked_joints=locked)
+    pm = pinocchio_model(name, floating, locked)
+    pd = pm.createData()
+    assert pm.nv == ours.nv, (pm.nv, ours.nv)
+    fid = pm.getFrameId(frame)
+    ss = states(ours, 64, rng)
+    qs = [s[0] for s in ss]
+    vs = [s[1] for s in ss]
+    pqs = [to_pinocchio(q, floating) for q in qs]
+    k = len(ss) - 1
+    world = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+    def crba(i: int) -> None:
+        ours.set_state(qs[i & k], vs[i & k])
+        ours.mass_matrix()
+
+    def bias(i: int) -> None:
+        ours.set_state(qs[i & k], vs[i & k])
+        ours.bias_forces()
+
+    def state_and_jacobian(i: int) -> None:
+        ours.set_state(qs[i & k], vs[i & k])
+        ours.frame_jacobian(frame)
+
+    def pin_joint_jacobians_and_frame(i: int) -> None:
+        pin.computeJointJacobians(pm, pd, pqs[i & k])
+        pin.getFrameJacobian(pm, pd, fid, world)
+
+    pairs = [
+        ("set_state + mass_matrix", crba, "crba", lambda i: pin.crba(pm, pd, pqs[i & k])),
+        (
+            "set_state + bias_forces",
+            bias,
+            "nonLinearEffects",
+            lambda i: pin.nonLinearEffects(pm, pd, pqs[i & k], vs[i & k]),
+        ),
+        (
+            "frame_jacobian (state set)",
+            lambda i: ours.frame_jacobian(frame),
+            "computeFrameJacobian",
+            lambda i: pin.computeFrameJacobian(pm, pd, pqs[i & k], fid, world),
+        ),
+        (
+            "set_state + frame_jacobian",
+            state_and_jacobian,
+            "computeFrameJacobian",
+            lambda i: pin.computeFrameJacobian(pm, pd, pqs[i & k], fid, world),
+        ),
+        (
+            "set_state + frame_jacobian",
+            state_and_jacobian,
+            "computeJointJacobians + getFrameJacobian",
+            pin_joint_jacobians_and_frame,
+        ),
+    ]
+    for label, fn, pin_label, pin_fn in pairs:
+        t_ours, t_pin = side_by_side(fn, pin_fn, calls, rounds)
+        rows.append((f"{name} (nv={ours.nv})", label, pin_label, t_ours, t_pin))
 
 
 def main() -> None:
@@ -101,44 +168,7 @@ def main() -> None:
     rng = np.random.default_rng(0)
     rows = []
     for name, floating, locked, frame in CASES:
-        ours = wbc.Model.from_urdf(robots.urdf_path(name), floating_base=floating, locked_joints=locked)
-        pm = pinocchio_model(name, floating, locked)
-        pd = pm.createData()
-        assert pm.nv == ours.nv, (pm.nv, ours.nv)
-        fid = pm.getFrameId(frame)
-        ss = states(ours, 64, rng)
-        qs = [s[0] for s in ss]
-        vs = [s[1] for s in ss]
-        pqs = [to_pinocchio(q, floating) for q in qs]
-        k = len(ss) - 1
-        world = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-
-        def crba(i: int) -> None:
-            ours.set_state(qs[i & k], vs[i & k])
-            ours.mass_matrix()
-
-        def bias(i: int) -> None:
-            ours.set_state(qs[i & k], vs[i & k])
-            ours.bias_forces()
-
-        def state_and_jacobian(i: int) -> None:
-            ours.set_state(qs[i & k], vs[i & k])
-            ours.frame_jacobian(frame)
-
-        def pin_joint_jacobians_and_frame(i: int) -> None:
-            pin.computeJointJacobians(pm, pd, pqs[i & k])
-            pin.getFrameJacobian(pm, pd, fid, world)
-
-        pairs = [
-            ("set_state + mass_matrix", crba, "crba", lambda i: pin.crba(pm, pd, pqs[i & k])),
-            ("set_state + bias_forces", bias, "nonLinearEffects", lambda i: pin.nonLinearEffects(pm, pd, pqs[i & k], vs[i & k])),
-            ("frame_jacobian (state set)", lambda i: ours.frame_jacobian(frame), "computeFrameJacobian", lambda i: pin.computeFrameJacobian(pm, pd, pqs[i & k], fid, world)),
-            ("set_state + frame_jacobian", state_and_jacobian, "computeFrameJacobian", lambda i: pin.computeFrameJacobian(pm, pd, pqs[i & k], fid, world)),
-            ("set_state + frame_jacobian", state_and_jacobian, "computeJointJacobians + getFrameJacobian", pin_joint_jacobians_and_frame),
-        ]
-        for label, fn, pin_label, pin_fn in pairs:
-            t_ours, t_pin = side_by_side(fn, pin_fn, args.calls, args.rounds)
-            rows.append((f"{name} (nv={ours.nv})", label, pin_label, t_ours, t_pin))
+        rows += case_rows(name, floating, locked, frame, rng, args.calls, args.rounds)
     print(f"| robot | wbc | Pinocchio {pin.__version__} | wbc µs | Pinocchio µs | ratio |")
     print("|---|---|---|---:|---:|---:|")
     for robot, label, pin_label, t_ours, t_pin in rows:

@@ -8,6 +8,7 @@ QUADCMPC); the per-problem time is the median, the family time the median over i
 Success: status optimal and primal residual <= 1e-7 (for wbc also the dual residual).
 Requires `pip install daqp` (optional benchmark dependency).
 """
+
 import glob
 import os
 import sys
@@ -21,6 +22,7 @@ DATA = os.path.join(SHARED, "bench", "mpc_qpbenchmark")
 sys.path.insert(0, DATA)
 
 import run_reference as ref  # noqa: E402
+
 import wbc  # noqa: E402
 
 
@@ -67,7 +69,8 @@ def main():
         td = np.median([r[2] for r in rows]) * 1e6
         okw = sum(r[1] for r in rows)
         okd = sum(r[3] for r in rows)
-        print(f"{f:9s} {len(rows):5d} {tw:10.1f} {td:10.1f} {tw / td:7.2f} {okw:4d}/{len(rows):<2d} {okd:5d}/{len(rows):<2d}")
+        n = len(rows)
+        print(f"{f:9s} {n:5d} {tw:10.1f} {td:10.1f} {tw / td:7.2f} {okw:4d}/{n:<2d} {okd:5d}/{n:<2d}")
 
 
 if __name__ == "__main__":

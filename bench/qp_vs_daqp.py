@@ -14,6 +14,7 @@ active set. The last columns give each solver's ratio to it.
 
 Requires `pip install daqp scipy` (optional benchmark dependencies).
 """
+
 import os
 import sys
 import time
@@ -25,6 +26,7 @@ SHARED = os.environ.get("WBC_SHARED", os.path.join(HERE, "..", "..", "shared"))
 sys.path.insert(0, os.path.join(SHARED, "bench"))
 
 import qp_family  # noqa: E402
+
 import wbc  # noqa: E402
 
 
@@ -87,10 +89,10 @@ def main():
         tw, xw, stats = time_wbc(probs)
         td, xd = qp_family._time_daqp(probs)
         assert all(s == "optimal" for s, _, _ in stats)
-        dx = max(np.abs(a - b).max() for a, b in zip(xw, xd))
+        dx = max(np.abs(a - b).max() for a, b in zip(xw, xd, strict=True))
         mw, md = np.median(tw) * 1e6, np.median(td) * 1e6
         step = max(1, T // 25)
-        picked = list(zip(probs, stats))[::step]
+        picked = list(zip(probs, stats, strict=True))[::step]
         mats = [kkt_matrix(p[0], as_wbc(p)[2], y, z) for p, (_, y, z) in picked]
         kkt = kkt_factor_time(mats) * 1e6
         print(f"{n:4d} {mw:9.1f} {md:9.1f} {mw / md:7.2f} {kkt:8.1f} {mw / kkt:8.1f} {md / kkt:9.1f} {dx:9.1e}")

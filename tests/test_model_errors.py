@@ -64,7 +64,11 @@ def test_joint_types() -> None:
     [
         ("0", 'ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"', "joint `j` moves only massless links"),
         ("-2", 'ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"', "mass -2 is negative"),
-        ("1", 'ixx="0.1" ixy="0" ixz="0" iyy="-0.1" iyz="0" izz="0.1"', "the inertia tensor is neither positive definite nor zero"),
+        (
+            "1",
+            'ixx="0.1" ixy="0" ixz="0" iyy="-0.1" iyz="0" izz="0.1"',
+            "the inertia tensor is neither positive definite nor zero",
+        ),
     ],
 )
 def test_bad_inertia(mass: str, inertia: str, message: str) -> None:

@@ -42,7 +42,7 @@ def build_pair(name: str, armature: bool = False) -> tuple[wbc.Model, mujoco.MjM
     if armature:
         values = np.linspace(0.01, 0.2, len(model.joint_names))
         model.set_armature(values)
-        by_name = dict(zip(model.joint_names, values))
+        by_name = dict(zip(model.joint_names, values, strict=True))
         for joint in spec.joints:
             joint.armature = by_name.get(joint.name, 0.0)
     return model, spec.compile()
@@ -163,8 +163,10 @@ def test_compiler_options_keep_the_urdf_inertias() -> None:
     """A massless link with a collision geometry: MuJoCo's default would give it the inertia of
     its geometry (inertiafromgeom="auto"); MUJOCO_COMPILER keeps it massless, as wbc does."""
     urdf = """<robot name="r">
-      <link name="base"><inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
-      <link name="arm"><inertial><mass value="2"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.2" iyz="0" izz="0.3"/></inertial></link>
+      <link name="base"><inertial><mass value="1"/>
+        <inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
+      <link name="arm"><inertial><mass value="2"/>
+        <inertia ixx="0.1" ixy="0" ixz="0" iyy="0.2" iyz="0" izz="0.3"/></inertial></link>
       <link name="sensor"><collision><geometry><box size="0.1 0.1 0.1"/></geometry></collision></link>
       <joint name="j" type="revolute"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/>
         <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>

@@ -34,7 +34,7 @@ def test_backends_agree_and_warm_start():
     H = J.T @ J + 0.1 * np.eye(n)
     A = rng.standard_normal((m, n))
     qa, qc = wbc.QP(n, m), wbc.QP(n, m, "clarabel")
-    for t in range(5):
+    for _ in range(5):
         g = rng.standard_normal(n) * 3
         l, u = -np.ones(m), np.ones(m)
         xa = qa.solve(H, g, A, l, u, -np.ones(n), np.ones(n))

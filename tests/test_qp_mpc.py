@@ -55,8 +55,7 @@ def residuals(P, q, C, lo, hi, lb, ub, x, y, z):
 
 def test_data_present():
     assert FILES, (
-        f"mpc_qpbenchmark data not found in {DATA}: set WBC_SHARED to the folder that holds "
-        "bench/mpc_qpbenchmark/*.npz"
+        f"mpc_qpbenchmark data not found in {DATA}: set WBC_SHARED to the folder that holds bench/mpc_qpbenchmark/*.npz"
     )
     assert len(FILES) == 62
 

@@ -70,7 +70,9 @@ def test_ihqp_reports_infeasible_levels() -> None:
     n = 2
     t = GenericTask("t", np.eye(n), np.zeros(n))
     row = np.ones((1, n))
-    stack = (t / GenericTask("u", np.eye(n), np.zeros(n))) << GenericConstraint("c1", row, [1.0], [2.0]) << GenericConstraint("c2", row, [-2.0], [-1.0])
+    c1 = GenericConstraint("c1", row, [1.0], [2.0])
+    c2 = GenericConstraint("c2", row, [-2.0], [-1.0])
+    stack = (t / GenericTask("u", np.eye(n), np.zeros(n))) << c1 << c2
     solver = wbc.iHQP(stack)
     with pytest.raises(wbc.SolverError, match="level 0"):
         solver.solve()
@@ -104,7 +106,7 @@ def test_optvar_and_affine_helpers() -> None:
 
 
 def test_bad_input_names_the_problem() -> None:
-    with pytest.raises(wbc.WbcError, match="b.*not finite"):
+    with pytest.raises(wbc.WbcError, match=r"b.*not finite"):
         GenericTask("t", np.eye(2), [np.nan, 0.0])
     with pytest.raises(wbc.WbcError, match="lower bound 1 > upper bound 0"):
         Bounds("b", [1.0], [0.0])

@@ -8,10 +8,10 @@ from collections.abc import Callable
 import numpy as np
 import numpy.typing as npt
 import pytest
-from wbc.constraints import velocity as cv
-from wbc.tasks import velocity as tv
 
 import wbc
+from wbc.constraints import velocity as cv
+from wbc.tasks import velocity as tv
 
 Array = npt.NDArray[np.float64]
 EE = "panda_hand_tcp"
@@ -73,9 +73,7 @@ def test_every_class_is_exported_with_a_clean_name(model: wbc.Model) -> None:
         assert isinstance(t, wbc.Task)
         assert cls.__module__ == "wbc.tasks.velocity"
         assert getattr(tv, cls.__name__) is cls
-        assert repr(t).startswith(
-            f"<wbc.tasks.velocity.{cls.__name__} '{t.name}' rows="
-        )
+        assert repr(t).startswith(f"<wbc.tasks.velocity.{cls.__name__} '{t.name}' rows=")
         assert t.get_A().shape == (len(t.get_b()), 7)
         assert cls.__doc__ and cls.set_lambda.__doc__
     constraints = [
@@ -248,9 +246,7 @@ def test_gaze_a_vs_finite_differences_of_its_error(model: wbc.Model) -> None:
 
 def test_angular_momentum_rows_are_the_centroidal_matrix(model: wbc.Model) -> None:
     t = tv.AngularMomentum(model)
-    np.testing.assert_allclose(
-        t.get_A(), model.centroidal_momentum_matrix()[3:], atol=1e-14
-    )
+    np.testing.assert_allclose(t.get_A(), model.centroidal_momentum_matrix()[3:], atol=1e-14)
     t.set_reference([0.1, 0.2, 0.3])
     t.update()
     np.testing.assert_array_equal(t.get_b(), [0.1, 0.2, 0.3])
@@ -333,15 +329,11 @@ def test_cartesian_position_rows(model: wbc.Model) -> None:
     c.set_offset([0.0, 0.0, 0.1])
     c.update()
     r = model.frame_pose(EE)[1]
-    np.testing.assert_allclose(
-        c.get_slack(), b - a @ (p + r @ [0.0, 0.0, 0.1]), atol=1e-14
-    )
+    np.testing.assert_allclose(c.get_slack(), b - a @ (p + r @ [0.0, 0.0, 0.1]), atol=1e-14)
 
 
 def test_collision_avoidance_distance_and_rows(model: wbc.Model) -> None:
-    ca = cv.CollisionAvoidance(
-        model, influence_distance=0.2, safety_distance=0.02, gain=0.5
-    )
+    ca = cv.CollisionAvoidance(model, influence_distance=0.2, safety_distance=0.02, gain=0.5)
     ca.add_link_capsule("hand", "panda_hand", [0, 0, 0], [0, 0, 0.1], 0.04)
     p, r = model.frame_pose("panda_hand")
     centre = p + r @ [0.0, 0.0, 0.05] + r @ [0.15, 0.0, 0.0]
@@ -413,10 +405,8 @@ def test_operator_algebra_on_real_tasks(model: wbc.Model) -> None:
 
 
 def test_tasks_of_different_models_do_not_mix(model: wbc.Model) -> None:
-    other = wbc.Model.from_urdf_string(
-        wbc.robots.urdf_text("panda"), locked_joints=FINGERS
-    )
-    with pytest.raises(wbc.WbcError, match="same wbc.Model object"):
+    other = wbc.Model.from_urdf_string(wbc.robots.urdf_text("panda"), locked_joints=FINGERS)
+    with pytest.raises(wbc.WbcError, match=r"same wbc\.Model object"):
         _ = tv.CoM(model) + tv.CoM(other)
 
 
@@ -436,9 +426,7 @@ def test_bad_input_raises_wbc_errors(model: wbc.Model) -> None:
         tv.Manipulability(model, "nope")
     with pytest.raises(wbc.WbcError, match="unknown frame"):
         cv.CartesianPosition(model, "nope", np.eye(3), np.ones(3), 0.01)
-    with pytest.raises(
-        wbc.WbcError, match="variable of task 'x' has size 6, expected 7"
-    ):
+    with pytest.raises(wbc.WbcError, match="variable of task 'x' has size 6, expected 7"):
         tv.Cartesian("x", model, EE, variable=wbc.AffineHelper.identity(6))
     with pytest.raises(wbc.WbcError, match="variable of task 'CoM' has size 8"):
         tv.CoM(model, variable=wbc.AffineHelper.identity(8))
@@ -460,11 +448,9 @@ def test_bad_input_raises_wbc_errors(model: wbc.Model) -> None:
         ee.set_lambda(-1.0)
     # references
     p, r = model.frame_pose(EE)
-    with pytest.raises(
-        wbc.WbcError, match=r"Cartesian reference position\[1\] is not finite"
-    ):
+    with pytest.raises(wbc.WbcError, match=r"Cartesian reference position\[1\] is not finite"):
         ee.set_reference((np.array([0.0, np.nan, 0.0]), r))
-    with pytest.raises(wbc.WbcError, match="Cartesian reference rotation.*not finite"):
+    with pytest.raises(wbc.WbcError, match=r"Cartesian reference rotation.*not finite"):
         ee.set_reference((p, np.full((3, 3), np.nan)))
     with pytest.raises(wbc.WbcError, match="not a rotation matrix"):
         ee.set_reference((p, 2.0 * r))
@@ -476,7 +462,7 @@ def test_bad_input_raises_wbc_errors(model: wbc.Model) -> None:
         ee.set_reference(2.0 * np.eye(4))
     with pytest.raises(wbc.WbcError, match="twist must have 6 entries, got 5"):
         ee.set_reference((p, r), np.zeros(5))
-    with pytest.raises(wbc.WbcError, match="twist.*not finite"):
+    with pytest.raises(wbc.WbcError, match=r"twist.*not finite"):
         ee.set_reference((p, r), [0, 0, 0, 0, 0, np.inf])
     post = tv.Postural(model)
     with pytest.raises(wbc.WbcError, match="Postural reference has size 5, expected 7"):
@@ -487,18 +473,16 @@ def test_bad_input_raises_wbc_errors(model: wbc.Model) -> None:
         post.set_reference("abc")
     with pytest.raises(wbc.WbcError, match="CoM reference must have 3 entries, got 2"):
         tv.CoM(model).set_reference([0.0, 1.0])
-    with pytest.raises(wbc.WbcError, match="CoM reference.*not finite"):
+    with pytest.raises(wbc.WbcError, match=r"CoM reference.*not finite"):
         tv.CoM(model).set_reference([0.0, np.nan, 1.0])
     with pytest.raises(wbc.WbcError, match="Gaze axis must be a non-zero vector"):
         tv.Gaze("g", model, EE, axis=[0, 0, 0])
-    with pytest.raises(
-        wbc.WbcError, match="active joints mask .* has size 3, expected 7"
-    ):
+    with pytest.raises(wbc.WbcError, match=r"active joints mask .* has size 3, expected 7"):
         ee.set_active_joints_mask([True, False, True])
     # constraints
     with pytest.raises(wbc.WbcError, match="dt must be finite and > 0"):
         cv.JointLimits(model, -0.01)
-    with pytest.raises(wbc.WbcError, match="lower limit .* > upper limit"):
+    with pytest.raises(wbc.WbcError, match=r"lower limit .* > upper limit"):
         cv.JointLimits(model, 0.01, q_min=model.q_max, q_max=model.q_min)
     with pytest.raises(wbc.WbcError, match="upper limits has size 3"):
         cv.JointLimits(model, 0.01, q_max=np.ones(3))
@@ -533,6 +517,4 @@ def test_bad_input_raises_wbc_errors(model: wbc.Model) -> None:
         ca.get_closest_points(0)
     # a constraint on the wrong x
     with pytest.raises(wbc.WbcError, match="acts on an x of size 7, task 'g' on 3"):
-        _ = wbc.tasks.GenericTask("g", np.eye(3), np.zeros(3)) << cv.VelocityLimits(
-            model
-        )
+        _ = wbc.tasks.GenericTask("g", np.eye(3), np.zeros(3)) << cv.VelocityLimits(model)
