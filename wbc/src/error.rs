@@ -61,6 +61,31 @@ pub enum WbcError {
         /// The back-end's status.
         status: String,
     },
+    /// Something that only exists on a floating-base model (base dynamics, contacts holding
+    /// the robot) was asked of a fixed-base one.
+    #[error("{what} needs a floating-base model (build it with floating_base = true)")]
+    RequiresFloatingBase {
+        /// What was asked for.
+        what: String,
+    },
+    /// A contact variable of a size that is neither a force (3) nor a wrench (6).
+    #[error("{what} has dimension {got}; a contact force has 3 entries, a contact wrench 6")]
+    ContactDimension {
+        /// What was given.
+        what: String,
+        /// Its dimension.
+        got: usize,
+    },
+    /// A physical parameter outside its range (a friction coefficient, a foot size, …).
+    #[error("{what} must be {requirement}, got {value}")]
+    InvalidParameter {
+        /// The parameter.
+        what: String,
+        /// The value given.
+        value: f64,
+        /// The admissible range, in words.
+        requirement: &'static str,
+    },
     /// Any other invalid argument, with its explanation.
     #[error("{0}")]
     InvalidArgument(String),

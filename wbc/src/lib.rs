@@ -6,6 +6,7 @@
 //! No Python here: the bindings live in the `wbc-python` crate.
 
 pub mod constraints;
+pub mod contact;
 pub mod error;
 pub mod model;
 pub mod solvers;

@@ -13,30 +13,6 @@ use wbc::stack::AutoStack;
 use wbc::tasks::acceleration::{Cartesian, CoM, Gains, Postural};
 use wbc::tasks::{velocity, TaskRef};
 
-const H: f64 = 1e-6;
-
-/// The state at time `t` of the trajectory `q(0) = q, q̇(0) = v, q̈ = a` (second order).
-fn state_at(model: &Model, q: &DVector<f64>, v: &DVector<f64>, a: &DVector<f64>, t: f64) -> Data {
-    let qt = integrate(model, q, &(v + a * (t / 2.0)), t);
-    let vt = v + a * t;
-    let mut data = Data::new(model);
-    set_state(model, &mut data, qt.as_slice(), vt.as_slice()).unwrap();
-    data
-}
-
-/// `d/dt f(state(t))` at `t = 0` by central differences.
-fn rate(
-    model: &Model,
-    q: &DVector<f64>,
-    v: &DVector<f64>,
-    a: &DVector<f64>,
-    mut f: impl FnMut(&mut Data) -> DVector<f64>,
-) -> DVector<f64> {
-    let plus = f(&mut state_at(model, q, v, a, H));
-    let minus = f(&mut state_at(model, q, v, a, -H));
-    (plus - minus) / (2.0 * H)
-}
-
 fn cartesian_kernel<R>(t: &TaskRef, f: impl FnOnce(&mut Cartesian) -> R) -> R {
     t.with_leaf(|t| f(t.kernel_as::<Cartesian>().unwrap()))
         .unwrap()

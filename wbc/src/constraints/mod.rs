@@ -8,6 +8,7 @@
 
 pub mod acceleration;
 pub mod collision_pairs;
+pub mod force;
 pub mod generic;
 pub mod velocity;
 
@@ -18,6 +19,7 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::error::WbcError;
 use crate::model::{Data, Model};
+use crate::solvers::backend::SecondOrderCone;
 use crate::variables::AffineHelper;
 
 /// The rows a constraint kernel writes each update, in the space of its variable `y`.
@@ -49,6 +51,22 @@ pub trait ConstraintKernel: Send + Any {
         data: &mut Data,
         rows: ConstraintRows<'_>,
     ) -> Result<(), WbcError>;
+    /// Sizes `k + 1` of the second-order cones `‖z₁..ₖ‖ ≤ μ z₀` the constraint adds besides its
+    /// rows (none by default; only the `clarabel` back-end accepts cones). Read once, when
+    /// the [`Constraint`] is built.
+    fn cone_dims(&self) -> Vec<usize> {
+        Vec::new()
+    }
+    /// Write the cones on `y` (`z = F y + f`, `F` of `k + 1` rows and `size(y)` columns, as
+    /// sized by [`ConstraintKernel::cone_dims`]) at the current state.
+    fn compute_cones(
+        &mut self,
+        _model: &Model,
+        _data: &mut Data,
+        _cones: &mut [SecondOrderCone],
+    ) -> Result<(), WbcError> {
+        Ok(())
+    }
     /// The kernel as `Any`, to reach type-specific setters.
     fn as_any_mut(&mut self) -> &mut dyn Any;
 }
@@ -64,6 +82,8 @@ pub struct ConstraintOutput {
     pub u: DVector<f64>,
     /// `Some(offset)` when this is a bound on `x[offset .. offset + rows]`.
     pub bound_offset: Option<usize>,
+    /// Second-order cones on `x` (exact friction cones; `clarabel` only).
+    pub cones: Vec<SecondOrderCone>,
 }
 
 /// A leaf constraint: a kernel on an affine variable.
@@ -74,6 +94,7 @@ pub struct Constraint {
     c_y: DMatrix<f64>,
     l_y: DVector<f64>,
     u_y: DVector<f64>,
+    cones_y: Vec<SecondOrderCone>,
     out: ConstraintOutput,
 }
 
@@ -101,6 +122,12 @@ impl Constraint {
             None
         };
         let c_rows = if bound_offset.is_some() { 0 } else { rows };
+        let cone = |k: usize, cols: usize| SecondOrderCone {
+            f: DMatrix::zeros(k, cols),
+            f0: DVector::zeros(k),
+            mu: 1.0,
+        };
+        let dims = kernel.cone_dims();
         let mut c_y = DMatrix::zeros(rows, ny);
         if kernel.is_bound() {
             c_y.fill_with_identity();
@@ -112,11 +139,13 @@ impl Constraint {
             c_y,
             l_y: DVector::from_element(rows, f64::NEG_INFINITY),
             u_y: DVector::from_element(rows, f64::INFINITY),
+            cones_y: dims.iter().map(|&k| cone(k, ny)).collect(),
             out: ConstraintOutput {
                 c: DMatrix::zeros(c_rows, n),
                 l: DVector::from_element(rows, f64::NEG_INFINITY),
                 u: DVector::from_element(rows, f64::INFINITY),
                 bound_offset,
+                cones: dims.iter().map(|&k| cone(k, n)).collect(),
             },
         })
     }
@@ -135,6 +164,16 @@ impl Constraint {
         };
         self.kernel.compute(model, data, rows)?;
         let p = self.variable.offset();
+        if !self.cones_y.is_empty() {
+            self.kernel.compute_cones(model, data, &mut self.cones_y)?;
+            // z = F_y (M x + p) + f = (F_y M) x + (F_y p + f)
+            for (out, cone) in self.out.cones.iter_mut().zip(&self.cones_y) {
+                out.f.gemm(1.0, &cone.f, self.variable.matrix(), 0.0);
+                out.f0.copy_from(&cone.f0);
+                out.f0.gemv(1.0, &cone.f, p, 1.0);
+                out.mu = cone.mu;
+            }
+        }
         if self.out.bound_offset.is_some() {
             self.out.l.copy_from(&self.l_y);
             self.out.u.copy_from(&self.u_y);
@@ -149,6 +188,16 @@ impl Constraint {
             self.out.u.gemv(-1.0, &self.c_y, p, 1.0);
         }
         Ok(())
+    }
+
+    /// The kind of the kernel (`"TorqueLimits"`, …).
+    pub fn kind(&self) -> &'static str {
+        self.kernel.kind()
+    }
+
+    /// The variable `y = M x + p` the constraint acts on.
+    pub fn variable(&self) -> &AffineHelper {
+        &self.variable
     }
 
     /// The kernel downcast to its concrete type, or `None`.

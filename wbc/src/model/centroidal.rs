@@ -50,3 +50,32 @@ pub fn centroidal_momentum_matrix_into<S: StorageMut<f64, Dyn, Dyn>>(
         }
     }
 }
+
+/// `Ȧ v`, the rate of the centroidal momentum at zero joint acceleration
+/// (`[linear; angular about the CoM]`, world axes): `ḣ_G = A qddot + Ȧ v`.
+///
+/// The rate of the spatial momentum about the world origin is `Σ_b I_b a_b + v_b ×* I_b v_b`
+/// (`a_b` the bodies' accelerations at zero joint acceleration); about the moving CoM `c` the
+/// angular part loses `c × ḣ_lin` (and `ċ × h_lin = ċ × m ċ = 0`).
+pub fn centroidal_momentum_jdot_v(model: &Model, data: &mut Data) -> Vector6<f64> {
+    update_inertias(model, data);
+    let mut total = Force::default();
+    for ((inertia, velocity), bias) in data
+        .inertia
+        .iter()
+        .zip(&data.body_velocity)
+        .zip(&data.body_bias_acceleration)
+    {
+        total += inertia.momentum(bias) + velocity.cross_force(&inertia.momentum(velocity));
+    }
+    let com = super::com::center_of_mass(model, data);
+    let angular = total.ang - com.cross(&total.lin);
+    Vector6::new(
+        total.lin.x,
+        total.lin.y,
+        total.lin.z,
+        angular.x,
+        angular.y,
+        angular.z,
+    )
+}

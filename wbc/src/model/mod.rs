@@ -30,7 +30,8 @@ pub mod spatial;
 mod urdf;
 
 pub use centroidal::{
-    centroidal_momentum, centroidal_momentum_matrix, centroidal_momentum_matrix_into,
+    centroidal_momentum, centroidal_momentum_jdot_v, centroidal_momentum_matrix,
+    centroidal_momentum_matrix_into,
 };
 pub use com::{center_of_mass, com_jacobian, com_jacobian_into, com_jdot_v};
 pub use crba::mass_matrix;

@@ -116,6 +116,11 @@ impl EHqp {
                 continue;
             };
             let o = k.output();
+            if !o.cones.is_empty() {
+                return Err(WbcError::InvalidArgument(format!(
+                    "eHQP handles equality constraints only; '{name}' has second-order cones (use iHQP with clarabel)"
+                )));
+            }
             for r in 0..o.l.len() {
                 if o.l[r] != o.u[r] {
                     return Err(WbcError::InvalidArgument(format!(

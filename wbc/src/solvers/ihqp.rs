@@ -196,9 +196,23 @@ impl IHqp {
         p.lb.fill(f64::NEG_INFINITY);
         p.ub.fill(f64::INFINITY);
         let mut row = 0;
+        let mut cones = 0;
         for c in &level.constraints {
             if let ConstraintNode::Leaf(k) = &*c.lock() {
                 let o = k.output();
+                // Second-order cones (exact friction cones), copied in place once allocated.
+                for cone in &o.cones {
+                    match p.cones.get_mut(cones) {
+                        Some(slot) if slot.f.shape() == cone.f.shape() => {
+                            slot.f.copy_from(&cone.f);
+                            slot.f0.copy_from(&cone.f0);
+                            slot.mu = cone.mu;
+                        }
+                        Some(slot) => *slot = cone.clone(),
+                        None => p.cones.push(cone.clone()),
+                    }
+                    cones += 1;
+                }
                 match o.bound_offset {
                     Some(offset) => {
                         for (j, (lo, hi)) in o.l.iter().zip(o.u.iter()).enumerate() {
@@ -216,6 +230,7 @@ impl IHqp {
                 }
             }
         }
+        p.cones.truncate(cones);
         // The optimum of every level above, as orthonormal rows q_k: q_kᵀ x = q_kᵀ x*_{i-1}.
         for k in 0..self.rank {
             let q = self.basis.column(k);

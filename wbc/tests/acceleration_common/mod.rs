@@ -11,6 +11,8 @@ use wbc::solvers::clarabel_backend::ClarabelBackend;
 use wbc::solvers::ihqp::IHqp;
 use wbc::stack::AutoStack;
 
+use crate::velocity_common::integrate;
+
 /// Position limits of the arm's joints (asymmetric, some narrow).
 pub const Q_LIMITS: [(f64, f64); 7] = [
     (-2.8, 2.8),
@@ -137,4 +139,35 @@ pub fn ihqp_clarabel_eps(stack: AutoStack, eps: f64) -> IHqp {
     let factory =
         |n: usize, m: usize| -> Box<dyn QpBackend + Send> { Box::new(ClarabelBackend::new(n, m)) };
     IHqp::new(stack, eps, &factory).expect("solver")
+}
+
+/// Step of the central differences along a trajectory.
+pub const H: f64 = 1e-6;
+
+/// The state at time `t` of the trajectory `q(0) = q, q̇(0) = v, q̈ = a` (second order).
+pub fn state_at(
+    model: &Model,
+    q: &DVector<f64>,
+    v: &DVector<f64>,
+    a: &DVector<f64>,
+    t: f64,
+) -> Data {
+    let qt = integrate(model, q, &(v + a * (t / 2.0)), t);
+    let vt = v + a * t;
+    let mut data = Data::new(model);
+    set_state(model, &mut data, qt.as_slice(), vt.as_slice()).unwrap();
+    data
+}
+
+/// `d/dt f(state(t))` at `t = 0` by central differences.
+pub fn rate(
+    model: &Model,
+    q: &DVector<f64>,
+    v: &DVector<f64>,
+    a: &DVector<f64>,
+    mut f: impl FnMut(&mut Data) -> DVector<f64>,
+) -> DVector<f64> {
+    let plus = f(&mut state_at(model, q, v, a, H));
+    let minus = f(&mut state_at(model, q, v, a, -H));
+    (plus - minus) / (2.0 * H)
 }

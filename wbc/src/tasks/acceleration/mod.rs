@@ -11,16 +11,24 @@
 //! Type-specific setters (`set_reference`, `gains_mut`, …) are reached through
 //! [`Task::kernel_as`](crate::tasks::Task::kernel_as). [`computed_torque()`] turns the solution
 //! into joint torques. The same kernels work on a floating base (the Jacobians, `J̇ v` and
-//! `ṡ = J v` are those of the model), with the base left free by [`Postural`].
+//! `ṡ = J v` are those of the model), with the base left free by [`Postural`]. On a floating
+//! base, [`Contact`] keeps contact points (or surfaces) from accelerating and
+//! [`AngularMomentum`] drives the centroidal angular momentum; the contact wrenches are further
+//! variables of `x`, tied to `qddot` by
+//! [`DynamicFeasibility`](crate::constraints::acceleration::DynamicFeasibility).
 
+pub mod angular_momentum;
 pub mod cartesian;
 pub mod com;
 pub mod computed_torque;
+pub mod contact;
 pub mod gains;
 pub mod postural;
 
+pub use angular_momentum::{AngularMomentum, DEFAULT_MOMENTUM_KD};
 pub use cartesian::Cartesian;
 pub use com::CoM;
 pub use computed_torque::{computed_torque, computed_torque_into};
+pub use contact::Contact;
 pub use gains::{Gains, DEFAULT_KP};
 pub use postural::Postural;

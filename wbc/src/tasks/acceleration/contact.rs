@@ -1,0 +1,134 @@
+//! Contact task at acceleration level: a contact point (or surface) does not accelerate.
+
+use std::any::Any;
+
+use nalgebra::{DMatrix, Matrix3, UnitQuaternion, Vector3, Vector6};
+
+use super::gains::Gains;
+use crate::contact::{ContactKind, ContactPoint};
+use crate::error::WbcError;
+use crate::model::{Data, Model};
+use crate::tasks::velocity::orientation_error;
+use crate::tasks::{TaskKernel, TaskRows};
+
+/// `J_c qddot ≈ −J̇_c v + Kd (0 − J_c v) + λ Kp e` on the rows of the contact (3 for a point
+/// contact: the point's linear acceleration; 6 for a surface contact: `[linear; angular]`),
+/// world axes.
+///
+/// With the default zero gains the rows are exactly `J_c qddot + J̇_c v = 0`: the contact
+/// does not accelerate. `Kd` damps a residual contact velocity and `Kp` pulls the point (and
+/// for a surface, the frame's orientation: the rotation vector of `R_ref Rᵀ`) back to where
+/// the task was built or [`Contact::reset_reference`] put it; `λ` (the task's `lambda`)
+/// scales `Kp`.
+pub struct Contact {
+    nv: usize,
+    point: ContactPoint,
+    gains: Gains,
+    position_ref: Vector3<f64>,
+    rotation_ref: UnitQuaternion<f64>,
+    jacobian: DMatrix<f64>,
+    velocity: Vector6<f64>,
+    error: Vector6<f64>,
+}
+
+impl Contact {
+    /// Task on `point`, holding its pose in `data`; zero gains.
+    pub fn new(model: &Model, data: &Data, point: ContactPoint) -> Result<Self, WbcError> {
+        let mut task = Self {
+            nv: model.nv(),
+            point,
+            gains: Gains::new(point.dim(), 0.0)?,
+            position_ref: Vector3::zeros(),
+            rotation_ref: UnitQuaternion::identity(),
+            jacobian: DMatrix::zeros(6, model.nv()),
+            velocity: Vector6::zeros(),
+            error: Vector6::zeros(),
+        };
+        task.reset_reference(data);
+        Ok(task)
+    }
+
+    /// Hold the contact's current pose (the reference of the `Kp` term).
+    pub fn reset_reference(&mut self, data: &Data) {
+        self.position_ref = self.point.position(data);
+        self.rotation_ref = UnitQuaternion::from_matrix(&self.point.rotation(data));
+    }
+
+    /// The contact.
+    pub fn point(&self) -> &ContactPoint {
+        &self.point
+    }
+
+    /// The reference position of the contact point.
+    pub fn reference_position(&self) -> &Vector3<f64> {
+        &self.position_ref
+    }
+
+    /// The contact's velocity `J_c v` (its rows) at the last update.
+    pub fn velocity(&self) -> &[f64] {
+        &self.velocity.as_slice()[..self.point.dim()]
+    }
+
+    /// The gains (zero by default).
+    pub fn gains(&self) -> &Gains {
+        &self.gains
+    }
+
+    /// The gains, to set `Kp` and `Kd`.
+    pub fn gains_mut(&mut self) -> &mut Gains {
+        &mut self.gains
+    }
+}
+
+impl TaskKernel for Contact {
+    fn kind(&self) -> &'static str {
+        "Contact"
+    }
+
+    fn rows(&self) -> usize {
+        self.point.dim()
+    }
+
+    fn variable_size(&self) -> usize {
+        self.nv
+    }
+
+    fn compute(
+        &mut self,
+        model: &Model,
+        data: &mut Data,
+        lambda: f64,
+        rows: TaskRows<'_>,
+    ) -> Result<(), WbcError> {
+        let dim = self.point.dim();
+        self.point.jacobian(model, data, &mut self.jacobian);
+        rows.a.copy_from(&self.jacobian.rows(0, dim));
+        self.velocity = Vector6::from_iterator((&self.jacobian * data.v()).iter().copied());
+        let drift = self.point.jdot_v(model, data);
+        self.error.fill(0.0);
+        let position_error = self.position_ref - self.point.position(data);
+        self.error.fixed_rows_mut::<3>(0).copy_from(&position_error);
+        if self.point.kind() == ContactKind::Surface {
+            let r: Matrix3<f64> = self.point.rotation(data);
+            let actual = UnitQuaternion::from_matrix(&r);
+            let e = orientation_error(&self.rotation_ref, &actual);
+            self.error.fixed_rows_mut::<3>(3).copy_from(&e);
+        }
+        let mut minus_velocity = [0.0; 6];
+        for r in 0..dim {
+            rows.b[r] = -drift[r];
+            minus_velocity[r] = -self.velocity[r];
+        }
+        self.gains.add_feedback(
+            lambda,
+            &self.error.as_slice()[..dim],
+            &minus_velocity[..dim],
+            rows.b.as_mut_slice(),
+        );
+        Ok(())
+    }
+
+    fn as_any_mut(&mut self) -> &mut dyn Any {
+        self
+    }
+}
