@@ -7,66 +7,24 @@
 
 use std::collections::HashMap;
 
-use nalgebra::DVector;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
 use wbc::constraints::acceleration::{
-    AccelerationDamper, Capsule, CollisionAvoidance, JointLimits, Obstacle, TorqueLimits,
-    VelocityLimits,
+    dynamic_feasibility, AccelerationDamper, Capsule, CollisionAvoidance, DynamicFeasibility,
+    JointLimits, Obstacle, TorqueLimits, VelocityLimits,
 };
-use wbc::constraints::{Constraint, ConstraintKernel};
 
+use crate::contacts::contact_forces;
 use crate::convert::{py_to_pose, py_to_vec, py_to_vector3, vec_to_py};
 use crate::errors::{to_py_err, WbcError};
+use crate::kernels::{
+    constraint_kernel as with_kernel, new_constraint, optional_vec,
+    try_constraint_kernel as try_with_kernel, updated_leaf,
+};
 use crate::model::PyModel;
-use crate::stack::{variable_or_identity, PyAffineHelper, PyConstraint};
-
-/// A leaf constraint named `name` running `kernel` on `variable` (default `x = qddot`),
-/// updated once from `model`.
-fn new_constraint(
-    model: &Bound<'_, PyModel>,
-    name: &str,
-    kernel: impl ConstraintKernel,
-    variable: Option<PyAffineHelper>,
-) -> PyResult<PyConstraint> {
-    let n = kernel.variable_size();
-    let mut c = Constraint::new(name, Box::new(kernel), variable_or_identity(variable, n))
-        .map_err(to_py_err)?;
-    {
-        let mut guard = model.borrow_mut();
-        let PyModel { model, data } = &mut *guard;
-        c.update(model, data).map_err(to_py_err)?;
-    }
-    Ok(PyConstraint::leaf(c, Some(model.clone().unbind())))
-}
-
-/// Run `f` on the constraint's kernel of type `K`.
-fn with_kernel<K: ConstraintKernel, R>(
-    c: &PyConstraint,
-    f: impl FnOnce(&mut K) -> R,
-) -> PyResult<R> {
-    c.inner
-        .with_leaf(|c| c.kernel_as::<K>().map(f))
-        .map_err(to_py_err)?
-        .ok_or_else(|| {
-            WbcError::new_err("internal error: the constraint's kernel has another type")
-        })
-}
-
-/// Run the fallible `f` on the constraint's kernel of type `K`.
-fn try_with_kernel<K: ConstraintKernel, R>(
-    c: &PyConstraint,
-    f: impl FnOnce(&mut K) -> Result<R, wbc::WbcError>,
-) -> PyResult<R> {
-    with_kernel(c, f)?.map_err(to_py_err)
-}
-
-/// An optional per-joint vector (`None` when absent).
-fn optional_vec(obj: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Option<DVector<f64>>> {
-    obj.map(|o| py_to_vec(o, what)).transpose()
-}
+use crate::stack::{PyAffineHelper, PyConstraint};
 
 /// `JointLimits(model, dt, variable=None, name="JointLimits", q_min=None, q_max=None,
 /// a_max=None)`: joint position limits as viability bounds on the joint accelerations (Del
@@ -214,39 +172,71 @@ impl PyVelocityLimits {
     }
 }
 
-/// `TorqueLimits(model, variable=None, name="TorqueLimits", tau_max=None, contacts=None)`:
-/// `|M qddot + h − Σ Jᵢᵀ fᵢ| ≤ τ_max` on the movable joints (URDF effort limits by default).
+/// `TorqueLimits(model, variable=None, name="TorqueLimits", tau_max=None, contacts=None,
+/// forces=None)`: `|M qddot + h − Σ Jᵢᵀ fᵢ| ≤ τ_max` on the movable joints (URDF effort limits
+/// by default; on a floating base the six base rows are left to `DynamicFeasibility`).
 ///
-/// Without contacts the variable is `qddot` (nv). `contacts` lists `(frame, dim)` pairs (dim 3
-/// for a force, 6 for a wrench, world axes, at the frame origin); the variable is then
-/// `[qddot; f₁; …]` and must be given (e.g. `qddot.vstack(f1)` of an `OptvarHelper`).
+/// Without contacts the variable is `qddot` (nv). With `forces` (a list of force variables,
+/// e.g. from an `OptvarHelper`), `variable` is `qddot` and `contacts` lists, per force, its
+/// frame or `(frame, offset[3])` (a 3-entry variable is a point force at that point, a
+/// 6-entry one a wrench about it; world axes). Without `forces`, `contacts` lists `(frame,
+/// dim)` pairs at the frames' origins and `variable` is the whole `[qddot; f₁; …]`.
 #[pyclass(name = "TorqueLimits", module = "wbc.constraints.acceleration", extends = PyConstraint)]
 pub struct PyTorqueLimits;
 
 #[pymethods]
 impl PyTorqueLimits {
     #[new]
-    #[pyo3(signature = (model, variable = None, name = "TorqueLimits", tau_max = None, contacts = None))]
+    #[pyo3(signature = (model, variable = None, name = "TorqueLimits", tau_max = None, contacts = None, forces = None))]
     fn new(
         model: &Bound<'_, PyModel>,
         variable: Option<PyAffineHelper>,
         name: &str,
         tau_max: Option<&Bound<'_, PyAny>>,
-        contacts: Option<Vec<(String, usize)>>,
+        contacts: Option<Vec<Bound<'_, PyAny>>>,
+        forces: Option<Vec<PyAffineHelper>>,
     ) -> PyResult<PyClassInitializer<Self>> {
         let contacts = contacts.unwrap_or_default();
         if !contacts.is_empty() && variable.is_none() {
             return Err(WbcError::new_err(
-                "TorqueLimits with contacts needs the variable [qddot; forces...]",
+                "TorqueLimits with contacts needs the variable (qddot with forces=..., else \
+                 [qddot; forces...])",
             ));
         }
-        let refs: Vec<(&str, usize)> = contacts.iter().map(|(f, d)| (f.as_str(), *d)).collect();
-        let mut kernel =
-            TorqueLimits::with_contacts(&model.borrow().model, &refs).map_err(to_py_err)?;
-        if let Some(t) = optional_vec(tau_max, "tau_max")? {
-            kernel.set_limits(t.as_slice()).map_err(to_py_err)?;
-        }
-        let base = new_constraint(model, name, kernel, variable)?;
+        let tau_max = optional_vec(tau_max, "tau_max")?;
+        let set = |k: &mut TorqueLimits| match &tau_max {
+            Some(t) => k.set_limits(t.as_slice()),
+            None => Ok(()),
+        };
+        let base = match (forces, variable) {
+            (Some(forces), Some(qddot)) => {
+                let mut c = {
+                    let m = model.borrow();
+                    let pairs = contact_forces(&m.model, &forces, &contacts)?;
+                    TorqueLimits::constraint_at(name, &m.model, &qddot.inner, &pairs)
+                        .map_err(to_py_err)?
+                };
+                if let Some(k) = c.kernel_as::<TorqueLimits>() {
+                    set(k).map_err(to_py_err)?;
+                }
+                updated_leaf(model, c)?
+            }
+            (_, variable) => {
+                let pairs: Vec<(String, usize)> = contacts
+                    .iter()
+                    .map(|c| c.extract::<(String, usize)>())
+                    .collect::<PyResult<_>>()
+                    .map_err(|_| {
+                        WbcError::new_err("without forces=..., contacts are (frame, dim) pairs")
+                    })?;
+                let refs: Vec<(&str, usize)> =
+                    pairs.iter().map(|(f, d)| (f.as_str(), *d)).collect();
+                let mut kernel =
+                    TorqueLimits::with_contacts(&model.borrow().model, &refs).map_err(to_py_err)?;
+                set(&mut kernel).map_err(to_py_err)?;
+                new_constraint(model, name, kernel, variable)?
+            }
+        };
         Ok(PyClassInitializer::from(base).add_subclass(Self))
     }
 
@@ -264,6 +254,95 @@ impl PyTorqueLimits {
         with_kernel(slf.as_super(), |k: &mut TorqueLimits| {
             vec_to_py(py, k.tau_max())
         })
+    }
+}
+
+/// `DynamicFeasibility(name, model, qddot, forces, contacts)`: the six floating-base rows of
+/// `M qddot + h = Sᵀτ + Σ Jᵢᵀ fᵢ` as equalities (no motor acts on the base: only the contact
+/// forces can accelerate it). Use it as a constraint: `stack << dynamics`.
+///
+/// `qddot` and `forces` are variables of `x` (e.g. `OptvarHelper.get_variable`); `contacts`
+/// gives, per force, its frame or `(frame, offset[3])` (offset in the frame's axes): a 3-entry
+/// variable is a point force at that point, a 6-entry one a wrench `[f; τ]` about it, world
+/// axes. `computed_torque(x)` returns the joint torques that realise a solution `x`.
+#[pyclass(name = "DynamicFeasibility", module = "wbc.constraints.acceleration", extends = PyConstraint)]
+pub struct PyDynamicFeasibility;
+
+#[pymethods]
+impl PyDynamicFeasibility {
+    #[new]
+    fn new(
+        name: &str,
+        model: &Bound<'_, PyModel>,
+        qddot: PyAffineHelper,
+        forces: Vec<PyAffineHelper>,
+        contacts: Vec<Bound<'_, PyAny>>,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let c = {
+            let m = model.borrow();
+            let pairs = contact_forces(&m.model, &forces, &contacts)?;
+            DynamicFeasibility::constraint(name, &m.model, &qddot.inner, &pairs)
+                .map_err(to_py_err)?
+        };
+        Ok(PyClassInitializer::from(updated_leaf(model, c)?).add_subclass(Self))
+    }
+
+    /// The joint torques (`joint_names` order) realising the solution `x` at the model's
+    /// state: the joint rows of `M qddot + h − Σ Jᵢᵀ fᵢ`.
+    fn computed_torque<'py>(
+        slf: PyRef<'_, Self>,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let x = py_to_vec(x, "x")?;
+        let tau = Self::with_model(&slf, py, |c, model, data| {
+            dynamic_feasibility::computed_torque(c, model, data, &x)
+        })?;
+        Ok(vec_to_py(py, &tau))
+    }
+
+    /// The base rows `(M qddot + h − Σ Jᵢᵀ fᵢ)[0:6]` at the solution `x` (zero when feasible).
+    fn residual<'py>(
+        slf: PyRef<'_, Self>,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let x = py_to_vec(x, "x")?;
+        let r = Self::with_model(&slf, py, |c, model, data| {
+            let y = c.variable().value(&x)?;
+            match c.kernel_as::<DynamicFeasibility>() {
+                Some(k) => k.residual(model, data, y.as_slice()),
+                None => Err(wbc::WbcError::InvalidArgument(
+                    "not DynamicFeasibility".into(),
+                )),
+            }
+        })?;
+        Ok(vec_to_py(py, &r))
+    }
+}
+
+impl PyDynamicFeasibility {
+    /// Run `f` on the constraint with the robot of its model.
+    fn with_model<R>(
+        slf: &PyRef<'_, Self>,
+        py: Python<'_>,
+        f: impl FnOnce(
+            &mut wbc::constraints::Constraint,
+            &wbc::model::Model,
+            &mut wbc::model::Data,
+        ) -> Result<R, wbc::WbcError>,
+    ) -> PyResult<R> {
+        let base = slf.as_super();
+        let model = base
+            .model
+            .as_ref()
+            .ok_or_else(|| WbcError::new_err("the constraint has no model"))?;
+        let mut guard = model.bind(py).borrow_mut();
+        let PyModel { model, data } = &mut *guard;
+        base.inner
+            .with_leaf(|c| f(c, model, data))
+            .map_err(to_py_err)?
+            .map_err(to_py_err)
     }
 }
 
@@ -433,6 +512,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     sub.add_class::<PyJointLimits>()?;
     sub.add_class::<PyVelocityLimits>()?;
     sub.add_class::<PyTorqueLimits>()?;
+    sub.add_class::<PyDynamicFeasibility>()?;
     sub.add_class::<PyCollisionAvoidance>()?;
     m.add_submodule(&sub)?;
     Ok(())

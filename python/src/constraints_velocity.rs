@@ -14,54 +14,17 @@ use wbc::constraints::velocity::{
     Capsule, CartesianPosition, CollisionAvoidance, DamperParameters, JointLimits, Obstacle,
     VelocityLimits,
 };
-use wbc::constraints::{Constraint, ConstraintKernel};
+use wbc::constraints::Constraint;
 use wbc::model::{Data, Model};
 use wbc::variables::AffineHelper;
 
 use crate::convert::{py_to_mat, py_to_pose, py_to_vec, py_to_vector3, vec_to_py};
 use crate::errors::{to_py_err, WbcError};
+use crate::kernels::{
+    constraint_kernel as with_kernel, new_constraint, try_constraint_kernel as try_with_kernel,
+};
 use crate::model::PyModel;
 use crate::stack::{variable_or_identity, PyAffineHelper, PyConstraint};
-
-/// A leaf constraint named `name` running `kernel` on `variable` (default `x = qdot`),
-/// updated once from `model`.
-fn new_constraint(
-    model: &Bound<'_, PyModel>,
-    name: &str,
-    kernel: impl ConstraintKernel,
-    variable: Option<PyAffineHelper>,
-) -> PyResult<PyConstraint> {
-    let nv = kernel.variable_size();
-    let mut c = Constraint::new(name, Box::new(kernel), variable_or_identity(variable, nv))
-        .map_err(to_py_err)?;
-    {
-        let mut guard = model.borrow_mut();
-        let PyModel { model, data } = &mut *guard;
-        c.update(model, data).map_err(to_py_err)?;
-    }
-    Ok(PyConstraint::leaf(c, Some(model.clone().unbind())))
-}
-
-/// Run `f` on the constraint's kernel of type `K`.
-fn with_kernel<K: ConstraintKernel, R>(
-    c: &PyConstraint,
-    f: impl FnOnce(&mut K) -> R,
-) -> PyResult<R> {
-    c.inner
-        .with_leaf(|c| c.kernel_as::<K>().map(f))
-        .map_err(to_py_err)?
-        .ok_or_else(|| {
-            WbcError::new_err("internal error: the constraint's kernel has another type")
-        })
-}
-
-/// Run the fallible `f` on the constraint's kernel of type `K`.
-fn try_with_kernel<K: ConstraintKernel, R>(
-    c: &PyConstraint,
-    f: impl FnOnce(&mut K) -> Result<R, wbc::WbcError>,
-) -> PyResult<R> {
-    with_kernel(c, f)?.map_err(to_py_err)
-}
 
 /// The model object of a constraint built here (always set).
 fn model_of<'py>(py: Python<'py>, c: &PyConstraint) -> PyResult<Bound<'py, PyModel>> {

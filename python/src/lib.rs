@@ -3,9 +3,12 @@
 use pyo3::prelude::*;
 
 mod constraints_acceleration;
+mod constraints_force;
 mod constraints_velocity;
+mod contacts;
 mod convert;
 mod errors;
+mod kernels;
 mod model;
 mod qp;
 mod stack;
@@ -23,5 +26,6 @@ fn _wbc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     constraints_velocity::register(m)?;
     tasks_acceleration::register(m)?;
     constraints_acceleration::register(m)?;
+    constraints_force::register(m)?;
     Ok(())
 }

@@ -11,66 +11,20 @@ use nalgebra::{DVector, Vector3, Vector6};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 
-use wbc::tasks::acceleration::{computed_torque as torque_of, Cartesian, CoM, Gains, Postural};
-use wbc::tasks::{Task, TaskKernel};
+use wbc::tasks::acceleration::{
+    computed_torque as torque_of, AngularMomentum, Cartesian, CoM, Contact, Gains, Postural,
+};
 
+use crate::contacts::contact_point;
 use crate::convert::{
     check_finite, mat_to_py, pose_to_py, py_to_mat, py_to_pose, py_to_vec, vec_to_py, Pose,
 };
-use crate::errors::{to_py_err, WbcError};
+use crate::errors::to_py_err;
+use crate::kernels::{
+    new_task, task_kernel as with_kernel, try_task_kernel as try_with_kernel, vector_or_zeros,
+};
 use crate::model::PyModel;
-use crate::stack::{variable_or_identity, PyAffineHelper, PyTask};
-
-/// A leaf task named `name` running `kernel` on `variable` (default `x = qddot`), updated once.
-fn new_task(
-    model: &Bound<'_, PyModel>,
-    name: &str,
-    kernel: impl TaskKernel,
-    variable: Option<PyAffineHelper>,
-) -> PyResult<PyTask> {
-    let nv = kernel.variable_size();
-    let task =
-        Task::new(name, Box::new(kernel), variable_or_identity(variable, nv)).map_err(to_py_err)?;
-    let base = PyTask::leaf(task, Some(model.clone().unbind()));
-    {
-        let mut guard = model.borrow_mut();
-        let PyModel { model, data } = &mut *guard;
-        base.inner.update(model, data).map_err(to_py_err)?;
-    }
-    Ok(base)
-}
-
-/// Run `f` on the task's kernel of type `K`.
-fn with_kernel<K: TaskKernel, R>(task: &PyTask, f: impl FnOnce(&mut K) -> R) -> PyResult<R> {
-    task.inner
-        .with_leaf(|t| t.kernel_as::<K>().map(f))
-        .map_err(to_py_err)?
-        .ok_or_else(|| WbcError::new_err("internal error: the task's kernel has another type"))
-}
-
-/// Run the fallible `f` on the task's kernel of type `K`.
-fn try_with_kernel<K: TaskKernel, R>(
-    task: &PyTask,
-    f: impl FnOnce(&mut K) -> Result<R, wbc::WbcError>,
-) -> PyResult<R> {
-    with_kernel(task, f)?.map_err(to_py_err)
-}
-
-/// A vector of exactly `n` finite entries, or zeros when absent.
-fn vector_or_zeros(obj: Option<&Bound<'_, PyAny>>, what: &str, n: usize) -> PyResult<DVector<f64>> {
-    let v = match obj {
-        Some(o) => py_to_vec(o, what)?,
-        None => return Ok(DVector::zeros(n)),
-    };
-    if v.len() != n {
-        return Err(WbcError::new_err(format!(
-            "{what} must have {n} entries, got {}",
-            v.len()
-        )));
-    }
-    check_finite(what, v.as_slice())?;
-    Ok(v)
-}
+use crate::stack::{PyAffineHelper, PyTask};
 
 /// Set `Kp` from a scalar, a diagonal (1-D) or a full matrix (2-D).
 fn set_gain(gains: &mut Gains, value: &Bound<'_, PyAny>, kp: bool, what: &str) -> PyResult<()> {
@@ -103,6 +57,8 @@ enum GainsOf {
     Cartesian,
     Postural,
     CoM,
+    AngularMomentum,
+    Contact,
 }
 
 /// Base class of the acceleration tasks: the PD gains `Kp`, `Kd` they all have.
@@ -119,6 +75,10 @@ impl PyAccelerationTask {
             GainsOf::Cartesian => with_kernel(task, |k: &mut Cartesian| f(k.gains_mut())),
             GainsOf::Postural => with_kernel(task, |k: &mut Postural| f(k.gains_mut())),
             GainsOf::CoM => with_kernel(task, |k: &mut CoM| f(k.gains_mut())),
+            GainsOf::AngularMomentum => {
+                with_kernel(task, |k: &mut AngularMomentum| f(k.gains_mut()))
+            }
+            GainsOf::Contact => with_kernel(task, |k: &mut Contact| f(k.gains_mut())),
         }
     }
 
@@ -402,6 +362,135 @@ impl PyCoM {
     }
 }
 
+/// `AngularMomentum(model, variable=None, name="AngularMomentum")`: the centroidal angular
+/// momentum `L` (world axes, about the CoM) at acceleration level,
+/// `A_ang qddot ≈ L̇_ref + Kd (L_ref − L) − Ȧ_ang v`.
+///
+/// The momentum is a velocity-level quantity: only the damping `Kd` is used (default 10 1/s;
+/// set it with `set_kd`); a new task tracks zero angular momentum.
+#[pyclass(name = "AngularMomentum", module = "wbc.tasks.acceleration", extends = PyAccelerationTask)]
+pub struct PyAngularMomentum;
+
+#[pymethods]
+impl PyAngularMomentum {
+    #[new]
+    #[pyo3(signature = (model, variable = None, name = "AngularMomentum"))]
+    fn new(
+        model: &Bound<'_, PyModel>,
+        variable: Option<PyAffineHelper>,
+        name: &str,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let kernel = AngularMomentum::new(&model.borrow().model).map_err(to_py_err)?;
+        let base = new_task(model, name, kernel, variable)?;
+        Ok(PyAccelerationTask::init(base, GainsOf::AngularMomentum).add_subclass(Self))
+    }
+
+    /// Set the reference angular momentum (3) and optionally its rate (3, zero if omitted).
+    #[pyo3(signature = (momentum, rate = None))]
+    fn set_reference(
+        slf: PyRef<'_, Self>,
+        momentum: &Bound<'_, PyAny>,
+        rate: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let as3 = |v: DVector<f64>| Vector3::new(v[0], v[1], v[2]);
+        let l = as3(vector_or_zeros(
+            Some(momentum),
+            "AngularMomentum reference",
+            3,
+        )?);
+        let r = as3(vector_or_zeros(rate, "AngularMomentum reference rate", 3)?);
+        try_with_kernel(slf.as_super().as_super(), |k: &mut AngularMomentum| {
+            k.set_reference(&l, &r)
+        })
+    }
+
+    /// The reference angular momentum.
+    fn get_reference<'py>(
+        slf: PyRef<'_, Self>,
+        py: Python<'py>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super().as_super(), |k: &mut AngularMomentum| {
+            PyArray1::from_slice(py, k.reference().as_slice())
+        })
+    }
+
+    /// The angular momentum (3) at the last update.
+    fn get_momentum<'py>(
+        slf: PyRef<'_, Self>,
+        py: Python<'py>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super().as_super(), |k: &mut AngularMomentum| {
+            PyArray1::from_slice(py, k.actual_momentum().as_slice())
+        })
+    }
+}
+
+/// `Contact(name, model, frame, variable=None, offset=None, surface=False)`: a contact that
+/// does not accelerate, `J_c qddot + J̇_c v = 0` (world axes).
+///
+/// A point contact (default) has 3 rows, the linear acceleration of the point at `offset`
+/// (frame axes) from the frame's origin; `surface=True` gives 6 rows `[linear; angular]` (a
+/// foot sole held flat). Gains are zero by default; `Kd` damps a contact velocity and `Kp`
+/// pulls the contact back to the pose it had at construction (or at `reset_reference()`).
+#[pyclass(name = "Contact", module = "wbc.tasks.acceleration", extends = PyAccelerationTask)]
+pub struct PyContact {
+    frame: String,
+}
+
+#[pymethods]
+impl PyContact {
+    #[new]
+    #[pyo3(signature = (name, model, frame, variable = None, offset = None, surface = false))]
+    fn new(
+        name: &str,
+        model: &Bound<'_, PyModel>,
+        frame: &str,
+        variable: Option<PyAffineHelper>,
+        offset: Option<&Bound<'_, PyAny>>,
+        surface: bool,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let kernel = {
+            let m = model.borrow();
+            let point = contact_point(&m.model, frame, offset, surface)?;
+            Contact::new(&m.model, &m.data, point).map_err(to_py_err)?
+        };
+        let base = new_task(model, name, kernel, variable)?;
+        Ok(
+            PyAccelerationTask::init(base, GainsOf::Contact).add_subclass(Self {
+                frame: frame.into(),
+            }),
+        )
+    }
+
+    /// Hold the contact's pose at the model's current state (the reference of `Kp`).
+    fn reset_reference(slf: PyRef<'_, Self>, py: Python<'_>) -> PyResult<()> {
+        let task = slf.as_super().as_super();
+        let model = task
+            .model
+            .as_ref()
+            .ok_or_else(|| crate::errors::WbcError::new_err("the task has no model"))?
+            .clone_ref(py);
+        let guard = model.bind(py).borrow();
+        with_kernel(task, |k: &mut Contact| k.reset_reference(&guard.data))
+    }
+
+    /// The contact's velocity `J_c v` (3 or 6) at the last update.
+    fn get_velocity<'py>(
+        slf: PyRef<'_, Self>,
+        py: Python<'py>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_kernel(slf.as_super().as_super(), |k: &mut Contact| {
+            PyArray1::from_slice(py, k.velocity())
+        })
+    }
+
+    /// The frame's name.
+    #[getter]
+    fn frame(&self) -> String {
+        self.frame.clone()
+    }
+}
+
 /// `computed_torque(model, qddot)`: the torques of the movable joints (`joint_names` order)
 /// that realise the acceleration `qddot` (nv) at the model's state: the joint rows of
 /// `M(q) qddot + h(q, v)`, armature included (the floating-base rows are left out).
@@ -425,6 +514,8 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     sub.add_class::<PyCartesian>()?;
     sub.add_class::<PyPostural>()?;
     sub.add_class::<PyCoM>()?;
+    sub.add_class::<PyAngularMomentum>()?;
+    sub.add_class::<PyContact>()?;
     m.add_submodule(&sub)?;
     m.add_function(wrap_pyfunction!(computed_torque, m)?)?;
     Ok(())

@@ -13,50 +13,14 @@ use pyo3::prelude::*;
 use wbc::tasks::velocity::{
     AngularMomentum, Cartesian, CoM, Gaze, Manipulability, MinimumEffort, Postural,
 };
-use wbc::tasks::{Task, TaskKernel};
 
 use crate::convert::{
     check_finite, pose_to_py, py_to_pose, py_to_vec, py_to_vector3, vec_to_py, Pose,
 };
 use crate::errors::{to_py_err, WbcError};
+use crate::kernels::{new_task, task_kernel as with_kernel, try_task_kernel as try_with_kernel};
 use crate::model::PyModel;
-use crate::stack::{variable_or_identity, PyAffineHelper, PyTask};
-
-/// A leaf task named `name` running `kernel` on `variable` (default `x = qdot`), updated once
-/// from `model`.
-fn new_task(
-    model: &Bound<'_, PyModel>,
-    name: &str,
-    kernel: impl TaskKernel,
-    variable: Option<PyAffineHelper>,
-) -> PyResult<PyTask> {
-    let nv = kernel.variable_size();
-    let task =
-        Task::new(name, Box::new(kernel), variable_or_identity(variable, nv)).map_err(to_py_err)?;
-    let base = PyTask::leaf(task, Some(model.clone().unbind()));
-    {
-        let mut guard = model.borrow_mut();
-        let PyModel { model, data } = &mut *guard;
-        base.inner.update(model, data).map_err(to_py_err)?;
-    }
-    Ok(base)
-}
-
-/// Run `f` on the task's kernel of type `K`.
-fn with_kernel<K: TaskKernel, R>(task: &PyTask, f: impl FnOnce(&mut K) -> R) -> PyResult<R> {
-    task.inner
-        .with_leaf(|t| t.kernel_as::<K>().map(f))
-        .map_err(to_py_err)?
-        .ok_or_else(|| WbcError::new_err("internal error: the task's kernel has another type"))
-}
-
-/// Run the fallible `f` on the task's kernel of type `K`.
-fn try_with_kernel<K: TaskKernel, R>(
-    task: &PyTask,
-    f: impl FnOnce(&mut K) -> Result<R, wbc::WbcError>,
-) -> PyResult<R> {
-    with_kernel(task, f)?.map_err(to_py_err)
-}
+use crate::stack::{PyAffineHelper, PyTask};
 
 /// An optional 1-D array of `n` entries (zeros when absent).
 fn vec_or_zeros(obj: Option<&Bound<'_, PyAny>>, what: &str, n: usize) -> PyResult<DVector<f64>> {

@@ -13,6 +13,8 @@ _ArrayLike: TypeAlias = npt.ArrayLike
 #: ``("sphere", center, radius)``, ``("capsule", p0, p1, radius)`` or
 #: ``("box", position, rotation[3, 3], half_extents)``, world coordinates.
 _Obstacle: TypeAlias = tuple[object, ...]
+#: A contact: its frame, or ``(frame, offset[3])`` with the offset in the frame's axes.
+_Contact: TypeAlias = str | tuple[str, _ArrayLike]
 
 class JointLimits(Constraint):
     """Viability bounds on qddot for semi-implicit Euler with step ``dt`` (Del Prete 2018)."""
@@ -62,11 +64,35 @@ class TorqueLimits(Constraint):
         variable: AffineHelper | None = None,
         name: str = "TorqueLimits",
         tau_max: _ArrayLike | None = None,
-        contacts: Sequence[tuple[str, int]] | None = None,
-    ) -> None: ...
+        contacts: Sequence[tuple[str, int]] | Sequence[_Contact] | None = None,
+        forces: Sequence[AffineHelper] | None = None,
+    ) -> None:
+        """With ``forces``, ``variable`` is qddot and ``contacts`` one frame or
+        ``(frame, offset)`` per force; else ``contacts`` are ``(frame, dim)`` pairs and
+        ``variable`` the whole ``[qddot; f1; ...]``."""
     def set_limits(self, tau_max: _ArrayLike) -> None: ...
     @property
     def tau_max(self) -> _Vector: ...
+
+class DynamicFeasibility(Constraint):
+    """The six floating-base rows of ``M qddot + h = S^T tau + sum J_i^T f_i`` (equalities).
+
+    A 3-entry force variable is a point force at its contact, a 6-entry one a wrench
+    ``[f; tau]`` about it (world axes). Use as ``stack << dynamics``.
+    """
+
+    def __init__(
+        self,
+        name: str,
+        model: Model,
+        qddot: AffineHelper,
+        forces: Sequence[AffineHelper],
+        contacts: Sequence[_Contact],
+    ) -> None: ...
+    def computed_torque(self, x: _ArrayLike) -> _Vector:
+        """Joint torques (``joint_names`` order) realising the solution ``x``."""
+    def residual(self, x: _ArrayLike) -> _Vector:
+        """``(M qddot + h - sum J_i^T f_i)[0:6]`` at ``x`` (zero when feasible)."""
 
 class CollisionAvoidance(Constraint):
     """Capsule pairs kept apart by a second-order damper on their distances."""

@@ -6,6 +6,7 @@ import numpy as np
 import numpy.typing as npt
 
 from wbc._wbc import AffineHelper, Model, Task
+from wbc.constraints.acceleration import DynamicFeasibility as DynamicFeasibility
 
 _Vector: TypeAlias = npt.NDArray[np.float64]
 _Matrix: TypeAlias = npt.NDArray[np.float64]
@@ -70,3 +71,29 @@ class CoM(AccelerationTask):
     ) -> None: ...
     def get_reference(self) -> _Vector: ...
     def get_error(self) -> _Vector: ...
+
+class AngularMomentum(AccelerationTask):
+    """Centroidal angular momentum: ``A_ang qddot ≈ L̇_ref + Kd (L_ref - L) - Ȧ_ang v`` (only ``Kd``, default 10)."""
+
+    def __init__(self, model: Model, variable: AffineHelper | None = None, name: str = "AngularMomentum") -> None: ...
+    def set_reference(self, momentum: _ArrayLike, rate: _ArrayLike | None = None) -> None: ...
+    def get_reference(self) -> _Vector: ...
+    def get_momentum(self) -> _Vector: ...
+
+class Contact(AccelerationTask):
+    """A contact that does not accelerate: ``J_c qddot + J̇_c v = 0`` (3 rows, or 6 with ``surface=True``)."""
+
+    def __init__(
+        self,
+        name: str,
+        model: Model,
+        frame: str,
+        variable: AffineHelper | None = None,
+        offset: _ArrayLike | None = None,
+        surface: bool = False,
+    ) -> None: ...
+    def reset_reference(self) -> None:
+        """Hold the contact's current pose (the reference of ``Kp``; gains are zero by default)."""
+    def get_velocity(self) -> _Vector: ...
+    @property
+    def frame(self) -> str: ...

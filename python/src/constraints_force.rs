@@ -1,0 +1,242 @@
+//! `wbc.constraints.force`: constraints on contact force variables (a point contact's force,
+//! 3 entries, or a surface contact's wrench `[f; τ]`, 6 entries, world axes) as subclasses of
+//! `wbc.Constraint`: `FrictionCone`, `CoP`, `NormalTorque`, `WrenchLimits`.
+//!
+//! Like the other constraints, each keeps its `wbc.Model` (CoP and NormalTorque re-read the
+//! contact frame's orientation at every update) and is updated once at construction.
+
+use nalgebra::Vector3;
+use pyo3::prelude::*;
+
+use wbc::constraints::force::{
+    CoP, ConeApproximation, FrictionCone, LocalWrenchRows, NormalTorque, Rectangle, WrenchLimits,
+};
+
+use crate::contacts::contact_point;
+use crate::convert::py_to_vector3;
+use crate::errors::to_py_err;
+use crate::kernels::{
+    constraint_kernel as with_kernel, new_constraint, try_constraint_kernel as try_with_kernel,
+};
+use crate::model::PyModel;
+use crate::stack::{PyAffineHelper, PyConstraint};
+
+/// A normal from Python (`+z` when omitted).
+fn normal_or_z(normal: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Vector3<f64>> {
+    normal.map_or(Ok(Vector3::z()), |n| py_to_vector3(n, what))
+}
+
+/// `FrictionCone(name, variable, model, mu, normal=None, faces=4, exact=False)`: Coulomb
+/// friction `‖f_t‖ ≤ mu f_n` about the unit `normal` (world axes, `+z` by default) on the force
+/// part (first 3 entries) of a contact variable.
+///
+/// By default a pyramid of `faces` planes inscribed in the cone (rows; every admitted force is
+/// inside the exact cone). `exact=True` gives the exact second-order cone instead, which only
+/// the `"clarabel"` back-end accepts (`active_set` refuses it with a clear error).
+#[pyclass(name = "FrictionCone", module = "wbc.constraints.force", extends = PyConstraint)]
+pub struct PyFrictionCone;
+
+#[pymethods]
+impl PyFrictionCone {
+    #[new]
+    #[pyo3(signature = (name, variable, model, mu, normal = None, faces = 4, exact = false))]
+    fn new(
+        name: &str,
+        variable: PyAffineHelper,
+        model: &Bound<'_, PyModel>,
+        mu: f64,
+        normal: Option<&Bound<'_, PyAny>>,
+        faces: usize,
+        exact: bool,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let approximation = if exact {
+            ConeApproximation::Exact
+        } else {
+            ConeApproximation::Pyramid { faces }
+        };
+        let n = normal_or_z(normal, "FrictionCone normal")?;
+        let dim = variable.inner.output_size();
+        let kernel = FrictionCone::new(dim, mu, &n, approximation).map_err(to_py_err)?;
+        let base = new_constraint(model, name, kernel, Some(variable))?;
+        Ok(PyClassInitializer::from(base).add_subclass(Self))
+    }
+
+    /// Set the friction coefficient (> 0).
+    fn set_mu(slf: PyRef<'_, Self>, mu: f64) -> PyResult<()> {
+        try_with_kernel(slf.as_super(), |k: &mut FrictionCone| k.set_mu(mu))
+    }
+
+    /// Set the contact normal (3, world axes; normalised).
+    fn set_normal(slf: PyRef<'_, Self>, normal: &Bound<'_, PyAny>) -> PyResult<()> {
+        let n = py_to_vector3(normal, "FrictionCone normal")?;
+        try_with_kernel(slf.as_super(), |k: &mut FrictionCone| k.set_normal(&n))
+    }
+
+    /// The friction coefficient.
+    #[getter]
+    fn mu(slf: PyRef<'_, Self>) -> PyResult<f64> {
+        with_kernel(slf.as_super(), |k: &mut FrictionCone| k.mu())
+    }
+
+    /// Whether this is the exact second-order cone (else the pyramid).
+    #[getter]
+    fn exact(slf: PyRef<'_, Self>) -> PyResult<bool> {
+        with_kernel(slf.as_super(), |k: &mut FrictionCone| {
+            k.approximation() == ConeApproximation::Exact
+        })
+    }
+}
+
+/// `CoP(name, variable, model, frame, x_min, x_max, y_min, y_max, offset=None)`: the centre of
+/// pressure of a surface contact's wrench (6-entry variable, world axes, about the point at
+/// `offset` from `frame`) inside the rectangle `[x_min, x_max] x [y_min, y_max]` of the frame's
+/// x and y axes (its z axis is the sole's normal), re-read from the model at every update.
+#[pyclass(name = "CoP", module = "wbc.constraints.force", extends = PyConstraint)]
+pub struct PyCoP;
+
+#[pymethods]
+impl PyCoP {
+    #[new]
+    #[pyo3(signature = (name, variable, model, frame, x_min, x_max, y_min, y_max, offset = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        name: &str,
+        variable: PyAffineHelper,
+        model: &Bound<'_, PyModel>,
+        frame: &str,
+        x_min: f64,
+        x_max: f64,
+        y_min: f64,
+        y_max: f64,
+        offset: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let point = contact_point(&model.borrow().model, frame, offset, true)?;
+        let rectangle = Rectangle {
+            x_min,
+            x_max,
+            y_min,
+            y_max,
+        };
+        let kernel = CoP::kernel(point, rectangle).map_err(to_py_err)?;
+        let base = new_constraint(model, name, kernel, Some(variable))?;
+        Ok(PyClassInitializer::from(base).add_subclass(Self))
+    }
+
+    /// Move the rectangle (frame axes, relative to the contact point).
+    fn set_rectangle(
+        slf: PyRef<'_, Self>,
+        x_min: f64,
+        x_max: f64,
+        y_min: f64,
+        y_max: f64,
+    ) -> PyResult<()> {
+        let r = Rectangle {
+            x_min,
+            x_max,
+            y_min,
+            y_max,
+        };
+        try_with_kernel(slf.as_super(), |k: &mut LocalWrenchRows| {
+            CoP::set_rectangle(k, r)
+        })
+    }
+}
+
+/// `NormalTorque(name, variable, model, frame, x, y, mu, offset=None)`: the moment about the
+/// normal of a rectangular surface contact (half-sizes `x`, `y` in the frame's axes, centred on
+/// the contact point) within what friction `mu` at its corners can hold (Caron, Pham, Nakamura,
+/// ICRA 2015; `mu` of a square pyramid `|f_x|, |f_y| <= mu f_z` at each corner): 8 rows.
+#[pyclass(name = "NormalTorque", module = "wbc.constraints.force", extends = PyConstraint)]
+pub struct PyNormalTorque;
+
+#[pymethods]
+impl PyNormalTorque {
+    #[new]
+    #[pyo3(signature = (name, variable, model, frame, x, y, mu, offset = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        name: &str,
+        variable: PyAffineHelper,
+        model: &Bound<'_, PyModel>,
+        frame: &str,
+        x: f64,
+        y: f64,
+        mu: f64,
+        offset: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let point = contact_point(&model.borrow().model, frame, offset, true)?;
+        let kernel = NormalTorque::kernel(point, x, y, mu).map_err(to_py_err)?;
+        let base = new_constraint(model, name, kernel, Some(variable))?;
+        Ok(PyClassInitializer::from(base).add_subclass(Self))
+    }
+
+    /// Change the half-sizes and the friction coefficient.
+    fn set_parameters(slf: PyRef<'_, Self>, x: f64, y: f64, mu: f64) -> PyResult<()> {
+        try_with_kernel(slf.as_super(), |k: &mut LocalWrenchRows| {
+            NormalTorque::set_parameters(k, x, y, mu)
+        })
+    }
+}
+
+/// `WrenchLimits(name, variable, model, f_min=0.0, f_max=inf, normal=None)`:
+/// `f_min <= n·f <= f_max` on the force part of a contact variable (`n` world axes, `+z` by
+/// default); `set_released(True)` switches the contact off (zero force/wrench) without
+/// changing the number of rows.
+#[pyclass(name = "WrenchLimits", module = "wbc.constraints.force", extends = PyConstraint)]
+pub struct PyWrenchLimits;
+
+#[pymethods]
+impl PyWrenchLimits {
+    #[new]
+    #[pyo3(signature = (name, variable, model, f_min = 0.0, f_max = f64::INFINITY, normal = None))]
+    fn new(
+        name: &str,
+        variable: PyAffineHelper,
+        model: &Bound<'_, PyModel>,
+        f_min: f64,
+        f_max: f64,
+        normal: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let n = normal_or_z(normal, "WrenchLimits normal")?;
+        let dim = variable.inner.output_size();
+        let kernel = WrenchLimits::new(dim, &n, f_min, f_max).map_err(to_py_err)?;
+        let base = new_constraint(model, name, kernel, Some(variable))?;
+        Ok(PyClassInitializer::from(base).add_subclass(Self))
+    }
+
+    /// Set the normal-force limits (`0 <= f_min <= f_max`).
+    fn set_limits(slf: PyRef<'_, Self>, f_min: f64, f_max: f64) -> PyResult<()> {
+        try_with_kernel(slf.as_super(), |k: &mut WrenchLimits| {
+            k.set_limits(f_min, f_max)
+        })
+    }
+
+    /// Switch the contact off (`True`: zero wrench) or on again (`False`).
+    fn set_released(slf: PyRef<'_, Self>, released: bool) -> PyResult<()> {
+        with_kernel(slf.as_super(), |k: &mut WrenchLimits| {
+            k.set_released(released)
+        })
+    }
+
+    /// Whether the contact is switched off.
+    #[getter]
+    fn released(slf: PyRef<'_, Self>) -> PyResult<bool> {
+        with_kernel(slf.as_super(), |k: &mut WrenchLimits| k.is_released())
+    }
+
+    /// `(f_min, f_max)`.
+    #[getter]
+    fn limits(slf: PyRef<'_, Self>) -> PyResult<(f64, f64)> {
+        with_kernel(slf.as_super(), |k: &mut WrenchLimits| k.limits())
+    }
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let sub = PyModule::new(m.py(), "constraints_force")?;
+    sub.add_class::<PyFrictionCone>()?;
+    sub.add_class::<PyCoP>()?;
+    sub.add_class::<PyNormalTorque>()?;
+    sub.add_class::<PyWrenchLimits>()?;
+    m.add_submodule(&sub)?;
+    Ok(())
+}
