@@ -38,7 +38,7 @@ def build(name: str) -> tuple[wbc.Model, mujoco.MjModel]:
     spec.worldbody.first_body().add_freejoint()
     armature = np.linspace(0.01, 0.1, len(model.joint_names))
     model.set_armature(armature)
-    by_name = dict(zip(model.joint_names, armature))
+    by_name = dict(zip(model.joint_names, armature, strict=True))
     for joint in spec.joints:
         joint.armature = by_name.get(joint.name, 0.0)
     mj = spec.compile()
@@ -62,7 +62,7 @@ def contact_specs(contacts) -> list:
 def applied(mj: mujoco.MjModel, data: mujoco.MjData, model: wbc.Model, contacts, wrenches) -> np.ndarray:
     """sum_i J_i^T w_i by MuJoCo (mj_applyFT at the contact points)."""
     total = np.zeros(mj.nv)
-    for (frame, offset, dim), w in zip(contacts, wrenches):
+    for (frame, offset, dim), w in zip(contacts, wrenches, strict=True):
         body = mj.body(frame).id
         point = data.xpos[body] + data.xmat[body].reshape(3, 3) @ np.asarray(offset if offset else (0.0, 0.0, 0.0))
         torque = w[3:] if dim == 6 else np.zeros(3)

@@ -156,9 +156,17 @@ pub struct PyOptvarHelper {
 
 #[pymethods]
 impl PyOptvarHelper {
-    /// `OptvarHelper({"qddot": nv, "force": 3, ...})`: variables in the dict's order.
+    /// `OptvarHelper({"qddot": nv, "force": 3, ...})`: variables in the dict's order (a list
+    /// of `(name, size)` pairs works too).
     #[new]
-    fn new(variables: Vec<(String, usize)>) -> PyResult<Self> {
+    fn new(variables: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let variables: Vec<(String, usize)> = match variables.cast::<pyo3::types::PyDict>() {
+            Ok(d) => d
+                .iter()
+                .map(|(k, v)| Ok((k.extract()?, v.extract()?)))
+                .collect::<PyResult<_>>()?,
+            Err(_) => variables.extract()?,
+        };
         Ok(Self {
             inner: OptvarHelper::new(&variables).map_err(to_py_err)?,
         })

@@ -181,7 +181,8 @@ class AffineHelper:
 class OptvarHelper:
     """Named slices of the QP variable (OpenSoT's OptvarHelper)."""
 
-    def __init__(self, variables: Sequence[tuple[str, int]]) -> None: ...
+    def __init__(self, variables: Mapping[str, int] | Sequence[tuple[str, int]]) -> None:
+        """Variables in order: ``{"qddot": nv, "f1": 3, ...}`` or ``[("qddot", nv), ...]``."""
     def get_variable(self, name: str) -> AffineHelper: ...
     @property
     def size(self) -> int: ...

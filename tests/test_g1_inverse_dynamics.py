@@ -1,0 +1,85 @@
+"""examples/g1_inverse_dynamics.py: the MuJoCo G1 balances on the WBC's torques alone.
+
+Closed loop, 2 ms physics steps, free-floating base (no weld, no root actuation): it stands
+10 s, tracks a lateral CoM sinusoid (±3 cm, 0.5 Hz) within 1 cm, recovers from a 0.1 s
+lateral push on the pelvis; MuJoCo's contact forces stay in the controller's friction cones,
+the torques within the effort limits, and every QP solves (``wbc.SolverError`` otherwise).
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import subprocess
+import sys
+from pathlib import Path
+from types import ModuleType
+
+import numpy as np
+import pytest
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "g1_inverse_dynamics.py"
+#: The push the README states: 50 N for 0.1 s (5 N s) on the pelvis, lateral.
+PUSH_N = 50.0
+#: A sole point moves less than this (MuJoCo's soft contacts sink and creep by ~1 mm).
+FOOT_DRIFT_M = 2e-3
+
+
+def load_example() -> ModuleType:
+    spec = importlib.util.spec_from_file_location("g1_inverse_dynamics", EXAMPLE)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["g1_inverse_dynamics"] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.fixture(scope="module")
+def g1() -> ModuleType:
+    return load_example()
+
+
+def check_common(g1: ModuleType, log, height: float) -> None:
+    assert log.statuses == {"optimal"}
+    assert max(log.torque_ratio) <= 1.0 + 1e-9, "torques within the effort limits"
+    assert max(log.foot_drift) < FOOT_DRIFT_M, f"feet moved {max(log.foot_drift) * 1e3:.2f} mm"
+    assert np.ptp(log.pelvis_height) < 0.01 and abs(log.pelvis_height[-1] - height) < 0.005
+
+
+def test_stands_for_ten_seconds(g1: ModuleType) -> None:
+    log = g1.simulate(10.0)
+    check_common(g1, log, log.pelvis_height[0])
+    assert log.com_error().max() < 0.01
+    assert min(log.contacts) == 8, "every sole point stays in contact"
+    assert max(log.friction_ratio) <= g1.MU, "MuJoCo's contact forces inside the friction cones"
+
+
+def test_tracks_a_lateral_com_sinusoid(g1: ModuleType) -> None:
+    log = g1.simulate(10.0, g1.lateral_sinusoid(0.03, 0.5))
+    check_common(g1, log, log.pelvis_height[0])
+    error = log.com_error()
+    assert error.max() < 0.01, f"CoM error {error.max() * 1e3:.2f} mm"
+    swing = np.asarray(log.com)[:, 1]
+    assert np.ptp(swing) > 0.055, "the CoM really moves ±3 cm"
+    assert min(log.contacts) == 8
+    assert max(log.friction_ratio) <= g1.MU, "MuJoCo's contact forces inside the friction cones"
+
+
+def test_recovers_from_a_lateral_push(g1: ModuleType) -> None:
+    push = (1.0, 0.1, np.array([0.0, PUSH_N, 0.0]))
+    log = g1.simulate(4.0, push=push)
+    check_common(g1, log, log.pelvis_height[0])
+    error = log.com_error()
+    assert error.max() > 0.003, "the push moved the CoM"
+    assert log.com_error(after=3.0).max() < 0.001, "back on the reference"
+    assert min(log.contacts) == 8, "no sole point lifts"
+
+
+def test_the_script_prints_a_summary() -> None:
+    out = subprocess.run(
+        [sys.executable, str(EXAMPLE), "--seconds", "0.2"],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
+    assert out.startswith("CoM error: max")
+    assert "QP statuses: ['optimal']" in out
