@@ -42,23 +42,23 @@ def check_common(g1: ModuleType, log, height: float) -> None:
     assert log.statuses == {"optimal"}
     assert max(log.torque_ratio) <= 1.0 + 1e-9, "torques within the effort limits"
     assert max(log.foot_drift) < FOOT_DRIFT_M, f"feet moved {max(log.foot_drift) * 1e3:.2f} mm"
-    assert np.ptp(log.pelvis_height) < 0.01 and abs(log.pelvis_height[-1] - height) < 0.005
+    assert np.ptp(log.base_height) < 0.01 and abs(log.base_height[-1] - height) < 0.005
 
 
 def test_stands_for_ten_seconds(g1: ModuleType) -> None:
     log = g1.simulate(10.0)
-    check_common(g1, log, log.pelvis_height[0])
-    assert log.com_error().max() < 0.01
+    check_common(g1, log, log.base_height[0])
+    assert log.tracking_error().max() < 0.01
     assert min(log.contacts) == 8, "every sole point stays in contact"
     assert max(log.friction_ratio) <= g1.MU, "MuJoCo's contact forces inside the friction cones"
 
 
 def test_tracks_a_lateral_com_sinusoid(g1: ModuleType) -> None:
     log = g1.simulate(10.0, g1.lateral_sinusoid(0.03, 0.5))
-    check_common(g1, log, log.pelvis_height[0])
-    error = log.com_error()
+    check_common(g1, log, log.base_height[0])
+    error = log.tracking_error()
     assert error.max() < 0.01, f"CoM error {error.max() * 1e3:.2f} mm"
-    swing = np.asarray(log.com)[:, 1]
+    swing = np.asarray(log.tracked)[:, 1]
     assert np.ptp(swing) > 0.055, "the CoM really moves ±3 cm"
     assert min(log.contacts) == 8
     assert max(log.friction_ratio) <= g1.MU, "MuJoCo's contact forces inside the friction cones"
@@ -67,10 +67,10 @@ def test_tracks_a_lateral_com_sinusoid(g1: ModuleType) -> None:
 def test_recovers_from_a_lateral_push(g1: ModuleType) -> None:
     push = (1.0, 0.1, np.array([0.0, PUSH_N, 0.0]))
     log = g1.simulate(4.0, push=push)
-    check_common(g1, log, log.pelvis_height[0])
-    error = log.com_error()
+    check_common(g1, log, log.base_height[0])
+    error = log.tracking_error()
     assert error.max() > 0.003, "the push moved the CoM"
-    assert log.com_error(after=3.0).max() < 0.001, "back on the reference"
+    assert log.tracking_error(after=3.0).max() < 0.001, "back on the reference"
     assert min(log.contacts) == 8, "no sole point lifts"
 
 
