@@ -30,7 +30,7 @@ from wbc.constraints.force import FrictionCone, WrenchLimits
 from wbc.tasks.acceleration import Cartesian, CoM, Contact, DynamicFeasibility, Postural
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from legged_scene import Log, Trajectory, add_sphere, build_scene, hold, run, smooth_sinusoid
+from legged_scene import Log, Trajectory, add_sphere, build_scene, hold, run, smooth_sinusoid, stance
 
 DT = 0.002
 MU = 0.5  # friction coefficient of the controller's cones (MuJoCo's floor and soles: 1.0)
@@ -63,11 +63,7 @@ def contact_frames() -> list[tuple[str, tuple[float, float, float]]]:
 def initial_configuration(model: wbc.Model) -> np.ndarray:
     """The stance, with the base height that puts the soles on the floor (z = 0), pressed
     ``PENETRATION`` into it so that MuJoCo sees all eight contacts from the first step."""
-    q = model.neutral_configuration()
-    for j, name in enumerate(model.joint_names):
-        for suffix, value in STANCE.items():
-            if name.endswith(suffix):
-                q[7 + j] = value
+    q = stance(model, STANCE)
     model.set_state(q, np.zeros(model.nv))
     lowest = min(
         (model.frame_pose(frame)[0] + model.frame_pose(frame)[1] @ np.asarray(p))[2] for frame, p in contact_frames()

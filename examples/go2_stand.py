@@ -29,7 +29,7 @@ from wbc.constraints.force import FrictionCone, WrenchLimits
 from wbc.tasks.acceleration import Cartesian, Contact, DynamicFeasibility, Postural
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from legged_scene import Log, Trajectory, add_sphere, build_scene, hold, run, smooth_sinusoid
+from legged_scene import Log, Trajectory, add_sphere, build_scene, hold, run, smooth_sinusoid, stance
 
 DT = 0.002
 MU = 0.5
@@ -51,11 +51,7 @@ def build_model() -> wbc.Model:
 
 def initial_configuration(model: wbc.Model) -> np.ndarray:
     """The stand pose with the feet on the floor (pressed ``PENETRATION`` into it)."""
-    q = model.neutral_configuration()
-    for j, name in enumerate(model.joint_names):
-        for suffix, value in STANCE.items():
-            if name.endswith(suffix):
-                q[7 + j] = value
+    q = stance(model, STANCE)
     model.set_state(q, np.zeros(model.nv))
     lowest = min(model.frame_pose(f"{leg}_foot")[0][2] for leg in LEGS) - FOOT_RADIUS
     q[2] -= lowest + PENETRATION

@@ -71,6 +71,18 @@ def build_scene(
     return mj, mujoco.MjData(mj)
 
 
+def stance(model: wbc.Model, angles: dict[str, float]) -> np.ndarray:
+    """The neutral configuration with every joint whose name ends with a key of ``angles`` at
+    that angle (e.g. ``{"knee_joint": 0.4}`` bends both knees)."""
+    q = model.neutral_configuration()
+    offset = model.nq - len(model.joint_names)
+    for j, name in enumerate(model.joint_names):
+        for suffix, value in angles.items():
+            if name.endswith(suffix):
+                q[offset + j] = value
+    return q
+
+
 def add_sphere(body: mujoco.MjsBody, position: Sequence[float], radius: float) -> None:
     """A colliding sphere (a foot point) on ``body``."""
     body.add_geom(

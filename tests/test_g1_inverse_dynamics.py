@@ -8,34 +8,24 @@ the torques within the effort limits, and every QP solves (``wbc.SolverError`` o
 
 from __future__ import annotations
 
-import importlib.util
 import subprocess
 import sys
-from pathlib import Path
 from types import ModuleType
 
 import numpy as np
 import pytest
+from example_loader import EXAMPLES, load_example
 
-EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "g1_inverse_dynamics.py"
+EXAMPLE = EXAMPLES / "g1_inverse_dynamics.py"
 #: The push the README states: 50 N for 0.1 s (5 N s) on the pelvis, lateral.
 PUSH_N = 50.0
 #: A sole point moves less than this (MuJoCo's soft contacts sink and creep by ~1 mm).
 FOOT_DRIFT_M = 2e-3
 
 
-def load_example() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("g1_inverse_dynamics", EXAMPLE)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["g1_inverse_dynamics"] = module
-    spec.loader.exec_module(module)
-    return module
-
-
 @pytest.fixture(scope="module")
 def g1() -> ModuleType:
-    return load_example()
+    return load_example("g1_inverse_dynamics")
 
 
 def check_common(g1: ModuleType, log, height: float) -> None:

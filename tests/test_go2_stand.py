@@ -8,16 +8,15 @@ controller's friction cones, the torques within the effort limits, and every QP 
 
 from __future__ import annotations
 
-import importlib.util
 import subprocess
 import sys
-from pathlib import Path
 from types import ModuleType
 
 import numpy as np
 import pytest
+from example_loader import EXAMPLES, load_example
 
-EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "go2_stand.py"
+EXAMPLE = EXAMPLES / "go2_stand.py"
 #: The push the README states: 30 N for 0.1 s (3 N s) on the trunk, lateral.
 PUSH_N = 30.0
 #: A foot sphere's centre moves less than this (the spheres roll a little: the controller
@@ -25,18 +24,9 @@ PUSH_N = 30.0
 FOOT_DRIFT_M = 5e-3
 
 
-def load_example() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("go2_stand", EXAMPLE)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["go2_stand"] = module
-    spec.loader.exec_module(module)
-    return module
-
-
 @pytest.fixture(scope="module")
 def go2() -> ModuleType:
-    return load_example()
+    return load_example("go2_stand")
 
 
 def check_common(go2: ModuleType, log) -> None:

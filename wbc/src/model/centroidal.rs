@@ -14,6 +14,11 @@ pub fn centroidal_momentum(model: &Model, data: &mut Data) -> Vector6<f64> {
     for (inertia, velocity) in data.inertia.iter().zip(&data.body_velocity) {
         total += inertia.momentum(velocity);
     }
+    about_com(model, data, &total)
+}
+
+/// `[linear; angular about the CoM]` of a spatial momentum (or its rate) about the world origin.
+fn about_com(model: &Model, data: &Data, total: &Force) -> Vector6<f64> {
     let com = super::com::center_of_mass(model, data);
     let angular = total.ang - com.cross(&total.lin);
     Vector6::new(
@@ -68,14 +73,5 @@ pub fn centroidal_momentum_jdot_v(model: &Model, data: &mut Data) -> Vector6<f64
     {
         total += inertia.momentum(bias) + velocity.cross_force(&inertia.momentum(velocity));
     }
-    let com = super::com::center_of_mass(model, data);
-    let angular = total.ang - com.cross(&total.lin);
-    Vector6::new(
-        total.lin.x,
-        total.lin.y,
-        total.lin.z,
-        angular.x,
-        angular.y,
-        angular.z,
-    )
+    about_com(model, data, &total)
 }
