@@ -73,3 +73,12 @@ def test_the_script_prints_a_summary() -> None:
     ).stdout
     assert out.startswith("CoM error: max")
     assert "QP statuses: ['optimal']" in out
+
+
+def test_stands_with_exact_cones_on_clarabel(g1: ModuleType) -> None:
+    """The same stack with exact second-order friction cones, solved by Clarabel."""
+    log = g1.simulate(0.5, backend="clarabel")
+    check_common(g1, log, log.base_height[0])
+    assert log.tracking_error().max() < 0.01
+    assert min(log.contacts) == 8
+    assert max(log.friction_ratio) <= g1.MU
