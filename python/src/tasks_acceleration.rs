@@ -493,7 +493,8 @@ impl PyContact {
 
 /// `computed_torque(model, qddot)`: the torques of the movable joints (`joint_names` order)
 /// that realise the acceleration `qddot` (nv) at the model's state: the joint rows of
-/// `M(q) qddot + h(q, v)`, armature included (the floating-base rows are left out).
+/// `M(q) qddot + h(q, v)`, armature included (the floating-base rows are left out). With
+/// contact forces in `x`, use `DynamicFeasibility.computed_torque(x)` (it subtracts `Jᵢᵀ fᵢ`).
 #[pyfunction]
 fn computed_torque<'py>(
     py: Python<'py>,

@@ -327,4 +327,6 @@ tasks_acceleration: ModuleType
 constraints_acceleration: ModuleType
 
 def computed_torque(model: Model, qddot: _ArrayLike) -> _Vector:
-    """Joint torques (movable joints) realising ``qddot``: the joint rows of ``M qddot + h``."""
+    """Joint torques (movable joints) realising ``qddot``: the joint rows of ``M qddot + h``.
+
+    With contact forces in ``x``, use ``DynamicFeasibility.computed_torque(x)``."""

@@ -4,38 +4,17 @@
 //! The URDFs come from the example-robot-data wheel in the project's `.venv` (`make venv`), or
 //! from the folder named by `WBC_ROBOTS_DIR` (the `robots` folder of example-robot-data).
 
+mod robots;
+
 use std::hint::black_box;
-use std::path::PathBuf;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::{DMatrix, DVector};
+use robots::robots_dir;
 use wbc::model::{
     bias_forces, center_of_mass, com_jacobian, frame_jacobian, mass_matrix, set_state, Data, Model,
     ModelOptions,
 };
-
-/// The example-robot-data `robots` folder: `$WBC_ROBOTS_DIR`, else the one in `../.venv`.
-fn robots_dir() -> PathBuf {
-    if let Ok(dir) = std::env::var("WBC_ROBOTS_DIR") {
-        return PathBuf::from(dir);
-    }
-    let lib = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../.venv/lib");
-    let found = std::fs::read_dir(&lib).ok().and_then(|entries| {
-        entries
-            .flatten()
-            .map(|e| {
-                e.path()
-                    .join("site-packages/cmeel.prefix/share/example-robot-data/robots")
-            })
-            .find(|p| p.is_dir())
-    });
-    found.unwrap_or_else(|| {
-        panic!(
-            "example-robot-data not found under {}: run `make venv` or set WBC_ROBOTS_DIR to its robots folder",
-            lib.display()
-        )
-    })
-}
 
 struct Robot {
     name: &'static str,
