@@ -181,7 +181,8 @@ class AffineHelper:
 class OptvarHelper:
     """Named slices of the QP variable (OpenSoT's OptvarHelper)."""
 
-    def __init__(self, variables: Sequence[tuple[str, int]]) -> None: ...
+    def __init__(self, variables: Mapping[str, int] | Sequence[tuple[str, int]]) -> None:
+        """Variables in order: ``{"qddot": nv, "f1": 3, ...}`` or ``[("qddot", nv), ...]``."""
     def get_variable(self, name: str) -> AffineHelper: ...
     @property
     def size(self) -> int: ...
@@ -326,4 +327,6 @@ tasks_acceleration: ModuleType
 constraints_acceleration: ModuleType
 
 def computed_torque(model: Model, qddot: _ArrayLike) -> _Vector:
-    """Joint torques (movable joints) realising ``qddot``: the joint rows of ``M qddot + h``."""
+    """Joint torques (movable joints) realising ``qddot``: the joint rows of ``M qddot + h``.
+
+    With contact forces in ``x``, use ``DynamicFeasibility.computed_torque(x)``."""
