@@ -4,17 +4,17 @@
 //! cannot reach and postures beyond its joint limits: no position, velocity or torque limit is
 //! ever exceeded, and every QP is solved.
 //!
-//! The passing loops combine the hand and the posture by soft priority (one level). With hard
-//! priority (`Cartesian / Postural`, [`Priority::Hard`], or the hand position only,
-//! [`Priority::HardPosition`]) the same runs (seed 21, iHQP keeping the levels above as an
-//! orthonormal basis of their rows) stop on a failure once level 0 saturates the bounds.
-//! Measured: `active_set` level 0 `NumericalFailure` at step 0 (eps 1e-9) and step 33
-//! (eps 1e-6), where Clarabel solves level 0; position-only task, `active_set` level 1
-//! `Infeasible` at step 20 (eps 1e-6); Clarabel level 1 `NumericalFailure` at step 23
-//! (eps 1e-9). Level 1 is feasible by construction (level 0's optimum satisfies it) but
-//! degenerate: level 0's rows kept as equalities on top of up to 7 active bounds and torque
-//! rows in 7 unknowns. That is the hierarchical solve, not the limits: the variants stay here
-//! to reproduce it.
+//! The hand and the posture are combined by hard priority (`Cartesian / Postural`, or the
+//! hand position only, `Cartesian % [0, 1, 2] / Postural`) and by soft priority (one level).
+//! Under hard priority level 1 keeps level 0's optimum as equality rows, and once level 0
+//! saturates the bounds level 1's optimum is a degenerate vertex (more active constraints than
+//! unknowns) or a feasible set of almost no width: with the 6 hand rows kept, level 1 of
+//! seed 21 at step 23 may move `x` along a segment of length 2.6e-8 only. The `active_set`
+//! back-end solves every level of these loops (see `qp_regressions.rs`,
+//! `implied_bound_at_a_degenerate_vertex_of_a_torque_loop_level`); Clarabel, an interior-point
+//! method, needs a strict interior and reports level 1 of the hard loops `NumericalFailure`
+//! (step 23 with the 6 hand rows, step 138 with the 3 position rows, seed 21, ε = 1e-9), so it
+//! runs the soft loop only.
 
 mod acceleration_common;
 mod velocity_common;
@@ -55,9 +55,7 @@ struct Loop {
     stack: AutoStack,
 }
 
-/// How the hand and the posture are combined (the hard variants reproduce the failure in the
-/// module doc).
-#[allow(dead_code)]
+/// How the hand and the posture are combined.
 #[derive(Clone, Copy)]
 enum Priority {
     /// `Cartesian / Postural` (6 hand rows, then the posture).
@@ -242,6 +240,18 @@ fn check_loop(priority: Priority, eps: f64) {
 #[test]
 fn soft_priority_stack_stays_within_every_limit_for_2000_steps_active_set() {
     check_loop(Priority::Soft, 1e-9);
+}
+
+#[test]
+fn hard_priority_stack_stays_within_every_limit_for_2000_steps_active_set() {
+    check_loop(Priority::Hard, 1e-9);
+    check_loop(Priority::Hard, 1e-6);
+}
+
+#[test]
+fn hard_priority_position_stack_stays_within_every_limit_for_2000_steps_active_set() {
+    check_loop(Priority::HardPosition, 1e-9);
+    check_loop(Priority::HardPosition, 1e-6);
 }
 
 #[test]

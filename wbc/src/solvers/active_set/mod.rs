@@ -595,8 +595,25 @@ impl ActiveSet {
         best
     }
 
+    /// Whether every held (implied) constraint holds at `x` to within the primal tolerance
+    /// (`ax` current).
+    ///
+    /// A held constraint `sign·c_k = Σ βᵢ sᵢ cᵢ` is violated at `x` by `Σ βᵢ rᵢ` (the working
+    /// set's residuals `rᵢ`) plus its gap: with large `β` (a degenerate vertex, more active
+    /// constraints than variables, nearly parallel) residuals that are small for the working
+    /// set are not small for it.
+    fn held_satisfied(&self, p: &QpProblem) -> bool {
+        let tol = self.settings.primal_tol;
+        self.held_list.iter().all(|&k| {
+            let (lo, hi) = self.limits(p, k);
+            let val = self.value(k);
+            val - hi <= tol * hi.abs().max(1.0) && lo - val <= tol * lo.abs().max(1.0)
+        })
+    }
+
     /// Iterative refinement of `(x, λ)` on the working set, until the active constraints hold
-    /// to working precision in the original space.
+    /// to working precision in the original space and the held (implied) ones within the
+    /// primal tolerance (see [`ActiveSet::held_satisfied`]).
     ///
     /// `x = L⁻ᵀ(u − v)` is computed in the transformed space, where `u` and `v = L⁻¹g` can be
     /// large and nearly cancel when `H` is ill conditioned (`‖L⁻¹‖` large): then `x` carries
@@ -626,7 +643,7 @@ impl ActiveSet {
                 worst = worst.max(r.abs() / b.abs().max(1.0));
                 self.lam_star[i] = r;
             }
-            if worst <= 1e-3 * self.settings.primal_tol {
+            if worst <= 1e-3 * self.settings.primal_tol && self.held_satisfied(p) {
                 return;
             }
             // w = L⁻¹ r₁ (the symmetric part of H is the one factored).
