@@ -57,7 +57,8 @@ pub struct ActiveSetSettings {
     /// `dependency_tol` times its squared transformed norm `‖L⁻¹c‖²` *and* (that ratio also
     /// shrinks with the conditioning of `H`, which has nothing to do with dependency) its
     /// remainder in the original space, after removing its best combination of the working
-    /// set's rows, is below `√dependency_tol` of its scale (module docs, *Dependency*).
+    /// set's rows, is below `primal_tol` of its scale (it is then in the span to within what
+    /// changes its value by the primal tolerance; see `ActiveSet::spanned`).
     pub dependency_tol: f64,
     /// Relative stationarity tolerance of the final check (and of the proximal iterations).
     pub kkt_tol: f64,
@@ -417,10 +418,22 @@ impl ActiveSet {
             return Some(pivot);
         }
         self.dependency_coefficients(p, k, sign);
-        let spanned = self.dep_residual <= self.settings.dependency_tol.sqrt() * self.dep_scale;
+        let spanned = self.spanned();
         // Written so that a NaN also counts as dependent.
         let positive = self.dep_pivot.partial_cmp(&0.0) == Some(std::cmp::Ordering::Greater);
         (!spanned && positive).then_some(self.dep_pivot)
+    }
+
+    /// Whether the last dependent candidate (coefficients in `beta`) is in the span of the
+    /// working set's rows: its remainder is at most `primal_tol` of its scale, so that what
+    /// the remainder adds to its value, `|ρᵀx| ≤ ‖ρ‖∞ ‖x‖₁`, stays within the primal tolerance.
+    ///
+    /// A larger remainder is a direction of its own, however small its `H⁻¹`-metric pivot: a
+    /// row nearly parallel to the working set (remainder 4e-7 of its scale, a collision row
+    /// against the kept rows of an iHQP level at a singular arm configuration) taken as
+    /// spanned was then held as implied while violated by 1.6e-5.
+    fn spanned(&self) -> bool {
+        self.dep_residual <= self.settings.primal_tol * self.dep_scale
     }
 
     /// `out += alpha · c_k` in the original space (`c_k` a unit vector for a bound, row
@@ -492,7 +505,7 @@ impl ActiveSet {
     fn implied_by_working_set(&self, p: &QpProblem, k: usize, sign: f64) -> bool {
         // Only a row that the working set's rows represent (dependent in the original space,
         // not merely in the metric of H⁻¹) has its value fixed by them.
-        if self.dep_residual > self.settings.dependency_tol.sqrt() * self.dep_scale {
+        if !self.spanned() {
             return false;
         }
         let (lo, hi) = self.limits(p, k);
