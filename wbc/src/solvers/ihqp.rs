@@ -58,6 +58,15 @@ pub struct IHqp {
     remainder: DVector<f64>,
 }
 
+/// `[lo, hi]` widened to contain `value` (an equality `lo = hi`, or a NaN, is left as it is).
+fn contain(lo: f64, hi: f64, value: f64) -> (f64, f64) {
+    if lo == hi || value.is_nan() {
+        (lo, hi)
+    } else {
+        (lo.min(value), hi.max(value))
+    }
+}
+
 /// Rows of general constraints (bounds excluded) among `leaves`.
 fn general_rows(leaves: &[ConstraintRef]) -> usize {
     leaves
@@ -176,10 +185,22 @@ impl IHqp {
     }
 
     /// Write level `i`'s QP from the stack's current rows and the solution above it.
+    ///
+    /// The constraints level `i − 1` was solved with (the first ones of level `i`'s list: the
+    /// global ones, then the local ones level by level) are widened, where needed, to contain
+    /// the solution above exactly: it meets them only to its back-end's tolerance, and kept
+    /// rows at a singular configuration can turn a violation of 4e-14 (a bound of `q̈₃` at
+    /// 2e-14) into 3e-8 elsewhere (the bound of `q̈₂`), making the level infeasible by a
+    /// hair. Equalities (`l = u`) stay as they are.
     fn fill_level(&mut self, i: usize) {
         let eps = self.eps;
         let x_above = &self.x;
         let stack = &self.stack;
+        let inherited = if i == 0 {
+            0
+        } else {
+            self.levels[i - 1].constraints.len()
+        };
         let level = &mut self.levels[i];
         let p = &mut level.problem;
         // Cost: ‖A x − b‖²_W + cᵀx + ε‖x‖² = ½ xᵀ(2AᵀWA + 2εI)x + (c − 2AᵀWb)ᵀx + const.
@@ -196,14 +217,20 @@ impl IHqp {
         p.lb.fill(f64::NEG_INFINITY);
         p.ub.fill(f64::INFINITY);
         let mut row = 0;
-        for c in &level.constraints {
+        for (index, c) in level.constraints.iter().enumerate() {
+            let widen = index < inherited;
             if let ConstraintNode::Leaf(k) = &*c.lock() {
                 let o = k.output();
                 match o.bound_offset {
                     Some(offset) => {
-                        for (j, (lo, hi)) in o.l.iter().zip(o.u.iter()).enumerate() {
-                            p.lb[offset + j] = p.lb[offset + j].max(*lo);
-                            p.ub[offset + j] = p.ub[offset + j].min(*hi);
+                        for (j, (&lo, &hi)) in o.l.iter().zip(o.u.iter()).enumerate() {
+                            let (lo, hi) = if widen {
+                                contain(lo, hi, x_above[offset + j])
+                            } else {
+                                (lo, hi)
+                            };
+                            p.lb[offset + j] = p.lb[offset + j].max(lo);
+                            p.ub[offset + j] = p.ub[offset + j].min(hi);
                         }
                     }
                     None => {
@@ -211,6 +238,20 @@ impl IHqp {
                         p.a.rows_mut(row, r).copy_from(&o.c);
                         p.l.rows_mut(row, r).copy_from(&o.l);
                         p.u.rows_mut(row, r).copy_from(&o.u);
+                        if widen {
+                            for j in 0..r {
+                                // element by element: a transposed row would be an allocated copy
+                                let value: f64 =
+                                    o.c.row(j)
+                                        .iter()
+                                        .zip(x_above.iter())
+                                        .map(|(a, x)| a * x)
+                                        .sum();
+                                let (lo, hi) = contain(o.l[j], o.u[j], value);
+                                p.l[row + j] = lo;
+                                p.u[row + j] = hi;
+                            }
+                        }
                         row += r;
                     }
                 }

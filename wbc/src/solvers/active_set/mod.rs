@@ -511,17 +511,21 @@ impl ActiveSet {
         let (lo, hi) = self.limits(p, k);
         let bk = if sign > 0.0 { hi } else { lo };
         let mut implied = 0.0;
-        let mut scale = bk.abs().max(1.0);
+        let mut terms = bk.abs();
         for (e, &b) in self.ws.iter().zip(&self.beta) {
             let (lo, hi) = self.limits(p, e.con);
             let bi = if e.sign > 0.0 { hi } else { lo };
             let term = b * e.sign * bi;
             implied += term;
-            scale = scale.max(term.abs());
+            terms += term.abs();
         }
-        // What the imperfect representation (remainder r) can add: |rᵀx| ≤ ‖r‖∞ ‖x‖₁.
+        // The gap is the candidate's violation at the working set's vertex: it must be within
+        // the tolerance the final check applies to it (large `β` do not widen that), plus the
+        // round-off of the sum and what the imperfect representation (remainder r) can add,
+        // |rᵀx| ≤ ‖r‖∞ ‖x‖₁.
+        let round_off = 16.0 * f64::EPSILON * terms;
         let slack = self.dep_residual * self.x.lp_norm(1);
-        implied - sign * bk <= self.settings.primal_tol * scale + slack
+        implied - sign * bk <= self.settings.primal_tol * bk.abs().max(1.0) + round_off + slack
     }
 
     /// Hold the implied constraint `k` out of the violation search.
