@@ -15,15 +15,23 @@ controller's (``wbc_envs.controller.ReachController``), at the acceleration leve
 
 Every physics step (dt = 2 ms, MuJoCo's semi-implicit Euler): ``model.set_state(qpos, qvel)``,
 ``stack.update()``, ``solver.solve()`` (a ``wbc.SolverError`` is recorded as a failure),
-``tau = wbc.computed_torque(model, qddot)`` -> ``data.ctrl`` -> ``mj_step``. Every ``hold``
-steps the references change at random (seeded): a hand target drawn 0.2-1.6 m from the
-shoulder in any direction (the arm reaches about 0.85 m), often out of reach or inside the
-ball or the floor, a random hand orientation, task weights ``diag(w_p I3, w_o I3)`` with
-``w_p, w_o`` log-uniform in [1e-2, 1e2], a random Cartesian stiffness, and a posture reference
-0.5 rad beyond one of the limits of every joint. What is measured, in MuJoCo: joint positions
-against ``jnt_range``, joint speeds against the URDF velocity limits, the torques sent and the
-actuator forces applied against the effort limits, the contacts of the robot, and the distance
-from every robot geom to the ball (``mj_geomDistance``).
+``tau = wbc.computed_torque(model, qddot)`` -> ``data.ctrl`` -> ``mj_step``. The hand target
+moves at 0.5 m/s through random waypoints drawn 0.2-1.6 m from the shoulder in any direction
+(the arm reaches about 0.85 m: often out of reach, inside the ball or the floor), the first one
+behind the ball, and turns at 1 rad/s towards random orientations (its velocity is the task's
+feed-forward). Every ``hold`` steps (seeded) the task weights change, ``diag(w_p I3, w_o I3)``
+with ``w_p, w_o`` log-uniform in [1e-2, 1e2], with a random Cartesian stiffness, posture
+weight and a posture reference 0.5 rad beyond one of the limits of every joint. What is
+measured, in MuJoCo: joint positions against ``jnt_range``, joint speeds against the URDF
+velocity limits, the torques sent and the actuator forces applied against the effort limits,
+the contacts of the robot, and the distance from every robot geom to the ball
+(``mj_geomDistance``).
+
+Known limitation (not of the solver): the joint-limit constraint brakes with at most ``a_max``
+per joint while the collision damper demands a separation acceleration; in some states the two
+exclude each other and level 0 is infeasible (Clarabel agrees), e.g. ``--seed 1`` at step 1537
+(1 seed of 30 at 2000 steps). The run then goes on with the controller's fallback and reports
+the step in its failures.
 
 Run ``python examples/panda_torque_mujoco.py`` (``--steps``, ``--seed``, ``--backend``,
 ``--eps``) for a summary.
