@@ -265,6 +265,16 @@ fn soft_priority_stack_stays_within_every_limit_for_2000_steps_clarabel() {
 
 #[test]
 fn the_hand_keeps_away_from_a_ball_in_its_way() {
+    ball_in_the_way(Priority::Soft);
+}
+
+#[test]
+fn the_hand_keeps_away_from_a_ball_in_its_way_hard_priority() {
+    ball_in_the_way(Priority::Hard);
+}
+
+/// The hand aims behind a ball: it stops outside the safety distance, every QP solved.
+fn ball_in_the_way(priority: Priority) {
     let model = arm();
     let mut ca = CollisionAvoidance::new(&model, AccelerationDamper::with_dt(DT)).unwrap();
     ca.add_link_capsule(
@@ -279,7 +289,7 @@ fn the_hand_keeps_away_from_a_ball_in_its_way() {
         .unwrap();
     ca.add_pair("hand", "ball").unwrap();
     let ca = ConstraintRef::new(constraint(&model, "collision", ca));
-    let mut l = build(Some(ca.clone()), Priority::Soft);
+    let mut l = build(Some(ca.clone()), priority);
     let mut solver = ihqp_active_set_eps(l.stack.clone(), EPS);
     // A target behind the ball.
     let target = Isometry3::translation(0.75, 0.0, 0.55);
