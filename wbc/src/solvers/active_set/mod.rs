@@ -57,7 +57,8 @@ pub struct ActiveSetSettings {
     /// `dependency_tol` times its squared transformed norm `‖L⁻¹c‖²` *and* (that ratio also
     /// shrinks with the conditioning of `H`, which has nothing to do with dependency) its
     /// remainder in the original space, after removing its best combination of the working
-    /// set's rows, is below `√dependency_tol` of its scale (module docs, *Dependency*).
+    /// set's rows, is below `primal_tol` of its scale (it is then in the span to within what
+    /// changes its value by the primal tolerance; see `ActiveSet::spanned`).
     pub dependency_tol: f64,
     /// Relative stationarity tolerance of the final check (and of the proximal iterations).
     pub kkt_tol: f64,
@@ -417,10 +418,22 @@ impl ActiveSet {
             return Some(pivot);
         }
         self.dependency_coefficients(p, k, sign);
-        let spanned = self.dep_residual <= self.settings.dependency_tol.sqrt() * self.dep_scale;
+        let spanned = self.spanned();
         // Written so that a NaN also counts as dependent.
         let positive = self.dep_pivot.partial_cmp(&0.0) == Some(std::cmp::Ordering::Greater);
         (!spanned && positive).then_some(self.dep_pivot)
+    }
+
+    /// Whether the last dependent candidate (coefficients in `beta`) is in the span of the
+    /// working set's rows: its remainder is at most `primal_tol` of its scale, so that what
+    /// the remainder adds to its value, `|ρᵀx| ≤ ‖ρ‖∞ ‖x‖₁`, stays within the primal tolerance.
+    ///
+    /// A larger remainder is a direction of its own, however small its `H⁻¹`-metric pivot: a
+    /// row nearly parallel to the working set (remainder 4e-7 of its scale, a collision row
+    /// against the kept rows of an iHQP level at a singular arm configuration) taken as
+    /// spanned was then held as implied while violated by 1.6e-5.
+    fn spanned(&self) -> bool {
+        self.dep_residual <= self.settings.primal_tol * self.dep_scale
     }
 
     /// `out += alpha · c_k` in the original space (`c_k` a unit vector for a bound, row
@@ -492,23 +505,27 @@ impl ActiveSet {
     fn implied_by_working_set(&self, p: &QpProblem, k: usize, sign: f64) -> bool {
         // Only a row that the working set's rows represent (dependent in the original space,
         // not merely in the metric of H⁻¹) has its value fixed by them.
-        if self.dep_residual > self.settings.dependency_tol.sqrt() * self.dep_scale {
+        if !self.spanned() {
             return false;
         }
         let (lo, hi) = self.limits(p, k);
         let bk = if sign > 0.0 { hi } else { lo };
         let mut implied = 0.0;
-        let mut scale = bk.abs().max(1.0);
+        let mut terms = bk.abs();
         for (e, &b) in self.ws.iter().zip(&self.beta) {
             let (lo, hi) = self.limits(p, e.con);
             let bi = if e.sign > 0.0 { hi } else { lo };
             let term = b * e.sign * bi;
             implied += term;
-            scale = scale.max(term.abs());
+            terms += term.abs();
         }
-        // What the imperfect representation (remainder r) can add: |rᵀx| ≤ ‖r‖∞ ‖x‖₁.
+        // The gap is the candidate's violation at the working set's vertex: it must be within
+        // the tolerance the final check applies to it (large `β` do not widen that), plus the
+        // round-off of the sum and what the imperfect representation (remainder r) can add,
+        // |rᵀx| ≤ ‖r‖∞ ‖x‖₁.
+        let round_off = 16.0 * f64::EPSILON * terms;
         let slack = self.dep_residual * self.x.lp_norm(1);
-        implied - sign * bk <= self.settings.primal_tol * scale + slack
+        implied - sign * bk <= self.settings.primal_tol * bk.abs().max(1.0) + round_off + slack
     }
 
     /// Hold the implied constraint `k` out of the violation search.
@@ -595,8 +612,25 @@ impl ActiveSet {
         best
     }
 
+    /// Whether every held (implied) constraint holds at `x` to within the primal tolerance
+    /// (`ax` current).
+    ///
+    /// A held constraint `sign·c_k = Σ βᵢ sᵢ cᵢ` is violated at `x` by `Σ βᵢ rᵢ` (the working
+    /// set's residuals `rᵢ`) plus its gap: with large `β` (a degenerate vertex, more active
+    /// constraints than variables, nearly parallel) residuals that are small for the working
+    /// set are not small for it.
+    fn held_satisfied(&self, p: &QpProblem) -> bool {
+        let tol = self.settings.primal_tol;
+        self.held_list.iter().all(|&k| {
+            let (lo, hi) = self.limits(p, k);
+            let val = self.value(k);
+            val - hi <= tol * hi.abs().max(1.0) && lo - val <= tol * lo.abs().max(1.0)
+        })
+    }
+
     /// Iterative refinement of `(x, λ)` on the working set, until the active constraints hold
-    /// to working precision in the original space.
+    /// to working precision in the original space and the held (implied) ones within the
+    /// primal tolerance (see [`ActiveSet::held_satisfied`]).
     ///
     /// `x = L⁻ᵀ(u − v)` is computed in the transformed space, where `u` and `v = L⁻¹g` can be
     /// large and nearly cancel when `H` is ill conditioned (`‖L⁻¹‖` large): then `x` carries
@@ -626,7 +660,7 @@ impl ActiveSet {
                 worst = worst.max(r.abs() / b.abs().max(1.0));
                 self.lam_star[i] = r;
             }
-            if worst <= 1e-3 * self.settings.primal_tol {
+            if worst <= 1e-3 * self.settings.primal_tol && self.held_satisfied(p) {
                 return;
             }
             // w = L⁻¹ r₁ (the symmetric part of H is the one factored).
