@@ -24,6 +24,7 @@ use crate::constraints::{ConstraintNode, ConstraintRef};
 use crate::error::WbcError;
 use crate::solvers::backend::{QpBackend, QpError, QpProblem, QpStatus};
 use crate::stack::AutoStack;
+use crate::tasks::TaskOutput;
 
 /// Makes a back-end for a QP of `n` variables and `m` general rows.
 pub type BackendFactory = dyn Fn(usize, usize) -> Box<dyn QpBackend + Send> + Send + Sync;
@@ -74,6 +75,48 @@ fn general_rows(leaves: &[ConstraintRef]) -> usize {
             ConstraintNode::Aggregated(_) => 0,
         })
         .sum()
+}
+
+/// `H = 2AᵀWA + 2εI` and `g = c − 2AᵀWb` of a level's cost, exactly symmetric, without
+/// allocating: `wa = WA` and `wb = Wb` are scratch (`W A` is skipped for a diagonal `W`).
+///
+/// The matrices are small (a few rows, `n` columns): plain loops over contiguous columns beat
+/// a general matrix product, which spends its time packing.
+fn weighted_cost(
+    o: &TaskOutput,
+    eps: f64,
+    wa: &mut DMatrix<f64>,
+    wb: &mut DVector<f64>,
+    h: &mut DMatrix<f64>,
+    g: &mut DVector<f64>,
+) {
+    let (a, w) = (&o.a, &o.w);
+    let rows = a.nrows();
+    let diagonal = (0..rows).all(|j| (0..rows).all(|i| i == j || w[(i, j)] == 0.0));
+    if diagonal {
+        for (r, (wb_r, b_r)) in wb.iter_mut().zip(o.b.iter()).enumerate() {
+            *wb_r = w[(r, r)] * b_r;
+        }
+        for (j, mut col) in wa.column_iter_mut().enumerate() {
+            for (r, x) in col.iter_mut().enumerate() {
+                *x = w[(r, r)] * a[(r, j)];
+            }
+        }
+    } else {
+        wa.gemm(1.0, w, a, 0.0);
+        wb.gemv(1.0, w, &o.b, 0.0);
+    }
+    let n = a.ncols();
+    for j in 0..n {
+        let wa_j = wa.column(j);
+        for i in 0..=j {
+            let v = 2.0 * a.column(i).dot(&wa_j);
+            h[(i, j)] = v;
+            h[(j, i)] = v;
+        }
+        h[(j, j)] += 2.0 * eps;
+        g[j] = o.c[j] - 2.0 * a.column(j).dot(wb);
+    }
 }
 
 impl IHqp {
@@ -184,14 +227,7 @@ impl IHqp {
         let p = &mut level.problem;
         // Cost: ‖A x − b‖²_W + cᵀx + ε‖x‖² = ½ xᵀ(2AᵀWA + 2εI)x + (c − 2AᵀWb)ᵀx + const.
         stack.levels()[i].with_output(|o| {
-            level.wa.gemm(1.0, &o.w, &o.a, 0.0);
-            p.h.gemm_tr(2.0, &o.a, &level.wa, 0.0);
-            for k in 0..p.h.nrows() {
-                p.h[(k, k)] += 2.0 * eps;
-            }
-            level.wb.gemv(1.0, &o.w, &o.b, 0.0);
-            p.g.copy_from(&o.c);
-            p.g.gemv_tr(-2.0, &o.a, &level.wb, 1.0);
+            weighted_cost(o, eps, &mut level.wa, &mut level.wb, &mut p.h, &mut p.g);
         });
         p.lb.fill(f64::NEG_INFINITY);
         p.ub.fill(f64::INFINITY);
