@@ -5,7 +5,8 @@ use nalgebra::{
 };
 use numpy::ndarray::{Array2, ShapeBuilder};
 use numpy::{
-    IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
+    IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2,
+    PyUntypedArrayMethods,
 };
 use pyo3::prelude::*;
 use pyo3::types::PyAnyMethods;
@@ -27,8 +28,30 @@ pub fn mat_to_py<'py>(py: Python<'py>, m: &DMatrix<f64>) -> Bound<'py, PyArray2<
     }
 }
 
+/// A contiguous float64 numpy vector, copied as is (no conversion and no borrow bookkeeping:
+/// the copy is made before any Python code can run again); `None` for anything else.
+fn fast_vec(obj: &Bound<'_, PyAny>) -> Option<DVector<f64>> {
+    let array = obj.cast::<PyArray1<f64>>().ok()?;
+    array.to_vec().ok().map(DVector::from_vec)
+}
+
+/// A C-contiguous float64 numpy matrix, copied into nalgebra's column order; `None` for
+/// anything else.
+fn fast_mat(obj: &Bound<'_, PyAny>) -> Option<DMatrix<f64>> {
+    let array = obj.cast::<PyArray2<f64>>().ok()?;
+    if !array.is_c_contiguous() {
+        return None;
+    }
+    let (rows, cols) = (array.shape()[0], array.shape()[1]);
+    let values = array.to_vec().ok()?;
+    Some(DMatrix::from_row_slice(rows, cols, &values))
+}
+
 /// Any 1-D array-like of numbers as a vector (`what` names it in errors).
 pub fn py_to_vec(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<DVector<f64>> {
+    if let Some(v) = fast_vec(obj) {
+        return Ok(v);
+    }
     let arr = as_f64_array(obj, what)?;
     let arr: PyReadonlyArray1<f64> = arr.extract().map_err(|_| {
         WbcError::new_err(format!("{what} must be 1-D, got shape {:?}", shape_of(obj)))
@@ -41,6 +64,9 @@ pub fn py_to_vec(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<DVector<f64>> {
 
 /// Any 2-D array-like of numbers as a matrix.
 pub fn py_to_mat(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<DMatrix<f64>> {
+    if let Some(m) = fast_mat(obj) {
+        return Ok(m);
+    }
     let arr = as_f64_array(obj, what)?;
     let arr: PyReadonlyArray2<f64> = arr.extract().map_err(|_| {
         WbcError::new_err(format!("{what} must be 2-D, got shape {:?}", shape_of(obj)))
@@ -71,9 +97,16 @@ fn shape_of(obj: &Bound<'_, PyAny>) -> Vec<usize> {
 /// 1e-6); NaN/inf raise `WbcError` naming `what`.
 pub fn py_to_pose(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Isometry3<f64>> {
     let (p, r) = if let Ok((p, r)) = obj.extract::<(Bound<'_, PyAny>, Bound<'_, PyAny>)>() {
+        // The names of the parts are formatted only when they are needed (errors, slow path).
         (
-            py_to_vec(&p, &format!("{what} position"))?,
-            py_to_mat(&r, &format!("{what} rotation"))?,
+            match fast_vec(&p) {
+                Some(v) => v,
+                None => py_to_vec(&p, &format!("{what} position"))?,
+            },
+            match fast_mat(&r) {
+                Some(m) => m,
+                None => py_to_mat(&r, &format!("{what} rotation"))?,
+            },
         )
     } else {
         let h = py_to_mat(obj, what).map_err(|_| {
@@ -113,8 +146,10 @@ pub fn py_to_pose(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Isometry3<f64>
             r.ncols()
         )));
     }
-    check_finite(&format!("{what} position"), p.as_slice())?;
-    check_finite(&format!("{what} rotation"), r.as_slice())?;
+    if !p.iter().chain(r.iter()).all(|v| v.is_finite()) {
+        check_finite(&format!("{what} position"), p.as_slice())?;
+        check_finite(&format!("{what} rotation"), r.as_slice())?;
+    }
     let r = Matrix3::from_iterator(r.iter().copied());
     let orthogonality = (r.transpose() * r - Matrix3::identity()).amax();
     if orthogonality > 1e-6 || r.determinant() <= 0.0 {
