@@ -318,15 +318,25 @@ impl AutoStack {
 
     /// Update every task and constraint once (shared ones too), then assemble composites.
     pub fn update(&self, model: &Model, data: &mut Data) -> Result<(), WbcError> {
-        let mut order = Vec::new();
+        let mut order = Vec::with_capacity(2 * self.levels.len());
         for level in &self.levels {
             level.post_order(&mut order);
         }
         for node in &order {
             node.update_node(model, data)?;
         }
-        for c in self.level_constraints(self.levels.len() - 1) {
-            c.update(model, data)?;
+        // The constraints of every level, as `level_constraints` of the last level gives them
+        // (global ones, then the local ones in the same post-order), without walking the
+        // tasks a second time.
+        let mut leaves = Vec::with_capacity(self.constraints.len() + 2);
+        for c in &self.constraints {
+            c.collect_leaves(&mut leaves);
+        }
+        for node in &order {
+            node.collect_own_constraint_leaves(&mut leaves);
+        }
+        for c in &leaves {
+            c.with_leaf(|k| k.update(model, data))??;
         }
         Ok(())
     }

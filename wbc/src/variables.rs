@@ -102,17 +102,48 @@ impl AffineHelper {
         a_x: &mut DMatrix<f64>,
         b_x: &mut DVector<f64>,
     ) {
+        self.pull_back_matrix(a_y, a_x);
+        b_x.copy_from(b_y);
+        if self.slice.is_none() {
+            b_x.gemv(-1.0, a_y, &self.p, 1.0);
+        }
+    }
+
+    /// `A_x = A_y M` (`a_x` is `rows(a_y) x input_size()`); no allocation.
+    ///
+    /// A slice of `x` copies columns; other maps multiply with plain loops (these matrices
+    /// are small: a general matrix product would spend more time packing than computing).
+    pub fn pull_back_matrix(&self, a_y: &DMatrix<f64>, a_x: &mut DMatrix<f64>) {
         match self.slice {
+            Some(0) if a_y.ncols() == a_x.ncols() => a_x.copy_from(a_y),
             Some(offset) => {
                 a_x.fill(0.0);
                 a_x.view_mut((0, offset), a_y.shape()).copy_from(a_y);
-                b_x.copy_from(b_y);
             }
             None => {
-                a_x.gemm(1.0, a_y, &self.m, 0.0);
-                b_x.copy_from(b_y);
-                b_x.gemv(-1.0, a_y, &self.p, 1.0);
+                a_x.fill(0.0);
+                for (k, m_k) in self.m.row_iter().enumerate() {
+                    let a_k = a_y.column(k);
+                    for (j, &m_kj) in m_k.iter().enumerate() {
+                        if m_kj != 0.0 {
+                            a_x.column_mut(j).axpy(m_kj, &a_k, 1.0);
+                        }
+                    }
+                }
             }
+        }
+    }
+
+    /// `c_x = Mᵀ c_y`: a linear term `c_yᵀ y` written on `x` (up to the constant `c_yᵀ p`);
+    /// no allocation.
+    pub fn pull_back_linear(&self, c_y: &DVector<f64>, c_x: &mut DVector<f64>) {
+        match self.slice {
+            Some(0) if c_y.len() == c_x.len() => c_x.copy_from(c_y),
+            Some(offset) => {
+                c_x.fill(0.0);
+                c_x.rows_mut(offset, c_y.len()).copy_from(c_y);
+            }
+            None => c_x.gemv_tr(1.0, &self.m, c_y, 0.0),
         }
     }
 

@@ -141,7 +141,7 @@ impl Constraint {
             return Ok(());
         }
         // l ≤ C_y (M x + p) ≤ u  ⇔  l − C_y p ≤ (C_y M) x ≤ u − C_y p
-        self.out.c.gemm(1.0, &self.c_y, self.variable.matrix(), 0.0);
+        self.variable.pull_back_matrix(&self.c_y, &mut self.out.c);
         self.out.l.copy_from(&self.l_y);
         self.out.u.copy_from(&self.u_y);
         if p.iter().any(|&v| v != 0.0) {

@@ -144,9 +144,7 @@ impl Task {
         }
         self.variable
             .pull_back(&self.a_y, &self.b_y, &mut self.out.a, &mut self.out.b);
-        self.out
-            .c
-            .gemv_tr(1.0, self.variable.matrix(), &self.c_y, 0.0);
+        self.variable.pull_back_linear(&self.c_y, &mut self.out.c);
         Ok(())
     }
 
@@ -371,6 +369,15 @@ impl TaskRef {
             .unwrap_or_else(|e| e.into_inner())
             .constraints
             .clone()
+    }
+
+    /// Append the leaves of this node's local constraints (not of its parts) to `out`, each
+    /// once.
+    pub(crate) fn collect_own_constraint_leaves(&self, out: &mut Vec<ConstraintRef>) {
+        let guard = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        for c in &guard.constraints {
+            c.collect_leaves(out);
+        }
     }
 
     /// The direct parts of a composite (empty for a leaf).
