@@ -159,6 +159,22 @@ def test_com_and_momentum_match_mujoco(name: str) -> None:
     assert max(worst.values()) <= TOL, worst
 
 
+@pytest.mark.parametrize("name", ["panda", "go2"])
+def test_integrate_matches_mj_integrate_pos(name: str) -> None:
+    worst = 0.0
+    for model, mj, data in states(name):
+        q, v = data.qpos.copy(), data.qvel.copy()
+        expected = q.copy()
+        mujoco.mj_integratePos(mj, expected, v, 0.01)
+        worst = max(worst, max_diff(model.integrate(q, v, 0.01), expected))
+        np.testing.assert_array_equal(model.state()[0], q)  # the state is untouched
+    assert worst <= 1e-12, worst
+    with pytest.raises(wbc.WbcError, match="dt"):
+        model.integrate(q, v, float("nan"))
+    with pytest.raises(wbc.WbcError, match="v"):
+        model.integrate(q, v[:-1], 0.01)
+
+
 def test_compiler_options_keep_the_urdf_inertias() -> None:
     """A massless link with a collision geometry: MuJoCo's default would give it the inertia of
     its geometry (inertiafromgeom="auto"); MUJOCO_COMPILER keeps it massless, as wbc does."""

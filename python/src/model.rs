@@ -224,6 +224,23 @@ impl PyModel {
         m::set_state(&self.model, &mut self.data, &q, &v).map_err(to_py_err)
     }
 
+    /// `q ⊕ v dt` (nq), as MuJoCo's `mj_integratePos`: joint positions advance by `v dt`; a
+    /// floating base moves by its world linear velocity and turns its quaternion by its
+    /// body-frame angular velocity (normalised). The model's state is not changed. Wrong
+    /// lengths, NaN/inf and a bad base quaternion raise `WbcError`.
+    fn integrate<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        v: &Bound<'py, PyAny>,
+        dt: f64,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let (q, v) = (read_vector("q", q)?, read_vector("v", v)?);
+        let mut out = vec![0.0; q.len()];
+        m::integrate(&self.model, &q, &v, dt, &mut out).map_err(to_py_err)?;
+        Ok(vector(py, &out))
+    }
+
     /// The state of the last `set_state` (q, v), quaternion normalised.
     fn state<'py>(
         &self,

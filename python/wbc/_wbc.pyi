@@ -81,6 +81,9 @@ class Model:
     def set_state(self, q: _ArrayLike, v: _ArrayLike) -> None:
         """Set the state and run the forward kinematics. A base quaternion within 1e-3 of unit
         norm is normalised; others, wrong lengths and NaN/inf raise ``WbcError``."""
+    def integrate(self, q: _ArrayLike, v: _ArrayLike, dt: float) -> _Vector:
+        """``q ⊕ v dt`` (nq), as MuJoCo's ``mj_integratePos`` (a floating base turns its quaternion by
+        its body-frame angular velocity). The model's state is not changed."""
     def state(self) -> tuple[_Vector, _Vector]:
         """The state of the last ``set_state`` (q, v), quaternion normalised."""
     def frame_pose(self, name: str) -> tuple[_Vector, _Matrix]:

@@ -156,3 +156,26 @@ fn nearly_unit_quaternions_are_normalised_and_others_rejected() {
     q.rows_mut(3, 4).copy_from_slice(&[2.0, 0.0, 0.0, 0.0]);
     assert!(set_state(&model, &mut data, q.as_slice(), &v).is_err());
 }
+
+#[test]
+fn library_integrate_is_the_exponential_map_and_checks_its_input() {
+    for floating in [false, true] {
+        let model = model(&tree_urdf(), floating);
+        let mut rng = Rng::new(11);
+        for _ in 0..5 {
+            let q = random_q(&model, &mut rng);
+            let v = rng.vector(model.nv(), 2.0);
+            let mut out = vec![0.0; model.nq()];
+            wbc::model::integrate(&model, q.as_slice(), v.as_slice(), 0.01, &mut out)
+                .expect("valid input");
+            let expected = integrate(&model, &q, &v, 0.01);
+            assert!((DVector::from_vec(out) - expected).amax() < 1e-14);
+        }
+        let (q, v) = (model.neutral_configuration(), DVector::zeros(model.nv()));
+        let mut out = vec![0.0; model.nq()];
+        let bad = wbc::model::integrate(&model, q.as_slice(), v.as_slice(), f64::NAN, &mut out);
+        assert!(matches!(bad, Err(ModelError::NonFinite { what: "dt", .. })));
+        let short = wbc::model::integrate(&model, q.as_slice(), &[0.0], 0.01, &mut out);
+        assert!(short.is_err());
+    }
+}

@@ -38,6 +38,56 @@ pub fn set_state(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result
     Ok(())
 }
 
+/// `q ⊕ v dt`: the configuration reached from `q` at the constant velocity `v` after `dt`
+/// (MuJoCo's `mj_integratePos`), written into `out` (size `nq`).
+///
+/// Joint coordinates advance by `v dt`. A floating base moves its position by its world
+/// linear velocity and turns its quaternion by its body-frame angular velocity
+/// (`quat ⊗ exp(ω dt / 2)`), normalised. Rejects wrong lengths, NaN/inf (`dt` too) and a base
+/// quaternion that [`set_state`] would reject.
+pub fn integrate(
+    model: &Model,
+    q: &[f64],
+    v: &[f64],
+    dt: f64,
+    out: &mut [f64],
+) -> Result<(), ModelError> {
+    check_length("q", q, model.nq)?;
+    check_length("v", v, model.nv)?;
+    check_length("integrate output", out, model.nq)?;
+    check_finite("q", q)?;
+    check_finite("v", v)?;
+    check_finite("dt", &[dt])?;
+    out.copy_from_slice(q);
+    for body in &model.bodies {
+        match body.joint {
+            JointKind::Welded => {}
+            JointKind::Revolute(_) | JointKind::Prismatic(_) => {
+                out[body.q_index] += v[body.first_dof] * dt;
+            }
+            JointKind::Free => {
+                let (i, d) = (body.q_index, body.first_dof);
+                let norm = quaternion_norm(&q[i..])?;
+                for k in 0..3 {
+                    out[i + k] += v[d + k] * dt;
+                }
+                let quat = UnitQuaternion::new_unchecked(Quaternion::new(
+                    q[i + 3] / norm,
+                    q[i + 4] / norm,
+                    q[i + 5] / norm,
+                    q[i + 6] / norm,
+                ));
+                let turn = UnitQuaternion::from_scaled_axis(
+                    Vector3::new(v[d + 3], v[d + 4], v[d + 5]) * dt,
+                );
+                let next = (quat * turn).into_inner().normalize();
+                out[i + 3..i + 7].copy_from_slice(&[next.w, next.i, next.j, next.k]);
+            }
+        }
+    }
+    Ok(())
+}
+
 fn quaternion_norm(q: &[f64]) -> Result<f64, ModelError> {
     let quaternion = [q[3], q[4], q[5], q[6]];
     let norm = quaternion.iter().map(|x| x * x).sum::<f64>().sqrt();

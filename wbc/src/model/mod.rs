@@ -40,6 +40,6 @@ pub use jacobian::{
     frame_jacobian, frame_jacobian_at, frame_jacobian_into, frame_jdot_v, frame_jdot_v_at,
     frame_velocity,
 };
-pub use kinematics::{set_state, QUATERNION_NORM_TOLERANCE};
+pub use kinematics::{integrate, set_state, QUATERNION_NORM_TOLERANCE};
 pub use model::{FrameId, Model, ModelOptions};
 pub use rnea::{bias_forces, gravity_forces, inverse_dynamics};
