@@ -2,7 +2,7 @@
 """Per-control-step time of wbc from Python on the ``panda_diffik`` case (ANCHORS.md).
 
 One step = ``Cartesian.set_reference`` + ``Model.set_state`` + ``AutoStack.update`` +
-``iHQP.solve`` + ``q += dt qdot`` (the anchors time "set target + build + solve + apply").
+``iHQP.solve`` + ``Model.integrate`` (``q + dt qdot``) (the anchors time "set target + build + solve + apply").
 500 warm-up steps, then 3000 timed steps with ``time.perf_counter_ns``, GC disabled. Prints
 one line: median and p90 in µs, plus the medians of the phases (timed separately, in a second
 run, so that the phase timers do not inflate the total).
@@ -64,7 +64,7 @@ def phases() -> np.ndarray:
             t3 = now()
             qdot = solver.solve()
             t4 = now()
-            ik.q += dt * qdot
+            ik.q = model.integrate(ik.q, qdot, dt)
             t5 = now()
             out[i] = (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4)
     finally:

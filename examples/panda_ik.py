@@ -14,8 +14,9 @@ The Cartesian task has the gain lambda = 1 / dt (one step corrects the whole err
 and pink's ``gain=1``), the posture task (reference q0) works in its null space, and the joint
 limits (gain 0.95, as mink's ``ConfigurationLimit``) and URDF velocity limits are global
 constraints. Each step: ``set_reference``, ``model.set_state(q, 0)``, ``stack.update()``,
-``solver.solve()``, then ``q += dt * qdot``. The tracking error is the distance from the TCP
-after the step to the target of that step (as in ``bench/anchor_bench.py``).
+``solver.solve()``, then ``q = model.integrate(q, qdot, dt)`` (``q + dt qdot``). The tracking
+error is the distance from the TCP after the step to the target of that step (as in
+``bench/anchor_bench.py``).
 
 Run ``python examples/panda_ik.py`` (add ``--steps N``) for a summary.
 """
@@ -93,7 +94,7 @@ class PandaIK:
         self.model.set_state(self.q, self.v)
         self.stack.update()
         qdot = self.solver.solve()
-        self.q += self.dt * qdot
+        self.q = self.model.integrate(self.q, qdot, self.dt)
         return qdot
 
 
