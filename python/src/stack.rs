@@ -781,7 +781,9 @@ impl PyIHqp {
     fn solve<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         match self.inner.solve() {
             Ok(x) => {
-                self.status = "optimal".into();
+                if self.status != "optimal" {
+                    self.status = "optimal".into();
+                }
                 Ok(vec_to_py(py, x))
             }
             Err(e) => {
