@@ -198,7 +198,10 @@ impl IHqp {
                 });
             }
             self.solved_levels = i + 1;
-            self.absorb_rows(i);
+            // Only the levels below need the kept row space.
+            if i + 1 < self.levels.len() {
+                self.absorb_rows(i);
+            }
         }
         Ok(&self.x)
     }
