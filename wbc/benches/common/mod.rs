@@ -3,10 +3,13 @@
 //! timing loop (only the control step is timed, the plant and the references are not).
 #![allow(dead_code)]
 
-use std::path::PathBuf;
+#[path = "../robots/mod.rs"]
+mod robots;
+
 use std::time::{Duration, Instant};
 
 use nalgebra::{DVector, Isometry3, Translation3, Vector3};
+use robots::robots_dir;
 use wbc::model::{Model, ModelOptions};
 
 /// Control period (s).
@@ -18,29 +21,6 @@ pub const EE: &str = "panda_hand_tcp";
 /// Radius (m) and period (s) of the target circle.
 pub const RADIUS: f64 = 0.10;
 pub const PERIOD: f64 = 2.0;
-
-/// The example-robot-data `robots` folder: `$WBC_ROBOTS_DIR`, else the one in `../.venv`.
-pub fn robots_dir() -> PathBuf {
-    if let Ok(dir) = std::env::var("WBC_ROBOTS_DIR") {
-        return PathBuf::from(dir);
-    }
-    let lib = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../.venv/lib");
-    let found = std::fs::read_dir(&lib).ok().and_then(|entries| {
-        entries
-            .flatten()
-            .map(|e| {
-                e.path()
-                    .join("site-packages/cmeel.prefix/share/example-robot-data/robots")
-            })
-            .find(|p| p.is_dir())
-    });
-    found.unwrap_or_else(|| {
-        panic!(
-            "example-robot-data not found under {}: run `make venv` or set WBC_ROBOTS_DIR to its robots folder",
-            lib.display()
-        )
-    })
-}
 
 /// The 7-joint Panda (fingers locked at 0).
 pub fn panda() -> Model {
