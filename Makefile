@@ -40,9 +40,11 @@ rust-test:
 py-test: build
 	MUJOCO_GL=$${MUJOCO_GL:-egl} $(PY) -m pytest -q tests
 
-lint:
+lint: venv
 	cargo fmt --all -- --check
 	cargo clippy --workspace --all-targets -- -D warnings
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
 
 bench: build
 	cargo bench -p wbc

@@ -29,10 +29,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
-from wbc.constraints.velocity import JointLimits, VelocityLimits
-from wbc.tasks.velocity import Cartesian, Postural
 
 import wbc
+from wbc.constraints.velocity import JointLimits, VelocityLimits
+from wbc.tasks.velocity import Cartesian, Postural
 
 Q0 = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
 EE = "panda_hand_tcp"
@@ -42,9 +42,7 @@ PERIOD = 2.0
 FINGERS = {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}
 
 
-def circle(
-    t: float, radius: float = RADIUS, period: float = PERIOD
-) -> npt.NDArray[np.float64]:
+def circle(t: float, radius: float = RADIUS, period: float = PERIOD) -> npt.NDArray[np.float64]:
     """Offset of the target from p0 at time t: a circle in the y-z plane through 0 at t = 0."""
     w = 2.0 * math.pi / period
     return np.array([0.0, radius * math.sin(w * t), radius * (1.0 - math.cos(w * t))])
@@ -52,9 +50,7 @@ def circle(
 
 def panda_model() -> wbc.Model:
     """The 7-joint Panda (fingers locked at 0)."""
-    return wbc.Model.from_urdf_string(
-        wbc.robots.urdf_text("panda"), locked_joints=FINGERS
-    )
+    return wbc.Model.from_urdf_string(wbc.robots.urdf_text("panda"), locked_joints=FINGERS)
 
 
 @dataclass
@@ -77,11 +73,7 @@ class PandaIK:
         self.joint_limits = JointLimits(self.model, self.dt)
         self.joint_limits.set_gain(0.95)
         self.velocity_limits = VelocityLimits(self.model, self.dt)
-        self.stack = (
-            (self.cartesian / self.postural)
-            << self.joint_limits
-            << self.velocity_limits
-        )
+        self.stack = (self.cartesian / self.postural) << self.joint_limits << self.velocity_limits
         self.solver = wbc.iHQP(self.stack)
 
     def target(self, k: int) -> npt.NDArray[np.float64]:
@@ -121,9 +113,7 @@ def run(steps: int = 3500, dt: float = DT) -> Summary:
         qdot = ik.step(k)
         ik.model.set_state(ik.q, ik.v)
         errors[k] = np.linalg.norm(ik.model.frame_pose(EE)[0] - ik.target(k))
-        violation = max(
-            violation, float(np.max(q_min - ik.q)), float(np.max(ik.q - q_max))
-        )
+        violation = max(violation, float(np.max(q_min - ik.q)), float(np.max(ik.q - q_max)))
         margin = min(margin, float(np.min(np.minimum(ik.q - q_min, q_max - ik.q))))
         speed = max(speed, float(np.max(np.abs(qdot) / v_max)))
     worst = int(np.argmax(errors))
@@ -140,9 +130,7 @@ def run(steps: int = 3500, dt: float = DT) -> Summary:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument(
-        "--steps", type=int, default=3500, help="control steps (default 3500 = 7 s)"
-    )
+    parser.add_argument("--steps", type=int, default=3500, help="control steps (default 3500 = 7 s)")
     args = parser.parse_args()
     s = run(args.steps)
     print(
@@ -150,9 +138,7 @@ def main() -> None:
         f"(step {s.max_error_step}), median {np.median(s.errors_m) * 1e3:.4f} mm; "
         f"min joint-limit margin {s.min_limit_margin:.4f} rad, max |qdot|/v_max {s.max_speed_ratio:.3f}"
     )
-    assert s.max_limit_violation <= 1e-9, (
-        f"joint limits violated by {s.max_limit_violation}"
-    )
+    assert s.max_limit_violation <= 1e-9, f"joint limits violated by {s.max_limit_violation}"
     assert s.max_speed_ratio <= 1.0 + 1e-9, "velocity limits violated"
 
 

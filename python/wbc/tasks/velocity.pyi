@@ -54,12 +54,8 @@ class Cartesian(Task):
 class Postural(Task):
     """Every movable joint towards a reference: ``qdot_j ≈ lambda (q_ref_j - q_j) + qdot_ref_j``."""
 
-    def __init__(
-        self, model: Model, variable: AffineHelper | None = None, name: str = "Postural"
-    ) -> None: ...
-    def set_reference(
-        self, q_ref: _ArrayLike, qdot_ref: _ArrayLike | None = None
-    ) -> None:
+    def __init__(self, model: Model, variable: AffineHelper | None = None, name: str = "Postural") -> None: ...
+    def set_reference(self, q_ref: _ArrayLike, qdot_ref: _ArrayLike | None = None) -> None:
         """Joint positions (one per movable joint) or a whole ``q`` (nq; base part ignored)."""
     def get_reference(self) -> _Vector: ...
     def get_error(self) -> _Vector:
@@ -68,12 +64,8 @@ class Postural(Task):
 class CoM(Task):
     """The centre of mass: ``J_com qdot ≈ lambda (c_ref - c) + ċ_ref`` (3, world)."""
 
-    def __init__(
-        self, model: Model, variable: AffineHelper | None = None, name: str = "CoM"
-    ) -> None: ...
-    def set_reference(
-        self, position: _ArrayLike, velocity: _ArrayLike | None = None
-    ) -> None: ...
+    def __init__(self, model: Model, variable: AffineHelper | None = None, name: str = "CoM") -> None: ...
+    def set_reference(self, position: _ArrayLike, velocity: _ArrayLike | None = None) -> None: ...
     def get_reference(self) -> _Vector: ...
     def get_actual_position(self) -> _Vector:
         """The CoM at the last update."""
