@@ -18,6 +18,7 @@ import wbc_envs
 from wbc_envs.controller import ControllerParams
 from wbc_envs.geometry import segment_segment_distance
 from wbc_envs.panda_reach import (
+    COMMAND_LEASH,
     OBS_SIZE,
     SUCCESS_DISTANCE,
     TARGET_CLEARANCE,
@@ -193,11 +194,33 @@ def test_frame_skip_sets_the_policy_rate():
     assert PandaReachEnv.metadata["render_fps"] == 25  # the class default is untouched
 
 
+@pytest.mark.parametrize("leash", [COMMAND_LEASH, 0.05, None])
+def test_command_stays_in_the_workspace_and_on_the_leash(leash):
+    env = make("wbc", command_leash=leash)
+    assert env.command_leash == leash
+    obs, _ = env.reset(seed=2)
+    offsets = []
+    for k in range(30):
+        hand = env.hand_position
+        direction = np.array([1.0, -1.0, 1.0]) if k < 20 else np.array([-1.0, 1.0, -1.0])
+        obs, *_ = env.step(np.concatenate([direction, np.zeros(3)]))
+        np.testing.assert_array_equal(obs[23:26], env.command)
+        assert np.all(env.command >= WORKSPACE_LOW) and np.all(env.command <= WORKSPACE_HIGH)
+        offsets.append(float(np.linalg.norm(env.command - hand)))
+    if leash is None:
+        assert max(offsets) > 0.2  # the command runs ahead of the hand to the workspace's corner
+    else:
+        assert max(offsets) <= leash + 1e-12
+        assert max(offsets) == pytest.approx(leash)  # the leash is taut when the command pushes ahead
+
+
 def test_bad_arguments():
     with pytest.raises(ValueError, match="action_mode"):
         make("velocity")
     with pytest.raises(ValueError, match="n_obstacles"):
         make("torque", n_obstacles=4)
+    with pytest.raises(ValueError, match="command_leash"):
+        make("wbc", command_leash=0.0)
 
 
 @pytest.mark.parametrize("n_obstacles", [0, 1, 2, 3])

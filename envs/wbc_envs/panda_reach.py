@@ -10,7 +10,7 @@ Action, ``action_mode="wbc"`` (default): ``Box(-1, 1, (6,))``, clipped to it (Na
 
 ====  =========================================================================================
 0-2   displacement of the commanded hand target, ``0.03 * a`` m per policy step; the command is
-      kept inside the workspace box
+      kept inside the workspace box and within ``command_leash`` (default 0.1 m) of the hand
 3     log-weight of the hand position task, ``w = 10 ** (2 a)`` (1e-2 ... 1e2)
 4     log-weight of the hand orientation task (hand pointing down), same map
 5     Cartesian stiffness scale ``s = 10 ** (0.5 a)``: ``Kp = 100 s`` 1/s², ``Kd = 2 sqrt(Kp)``
@@ -29,6 +29,16 @@ Observation (both modes, float64, 50 entries): joint positions (7), joint veloci
 position (3), target (3), target - hand (3), commanded hand target (3; the hand position in
 torque mode), then 3 obstacle slots of 8: centre (3), half segment ``p1 - centre`` (3; zero for
 a sphere), radius (1), present flag (1); absent slots are zero.
+
+The leash is a design decision of this environment (the issue leaves open how the command is
+kept): without it a command pushed into an obstacle, or left behind while the hand is held
+back, runs up to the far side of the workspace (0.38 m from the hand was measured under a
+learned policy), so the hand-task error and the state the policy sees drift with no bound.
+With it the command is a bounded offset of at most 10 cm from the hand: after the workspace
+clip, an offset longer than the leash is shortened to it along its direction (then clipped to
+the workspace again). ``command_leash=None`` turns it off (the command then only stays inside
+the workspace). A scripted policy (command towards the target, position weight 1e2,
+orientation weight 1e-2, stiffness 316) reaches 30/30 targets with 2 obstacles either way.
 
 Reward (both modes): ``-|target - hand| + success_bonus * [|target - hand| < 0.02]``; it never
 contains the cost. ``info``: ``is_success``, ``distance``, ``cost`` (1.0 if any safety violation
@@ -62,6 +72,8 @@ WORKSPACE_HIGH = np.array([0.6, 0.3, 0.6])
 MAX_OBSTACLES = 3
 TIMESTEP = 0.002
 STEP_SIZE = 0.03
+#: Default longest hand-to-command distance (m) in WBC mode (``command_leash``).
+COMMAND_LEASH = 0.1
 LOG_WEIGHT_RANGE = 2.0
 LOG_STIFFNESS_RANGE = 0.5
 NOMINAL_STIFFNESS = 100.0
@@ -95,6 +107,8 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
         frame_skip: Physics steps (2 ms) per policy step.
         reset_noise_scale: Half-width (rad) of the uniform noise added to the home posture.
         success_bonus: Reward added while the hand is within 2 cm of the target.
+        command_leash: Longest distance (m) from the hand to the commanded target in WBC mode
+            (default 0.1); ``None``: the command is only kept inside the workspace.
         timing_in_info: Put the WBC solve times in ``info["wbc_solve_us"]`` (breaks the
             identical-``info`` property ``check_env`` tests); they are always in
             :attr:`wbc_timing`.
@@ -116,6 +130,7 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
         frame_skip: int = 20,
         reset_noise_scale: float = 0.05,
         success_bonus: float = 1.0,
+        command_leash: float | None = COMMAND_LEASH,
         timing_in_info: bool = False,
         backend: str = "active_set",
         controller_params: ControllerParams | None = None,
@@ -137,6 +152,7 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
             frame_skip=frame_skip,
             reset_noise_scale=reset_noise_scale,
             success_bonus=success_bonus,
+            command_leash=command_leash,
             timing_in_info=timing_in_info,
             backend=backend,
             controller_params=controller_params,
@@ -150,6 +166,9 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
         self.action_mode = action_mode
         self.n_obstacles = int(n_obstacles)
         self.success_bonus = float(success_bonus)
+        if command_leash is not None and not float(command_leash) > 0.0:
+            raise ValueError(f"command_leash must be positive or None, got {command_leash!r}")
+        self.command_leash = None if command_leash is None else float(command_leash)
         self.timing_in_info = bool(timing_in_info)
         observation_space = spaces.Box(-np.inf, np.inf, shape=(OBS_SIZE,), dtype=np.float64)
         # gymnasium checks render_fps == 1 / dt: per instance, as frame_skip can change it
@@ -355,7 +374,7 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
         if self.controller is None:
             torque = a * self.effort_max
         else:
-            self.command = np.clip(self.command + STEP_SIZE * a[:3], WORKSPACE_LOW, WORKSPACE_HIGH)
+            self.command = self._move_command(a[:3])
             data.mocap_pos[self._command_mocap] = self.command
             self.controller.set_references(
                 command=self.command,
@@ -397,6 +416,18 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
         if self.render_mode == "human":
             self.render()
         return observation, reward, False, False, info
+
+    def _move_command(self, direction: FloatArray) -> FloatArray:
+        """The commanded target moved by ``STEP_SIZE * direction``, kept in the workspace and
+        (with ``command_leash``) within ``command_leash`` of the hand."""
+        command = np.clip(self.command + STEP_SIZE * direction, WORKSPACE_LOW, WORKSPACE_HIGH)
+        if self.command_leash is not None:
+            hand = self.hand_position
+            offset = command - hand
+            length = float(np.linalg.norm(offset))
+            if length > self.command_leash:
+                command = np.clip(hand + offset * (self.command_leash / length), WORKSPACE_LOW, WORKSPACE_HIGH)
+        return command
 
     def _get_obs(self) -> FloatArray:
         hand = self.hand_position
