@@ -123,3 +123,18 @@ def test_sigint_leaves_a_loadable_checkpoint(tmp_path: Path) -> None:
     assert model.num_timesteps == steps
     result = train(out=run, resume=True, steps=steps + 50, progress_bar=False)
     assert result.num_timesteps == steps + 50
+
+
+@pytest.mark.parametrize("algo", ["sac", "td3", "ppo"])
+def test_the_shipped_configs_resolve_and_build_their_env(algo: str) -> None:
+    """``make demo`` (and every algorithm's PandaReach entry) must not fail on its own config."""
+    from training.common import EnvFactory, model_kwargs
+
+    cfg = resolve_config("wbc/PandaReach-v0", algo)
+    assert cfg.config_entry == "wbc/PandaReach-v0"
+    env = EnvFactory(cfg.env_id, cfg.env_kwargs)()
+    try:
+        model_kwargs(cfg, env.action_space)
+        env.reset(seed=0)
+    finally:
+        env.close()
