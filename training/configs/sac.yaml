@@ -14,16 +14,16 @@ default:
     net_arch: [256, 256]
 
 wbc/PandaReach-v0:
-  # Sized for `make demo` (<= 15 min on 2 idle cores; see the README for the measured CPU time).
-  # Gradient steps dominate the cost (~7 ms each vs ~1.2 ms per env step with the WBC), so the
-  # budget buys many cheap env steps: two subprocess envs, one gradient step every 4 transitions.
-  n_timesteps: 150000
+  # `make demo`'s default. Gradient steps dominate the cost (~7 ms CPU each vs ~1.2 ms per WBC
+  # env step), so the budget buys cheap env steps: two subprocess envs, one gradient step per
+  # 4 transitions. Measured (README, Results): 14 % success, zero cost, 567 s CPU for training.
+  # The 90 % target of issue 6 is NOT reached with this (or any tried) configuration.
+  n_timesteps: 100000
   policy: MlpPolicy
   n_envs: 2
   vec_env: subproc
   normalize: {norm_obs: true, norm_reward: false}
-  env_kwargs: {success_bonus: 10.0}
-  learning_rate: lin_1.0e-3
+  learning_rate: 1.0e-3
   buffer_size: 100000
   learning_starts: 1000
   batch_size: 256
@@ -31,6 +31,10 @@ wbc/PandaReach-v0:
   tau: 0.02
   train_freq: 2
   gradient_steps: 1
+  # less exploration noise than SAC's default (-6 = -dim(A)); the hypothesis was that the noisy
+  # command pushes the policy to the lowest stiffness (which filters it); measured effect within
+  # noise (14 % at 100k steps vs 12 % at 60k steps without it, one seed each)
+  target_entropy: -18
   policy_kwargs:
     net_arch: [128, 128]
   eval_freq: 10000
