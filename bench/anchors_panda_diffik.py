@@ -34,32 +34,16 @@ env vars override 500 / 3000 for every job. A benchmark, not a test: nothing is 
 from __future__ import annotations
 
 import argparse
-import gc
 import os
-import subprocess
 import sys
 import time
-from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
+from anchor_runner import ROOT, Job, default_anchor_bench, interleave, print_versions, summary, time_steps
 
-ROOT = Path(__file__).resolve().parents[1]
-WARMUP = int(os.environ.get("WARMUP", "500"))
-STEPS = int(os.environ.get("STEPS", "3000"))
 #: job name -> which interpreter runs it ("wbc": this one).
 JOBS = {"wbc": "wbc", "placo-ik": "placo", "mink-daqp": "anchor", "pink-daqp": "anchor"}
-
-
-@dataclass
-class Row:
-    """One job's result (a CSV row of ``anchor_bench.py``)."""
-
-    library: str
-    median_us: float
-    p90_us: float
-    max_err_mm: float
-    load: float
+CASES = ("panda_diffik",)
 
 
 def run_wbc() -> None:
@@ -68,51 +52,22 @@ def run_wbc() -> None:
     from panda_ik import EE, PandaIK
 
     ik = PandaIK()
-    for k in range(WARMUP):
-        ik.step(k)
-    times = np.empty(STEPS)
-    errors = np.empty(STEPS)
     now = time.perf_counter_ns
-    gc.disable()
-    try:
-        for i in range(STEPS):
-            k = WARMUP + i
-            t0 = now()
-            ik.step(k)
-            times[i] = (now() - t0) / 1e3
-            # untimed check, as anchor_bench's err(): the hand after the step vs its target
-            ik.model.set_state(ik.q, ik.v)
-            errors[i] = np.linalg.norm(ik.model.frame_pose(EE)[0] - ik.target(k)) * 1e3
-    finally:
-        gc.enable()
-    med, p90 = np.median(times), np.percentile(times, 90)
-    print(f"wbc,panda_diffik,7,14,{med:.1f},{p90:.1f},,,,{errors.max():.3g}", flush=True)
 
+    def step(k: int) -> tuple[int]:
+        ik.step(k)
+        return (now(),)
 
-def parse(library: str, out: str, load: float) -> Row | None:
-    """The CSV row of ``library`` in a job's output (None if the job failed)."""
-    for line in out.splitlines():
-        fields = line.split(",")
-        if len(fields) == 10 and fields[1] == "panda_diffik":
-            return Row(fields[0], float(fields[4]), float(fields[5]), float(fields[9]), load)
-    print(f"# {library} failed: {out.strip()[-300:]}", flush=True)
-    return None
+    def check(k: int) -> float:
+        # untimed, as anchor_bench's err(): the hand after the step vs its target
+        ik.model.set_state(ik.q, ik.v)
+        return float(np.linalg.norm(ik.model.frame_pose(EE)[0] - ik.target(k)) * 1e3)
 
-
-def run_job(job: str, python: str, anchor_bench: Path) -> Row | None:
-    """One job in a fresh single-threaded process."""
-    env = dict(os.environ, OMP_NUM_THREADS="1")
-    if job == "wbc":
-        cmd = [sys.executable, __file__, "--job", "wbc"]
-    else:
-        cmd = [python, str(anchor_bench), "--job", job]
-    load = os.getloadavg()[0]
-    r = subprocess.run(cmd, capture_output=True, text=True, env=env, check=False)
-    return parse(job, r.stdout + r.stderr, load)
+    med, p90, _, err = time_steps(step, check, ("step",))
+    print(f"wbc,panda_diffik,7,14,{med:.1f},{p90:.1f},,,,{err:.3g}", flush=True)
 
 
 def main() -> None:
-    shared = Path(os.environ.get("WBC_SHARED", ROOT.parent / "shared"))
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument(
         "--anchor-python",
@@ -124,42 +79,23 @@ def main() -> None:
         default=os.environ.get("PLACO_PYTHON", "/work/placo-venv/bin/python"),
         help="interpreter with placo 0.10.2",
     )
-    ap.add_argument("--anchor-bench", type=Path, default=shared / "bench" / "anchor_bench.py")
+    ap.add_argument("--anchor-bench", default=str(default_anchor_bench()))
     ap.add_argument("--rounds", type=int, default=3, help="rounds of every job (default 3)")
     ap.add_argument("--job", choices=["wbc"], help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.job == "wbc":
         run_wbc()
         return
-    pythons = {"wbc": sys.executable, "anchor": args.anchor_python, "placo": args.placo_python}
-    for kind in ("anchor", "placo"):
-        out = subprocess.run(
-            [pythons[kind], str(args.anchor_bench), "--versions"], capture_output=True, text=True, check=False
-        )
-        print(out.stdout.strip() or f"# {kind} interpreter {pythons[kind]}: {out.stderr.strip()[-200:]}")
-    print(
-        f"# {time.strftime('%Y-%m-%d %H:%M:%S %Z')}, {os.cpu_count()} CPUs, "
-        f"WARMUP={WARMUP} STEPS={STEPS}, OMP_NUM_THREADS=1"
-    )
-    print("round,library,median_us,p90_us,max_err_mm,loadavg")
-    jobs = list(JOBS)
-    results: dict[str, list[Row]] = {}
-    for r in range(args.rounds):
-        order = jobs[r % len(jobs) :] + jobs[: r % len(jobs)]
-        for job in order:
-            row = run_job(job, pythons[JOBS[job]], args.anchor_bench)
-            if row is not None:
-                results.setdefault(row.library, []).append(row)
-                print(
-                    f"{r + 1},{row.library},{row.median_us:.1f},{row.p90_us:.1f},{row.max_err_mm:.3g},{row.load:.2f}",
-                    flush=True,
-                )
-    print("\nlibrary        min median  (p90 of that run)  load   wbc / library")
-    best = {lib: min(rows, key=lambda x: x.median_us) for lib, rows in results.items()}
+    pythons = {"anchor": args.anchor_python, "placo": args.placo_python}
+    print_versions(pythons, args.anchor_bench)
+    jobs = [
+        Job(job, [sys.executable, os.path.abspath(__file__), "--job", "wbc"])
+        if kind == "wbc"
+        else Job(job, [pythons[kind], args.anchor_bench, "--job", job])
+        for job, kind in JOBS.items()
+    ]
+    best = summary(interleave(jobs, args.rounds, CASES), ours="wbc")
     ours = best.get("wbc")
-    for lib, row in best.items():
-        ratio = f"{ours.median_us / row.median_us:.2f}" if ours else "-"
-        print(f"{lib:14s} {row.median_us:7.1f} us  ({row.p90_us:6.1f} us)         {row.load:5.2f}   {ratio}")
     if ours and "placo" in best:
         print(f"goal wbc <= 1.0x placo: {'met' if ours.median_us <= best['placo'].median_us else 'NOT met'}")
     for lib in ("mink[daqp]", "pink[daqp]"):
