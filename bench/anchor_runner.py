@@ -3,7 +3,8 @@
 Each job (one library on one case) runs in a fresh process with ``OMP_NUM_THREADS=1`` and
 prints the CSV row of ``shared/bench/anchor_bench.py``
 (``library,case,n_vars,n_constraints,median_us,p90_us,build_us,solve_us,apply_us,max_err_mm``);
-a wbc job may add ``#phases,<library>,<name>=<us>,...`` lines. The jobs are interleaved over a
+a wbc job may add ``#phases,<library>,<name>=<us>,...`` and ``#check,<library>,<name>=<value>,...``
+lines (phase medians, untimed checks). The jobs are interleaved over a
 number of rounds (the order rotates each round) so that every library sees the same machine
 load, and the summary keeps each library's smallest median (noise on a shared machine only
 adds time). Also the timing loop of ``anchor_bench.py``'s ``run_loop``, for the wbc jobs:
@@ -48,6 +49,8 @@ class Row:
     load: float
     #: phase name -> median µs (``#phases`` line of a wbc job, or build/solve/apply of an anchor).
     phases: dict[str, float] = field(default_factory=dict)
+    #: check name -> value (``#check`` line of a wbc job).
+    checks: dict[str, float] = field(default_factory=dict)
 
 
 @dataclass
@@ -61,11 +64,11 @@ class Job:
 def parse(job: str, out: str, load: float, cases: Sequence[str]) -> list[Row]:
     """The CSV rows of ``cases`` in a job's output (empty, with a message, if it failed)."""
     rows: list[Row] = []
-    phases: dict[str, dict[str, float]] = {}
+    extra: dict[str, dict[str, dict[str, float]]] = {"#phases": {}, "#check": {}}
     for line in out.splitlines():
         fields = line.split(",")
-        if fields[0] == "#phases" and len(fields) > 2:
-            phases[fields[1]] = {k: float(v) for k, v in (f.split("=") for f in fields[2:])}
+        if fields[0] in extra and len(fields) > 2:
+            extra[fields[0]][fields[1]] = {k: float(v) for k, v in (f.split("=") for f in fields[2:])}
         elif len(fields) == 10 and fields[1] in cases:
             anchor_phases = {}
             if fields[6]:
@@ -75,7 +78,8 @@ def parse(job: str, out: str, load: float, cases: Sequence[str]) -> list[Row]:
                     load, anchor_phases)
             )  # fmt: skip
     for row in rows:
-        row.phases = phases.get(row.library, row.phases)
+        row.phases = extra["#phases"].get(row.library, row.phases)
+        row.checks = extra["#check"].get(row.library, {})
     if not rows:
         print(f"# {job} failed: {out.strip()[-400:]}", flush=True)
     return rows
@@ -142,6 +146,13 @@ def summary(results: dict[str, list[Row]], ours: str | None = None, phases: bool
             if row.phases:
                 split = ", ".join(f"{k} {v:.1f}" for k, v in row.phases.items())
                 print(f"phases {lib}: {split} (µs, medians of the min-median run)")
+        for lib, rows in results.items():
+            worst: dict[str, float] = {}
+            for row in rows:
+                for k, v in row.checks.items():
+                    worst[k] = max(worst.get(k, v), v)
+            if worst:
+                print(f"checks {lib} (largest over its runs): " + ", ".join(f"{k} {v:.3g}" for k, v in worst.items()))
     return top
 
 

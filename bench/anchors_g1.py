@@ -47,6 +47,7 @@ import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from anchor_runner import (
@@ -197,7 +198,7 @@ def wbc_job(surface: bool, contact_weight: float | None = None) -> None:
     ctl = build(surface, contact_weight)
     model, now = ctl.model, time.perf_counter_ns
     q, v = model.state()
-    state = {"q": q.copy(), "v": v.copy()}
+    state: dict[str, Any] = {"q": q.copy(), "v": v.copy()}
     nv = model.nv
 
     def step(k: int) -> tuple[int, ...]:
@@ -210,17 +211,30 @@ def wbc_job(surface: bool, contact_weight: float | None = None) -> None:
         t3 = now()
         x = ctl.solver.solve()
         t4 = now()
-        ctl.dynamics.computed_torque(x)
+        tau = ctl.dynamics.computed_torque(x)
         t5 = now()
         dv = x[:nv]
         v_old = state["v"]
+        state["solved"] = (state["q"], v_old, x, tau)  # for the untimed check
         state["v"] = v_old + DT * dv
         state["q"] = model.integrate(state["q"], v_old + 0.5 * DT * dv, DT)
         return t1, t2, t3, t4, t5, now()
 
+    feet0 = [model.frame_pose(foot)[0].copy() for foot in FEET]
+    tau_max = np.asarray(model.effort_max)
+    checks = {"foot_drift_mm": 0.0, "dynamics_residual": 0.0, "torque_ratio": 0.0, "not_optimal": 0.0}
+
     def check(k: int) -> float:
+        """The CoM error after the step (mm; 1e9 if the QP failed), and the other checks."""
+        q_old, v_old, x, tau = state["solved"]
+        model.set_state(q_old, v_old)  # the residual at the state the QP was solved for
+        checks["dynamics_residual"] = max(checks["dynamics_residual"], float(np.abs(ctl.dynamics.residual(x)).max()))
+        checks["torque_ratio"] = max(checks["torque_ratio"], float(np.max(np.abs(tau) / tau_max)))
         model.set_state(state["q"], state["v"])
         ok = ctl.solver.status == "optimal"
+        drift = max(np.linalg.norm(model.frame_pose(f)[0] - p0) for f, p0 in zip(FEET, feet0, strict=True))
+        checks["foot_drift_mm"] = max(checks["foot_drift_mm"], float(drift) * 1e3)
+        checks["not_optimal"] += 0.0 if ok else 1.0
         return float(np.linalg.norm(model.com() - ctl.com0 - circle(k * DT)[0]) * 1e3) if ok else 1e9
 
     median, p90, phases, err = time_steps(step, check, PHASES)
@@ -229,6 +243,7 @@ def wbc_job(surface: bool, contact_weight: float | None = None) -> None:
     n_constraints = sum(c.get_C().shape[0] for c in ctl.constraints)  # rows, without the contacts' 12
     print(f"{library},{case},{ctl.variables.size},{n_constraints},{median:.1f},{p90:.1f},,,,{err:.3g}")
     print(f"#phases,{library}," + ",".join(f"{k}={v:.2f}" for k, v in phases.items()), flush=True)
+    print(f"#check,{library}," + ",".join(f"{k}={v:.3g}" for k, v in checks.items()), flush=True)
 
 
 #: wbc job name -> its function.
