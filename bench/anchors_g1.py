@@ -21,7 +21,7 @@ anchors' "apply"); the phase medians are printed too.
   (``w_forceRef`` 1e-5 times ``|diag(1,1,1e-3,2,2,2) G f|²``, G the 6 x 12 map from the four
   point forces to the foot wrench) is a constant ``GenericTask``.
 - ``wbc-4pt-1level``: the same with the contacts soft, weight 10 in the one level of the other
-  tasks (the brief's "all tasks at one level"; the feet may then move a little).
+  tasks (one QP per step, as TSID's; the feet may then move a little).
 - ``wbc-6d`` (``g1_placo_dyn``): placo's contact model. x = [qddot, a 6D wrench per foot] = 47
   variables; per foot ``Contact(surface=True)`` (placo's "hard" foot task, Kp 10), the friction
   pyramid on the force (as above), ``CoP`` in the 0.17 x 0.05 rectangle centred on the
