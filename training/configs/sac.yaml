@@ -16,9 +16,10 @@ default:
 wbc/PandaReach-v0:
   # `make demo`'s default. Gradient steps dominate the cost (~7 ms CPU each vs ~1.2 ms per WBC
   # env step), so the budget buys cheap env steps: two subprocess envs, one gradient step per
-  # 4 transitions. Measured (README, Results): 14 % success, zero cost, 567 s CPU for training.
+  # 4 transitions. Measured (README, Results): 26 % success, zero cost, `make demo` 13 min 11 s
+  # wall on the 2-core VM at load ~2 (100k steps of the same configuration: 14 %).
   # The 90 % target of issue 6 is NOT reached with this (or any tried) configuration.
-  n_timesteps: 100000
+  n_timesteps: 250000
   policy: MlpPolicy
   n_envs: 2
   vec_env: subproc
