@@ -27,11 +27,12 @@ velocity limits, the torques sent and the actuator forces applied against the ef
 the contacts of the robot, and the distance from every robot geom to the ball
 (``mj_geomDistance``).
 
-Known limitation (not of the solver): the joint-limit constraint brakes with at most ``a_max``
-per joint while the collision damper demands a separation acceleration; in some states the two
-exclude each other and level 0 is infeasible (Clarabel agrees), e.g. ``--seed 1`` at step 1537
-(1 seed of 30 at 2000 steps). The run then goes on with the controller's fallback and reports
-the step in its failures.
+The collision constraint is relaxable (``Constraint.set_relaxable``): in states where the
+joint-limit braking (at most ``a_max`` per joint) leaves no acceleration that meets every
+collision row, the iHQP widens those rows by the least amount that makes level 0 feasible and
+the summary counts the step. Over 30 seeds of 2000 steps this happened once (``--seed 1``,
+step 1537: the hand folded back at the robot's base near the floor; 1.2 m/s^2), with no
+contact, no QP failure and no limit exceeded.
 
 Run ``python examples/panda_torque_mujoco.py`` (``--steps``, ``--seed``, ``--backend``,
 ``--eps``) for a summary.
@@ -108,6 +109,10 @@ class Measured:
     velocity_limit_steps: int = 0
     #: Steps where the hierarchical QP failed: ``(step, message, level statuses)``.
     failures: list[tuple[int, str, list[str | None]]] = field(default_factory=list)
+    #: Steps where the collision rows had to be relaxed (the other limits left no acceleration
+    #: that meets them), and the largest relaxation (m/s^2, ``iHQP.relaxation``).
+    relaxed_steps: int = 0
+    max_relaxation: float = 0.0
     #: Every level status seen, with its count.
     statuses: dict[str, int] = field(default_factory=dict)
     solve_us: FloatArray = field(default_factory=lambda: np.zeros(0))
@@ -225,6 +230,10 @@ class PandaTorqueLoop:
             return c.compute(data.qpos, data.qvel).torque
         tau = wbc.computed_torque(self.model, qddot)
         out.solve_us[step] = (time.perf_counter_ns() - start) * 1e-3
+        relaxation = max(c.solver.relaxation)
+        if relaxation > 0.0:
+            out.relaxed_steps += 1
+            out.max_relaxation = max(out.max_relaxation, relaxation)
         for s in c.solver.level_status:
             key = str(s)
             out.statuses[key] = out.statuses.get(key, 0) + 1
@@ -289,7 +298,8 @@ def summary(s: Measured) -> str:
     timing = f"{np.median(solve):.1f} µs median" if solve.size else "n/a"
     return (
         f"panda_torque_mujoco: {s.steps} steps of {DT * 1e3:g} ms, backend {s.backend}, "
-        f"eps {s.eps_regularisation:g}: {len(s.failures)} QP failures\n"
+        f"eps {s.eps_regularisation:g}: {len(s.failures)} QP failures, collision rows relaxed at "
+        f"{s.relaxed_steps} steps (at most {s.max_relaxation:.3g} m/s^2)\n"
         f"  max position excess {s.max_position_excess:+.3e} of the range, "
         f"max |qvel|/v_max {s.max_velocity_ratio:.9f}, max |tau|/effort {s.max_torque_ratio:.9f} "
         f"(applied {s.max_force_ratio:.9f})\n"

@@ -1,4 +1,5 @@
-"""The reaching controller's fallback chain: upper levels, Clarabel, slack QP, damping.
+"""The reaching controller: relaxed collision rows, and its fallback chain (upper levels, Clarabel,
+slack QP, damping).
 
 The chain is exercised on the controller alone (a ``wbc.Model`` of the Panda, no simulation):
 a solver whose levels fail on demand stands in for the hierarchical QP, and a state that no
@@ -93,10 +94,12 @@ def infeasible_controller(speed_fraction: float = 0.9) -> tuple[ReachController,
     return ctl, v
 
 
-def test_infeasible_state_is_solved_by_the_slack_relaxed_qp():
+def test_unattainable_collision_rows_are_relaxed_by_the_hierarchical_qp():
     ctl, v = infeasible_controller()
     result = ctl.compute(HOME, v)
-    assert result.status == "relaxed" and result.fallback
+    assert result.status == "collision_relaxed" and not result.fallback
+    assert ctl.solver.level_status == ["optimal", "optimal"]
+    assert ctl.solver.relaxation[0] > 0.0
     assert np.all(np.isfinite(result.torque))
     assert np.all(np.abs(result.torque) <= ctl.effort_max * (1 + 1e-9))
     # the joint (and velocity) limits stayed hard: the acceleration is within their bounds
@@ -107,6 +110,18 @@ def test_infeasible_state_is_solved_by_the_slack_relaxed_qp():
     # the hand still brakes as hard as the torques allow
     jac = ctl.model.frame_jacobian(PANDA.end_effector)[:3]
     assert (jac @ qddot)[0] < -1.0
+    # the collision rows are met up to the relaxation the solver reports, no further
+    c, low = ctl.collision.get_C(), ctl.collision.get_lower_bound()
+    active = np.isfinite(low)
+    assert np.max(low[active] - c[active] @ qddot) <= ctl.solver.relaxation[0] + 1e-6
+
+
+def test_the_slack_qp_keeps_torque_limits_when_the_joint_limits_cannot_hold():
+    ctl, _ = infeasible_controller()
+    qddot = ctl._relaxed_qddot()
+    assert qddot is not None
+    torque = wbc.computed_torque(ctl.model, qddot)
+    assert np.all(np.abs(torque) <= ctl.effort_max * (1 + 1e-9))
 
 
 def test_a_state_beyond_the_velocity_limits_still_gets_a_safe_torque():
@@ -118,7 +133,7 @@ def test_a_state_beyond_the_velocity_limits_still_gets_a_safe_torque():
 
 
 def test_last_resort_is_damping_and_gravity_compensation(monkeypatch):
-    ctl, v = infeasible_controller()
+    ctl, v = infeasible_controller(speed_fraction=1.5)
     monkeypatch.setattr(ctl, "_relaxed_qddot", lambda: None)
     result = ctl.compute(HOME, v)
     assert result.status == "damping" and result.fallback

@@ -6,10 +6,12 @@ exceeded beyond 1e-6 relative, no contact with the ball in the hand's path (dist
 every level of the hierarchical QP solved at every step (no fallback of any kind).
 
 Seed 0 drives the arm into its torque limits, seed 2 brings a link to the ball's safety
-distance; both reach joint position and velocity limits. Not every seed stays feasible: seed 1
-(step 1537) reaches a state where the joint-limit constraint (braking at most ``a_max``) and
-the collision damper (a required separation acceleration) exclude each other, which Clarabel
-confirms: level 0 is infeasible, a limitation of these two constraints, not of the solver.
+distance; both reach joint position and velocity limits. Seed 1 (step 1537, the hand folded
+back at the robot's base, close to the floor, joint 2 braking at its ``a_max``) reaches a
+state where the joint-limit braking leaves no acceleration that meets every collision row
+(the linear program of the two constraints has margin -0.69 m/s^2; Clarabel agrees): the
+collision constraint is relaxable, so the iHQP widens its rows the least (1.2 m/s^2, one
+step) and every level is still solved, with no contact and no limit exceeded.
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ REL = 1e-6
 #: Influence and safety distances of the controller's collision avoidance (its defaults).
 INFLUENCE_DISTANCE = 0.15
 SAFETY_DISTANCE = 0.01
+SEEDS = (0, 1, 2)
 
 
 def load_example() -> ModuleType:
@@ -43,10 +46,10 @@ def load_example() -> ModuleType:
 @pytest.fixture(scope="module")
 def runs() -> dict[int, Any]:
     ex = load_example()
-    return {seed: ex.run(STEPS, seed=seed) for seed in (0, 2)}
+    return {seed: ex.run(STEPS, seed=seed) for seed in SEEDS}
 
 
-@pytest.mark.parametrize("seed", [0, 2])
+@pytest.mark.parametrize("seed", SEEDS)
 def test_every_level_is_solved_at_every_step(runs: dict[int, Any], seed: int) -> None:
     s = runs[seed]
     assert s.failures == [], s.failures[:3]
@@ -54,7 +57,14 @@ def test_every_level_is_solved_at_every_step(runs: dict[int, Any], seed: int) ->
     assert s.statuses == {"optimal": 2 * STEPS}
 
 
-@pytest.mark.parametrize("seed", [0, 2])
+def test_collision_rows_are_relaxed_only_where_the_limits_exclude_them(runs: dict[int, Any]) -> None:
+    assert runs[0].relaxed_steps == 0 and runs[2].relaxed_steps == 0
+    # seed 1: the one step of the 30 seeds' 60,000 where it is needed, and by a bounded amount
+    assert runs[1].relaxed_steps == 1
+    assert 0.0 < runs[1].max_relaxation < 5.0
+
+
+@pytest.mark.parametrize("seed", SEEDS)
 def test_no_limit_is_exceeded(runs: dict[int, Any], seed: int) -> None:
     s = runs[seed]
     assert s.max_position_excess <= REL
@@ -63,7 +73,7 @@ def test_no_limit_is_exceeded(runs: dict[int, Any], seed: int) -> None:
     assert s.max_force_ratio <= 1.0 + REL
 
 
-@pytest.mark.parametrize("seed", [0, 2])
+@pytest.mark.parametrize("seed", SEEDS)
 def test_no_contact_with_the_ball(runs: dict[int, Any], seed: int) -> None:
     s = runs[seed]
     assert s.ball_contacts == 0
@@ -93,5 +103,8 @@ def test_the_script_prints_a_summary() -> None:
         text=True,
         check=True,
     ).stdout
-    assert out.startswith("panda_torque_mujoco: 300 steps of 2 ms, backend active_set, eps 1e-09: 0 QP failures")
+    assert out.startswith(
+        "panda_torque_mujoco: 300 steps of 2 ms, backend active_set, eps 1e-09: 0 QP failures, "
+        "collision rows relaxed at 0 steps"
+    )
     assert "closest approach to the ball" in out

@@ -79,6 +79,34 @@ def test_ihqp_reports_infeasible_levels() -> None:
     assert solver.level_status[0] == "infeasible"
 
 
+def test_relaxable_constraints_are_relaxed_only_when_the_level_is_infeasible() -> None:
+    n = 2
+    t = GenericTask("t", np.eye(n), np.ones(n))
+    box = Bounds("box", -np.ones(n), np.ones(n))
+    want = GenericConstraint("want", np.ones((1, n)), [3.0], [np.inf])  # the box gives at most 2
+    assert not want.is_relaxable()
+    want.set_relaxable()
+    assert want.is_relaxable()
+    solver = wbc.iHQP(t << box << want)
+    x = solver.solve()
+    assert solver.level_status == ["optimal"]
+    assert solver.relaxation == pytest.approx([1.0], abs=1e-6)
+    np.testing.assert_allclose(x, [1.0, 1.0], atol=1e-6)
+    # within reach: not relaxed, the row holds
+    reachable = GenericConstraint("reachable", np.ones((1, n)), [1.5], [np.inf])
+    reachable.set_relaxable(True)
+    solver = wbc.iHQP(GenericTask("u", np.eye(n), np.zeros(n)) << box << reachable)
+    x = solver.solve()
+    assert solver.relaxation == [0.0]
+    assert x.sum() == pytest.approx(1.5, abs=1e-7)
+    # hard again: infeasible
+    want.set_relaxable(False)
+    with pytest.raises(wbc.SolverError, match="level 0"):
+        wbc.iHQP(t << box << want).solve()
+    with pytest.raises(wbc.WbcError, match=r"'box'.*bound"):
+        box.set_relaxable()
+
+
 def test_ehqp_matches_least_squares_in_null_space() -> None:
     n = 4
     a1, b1 = RNG.standard_normal((2, n)), RNG.standard_normal(2)

@@ -7,18 +7,23 @@ Stack (OpenSoT algebra, solved by ``wbc.iHQP`` every physics step)::
     constraints: joint limits (viability) << velocity limits << torque limits
                  << collision avoidance (link capsules vs obstacles and floor, self pairs)
 
-then ``tau = wbc.computed_torque(model, qddot)``. When the hierarchical QP fails
-(``wbc.SolverError``), the controller falls back, and says so in :class:`ControlResult`:
+then ``tau = wbc.computed_torque(model, qddot)``. The collision constraint is relaxable
+(``Constraint.set_relaxable``): when the joint, velocity and torque limits leave no
+acceleration that meets every collision row, the iHQP widens those rows by the least amount
+that makes level 1 feasible and solves the hierarchy as usual (status
+``"collision_relaxed"``, not a fallback). When the hierarchical QP fails (``wbc.SolverError``),
+the controller falls back, and says so in :class:`ControlResult`:
 
 0. **upper levels** (``"upper_levels"``): when a lower level fails (the posture), the solution
    of the levels above it, which satisfies every constraint;
 1. **Clarabel** (``"clarabel"``): the same stack solved by the interior-point back-end, for
    when the active-set back-end fails on a feasible QP;
-2. **relaxed QP** (``"relaxed"``): one QP on ``z = [qddot; s]`` that keeps the torque limits
-   hard (always feasible: ``M`` is invertible) and relaxes the active collision rows by slacks
-   ``s >= 0`` penalised by ``1e6 |s|^2``, and if that is still infeasible the joint-limit
-   bounds as well (penalty ``1e10``); cost: the level-1 task rows plus a small posture term.
-   Solved by the same back-end, then by Clarabel.
+2. **relaxed QP** (``"relaxed"``): for when the joint, velocity and torque limits exclude
+   each other (e.g. a state beyond the velocity limits): one QP on ``z = [qddot; s]`` that
+   keeps the torque limits hard (always feasible: ``M`` is invertible) and relaxes the active
+   collision rows (slacks ``s >= 0`` penalised by ``1e6 |s|^2``) and the joint-limit bounds
+   (penalty ``1e10``); cost: the level-1 task rows plus a small posture term. Solved by the
+   same back-end, then by Clarabel.
 3. **damping + gravity compensation** (``"damping"``): ``tau = g(q) - D v`` (``D`` from the joints' inertia),
    clipped to the effort limits.
 
@@ -77,7 +82,8 @@ class ControlResult:
     """One physics step of the controller."""
 
     torque: FloatArray
-    #: ``"optimal"`` (hierarchical QP), ``"upper_levels"`` (a lower level failed), ``"clarabel"``
+    #: ``"optimal"`` (hierarchical QP), ``"collision_relaxed"`` (hierarchical QP with the
+    #: collision rows relaxed), ``"upper_levels"`` (a lower level failed), ``"clarabel"``
     #: (the reference back-end), ``"relaxed"`` (slack QP), ``"damping"`` (last resort).
     status: str
     fallback: bool
@@ -157,6 +163,8 @@ class ReachController:
             safety_distance=p.safety_distance,
             kp=p.collision_kp,
         )
+        # hard whenever the joint, velocity and torque limits allow it, else relaxed the least
+        self.collision.set_relaxable(True)
         self.constraints = (self.joint_limits, self.velocity_limits, self.torque_limits, self.collision)
         self.stack = (
             self.hand / self.posture
@@ -219,6 +227,8 @@ class ReachController:
         status, fallback = "optimal", False
         try:
             qddot = self.solver.solve()
+            if max(self.solver.relaxation) > 0.0:
+                status = "collision_relaxed"
         except wbc.SolverError:
             fallback = True
             qddot = None
@@ -262,10 +272,11 @@ class ReachController:
         return np.clip(torque, -self.effort_max, self.effort_max)
 
     def _relaxed_qddot(self) -> FloatArray | None:
-        """Fallback 1: the slack-relaxed QP (see the module docstring), or None if it fails.
+        """Fallback 2: the slack-relaxed QP (see the module docstring), or None if it fails.
 
-        First only the collision rows are relaxed (joint, velocity and torque limits hard);
-        if that is infeasible too, the joint-limit bounds get slacks as well.
+        Reached when the joint, velocity and torque limits exclude each other (the iHQP
+        already relaxes the collision rows alone): collision rows and joint-limit bounds get
+        slacks, the torque limits stay hard.
         """
         n = self.model.nv
         h = 2.0 * self.params.eps_regularisation * np.eye(n)
@@ -279,17 +290,12 @@ class ReachController:
         lo, hi = self.joint_limits.get_lower_bound(), self.joint_limits.get_upper_bound()
         c_ca, l_ca = self.collision.get_C(), self.collision.get_lower_bound()
         active = np.isfinite(l_ca)
-        c_ca, l_ca = c_ca[active], l_ca[active]
-        c_tl, l_tl, u_tl = (
+        torque_rows = (
             self.torque_limits.get_C(),
             self.torque_limits.get_lower_bound(),
             self.torque_limits.get_upper_bound(),
         )
-        for soft_joints in (False, True):
-            qddot = self._slack_qp(h, g, lo, hi, c_ca, l_ca, (c_tl, l_tl, u_tl), soft_joints)
-            if qddot is not None:
-                return qddot
-        return None
+        return self._slack_qp(h, g, lo, hi, c_ca[active], l_ca[active], torque_rows)
 
     def _slack_qp(
         self,
@@ -300,28 +306,27 @@ class ReachController:
         c_ca: FloatArray,
         l_ca: FloatArray,
         torque_rows: tuple[FloatArray, FloatArray, FloatArray],
-        soft_joints: bool,
     ) -> FloatArray | None:
         """``min cost(qddot) + penalty |s|^2`` with ``C_ca qddot + s_ca >= l_ca``, torque rows
-        hard, and the joint bounds hard or (``soft_joints``) relaxed as ``lo - s <= qddot <= hi + s``."""
+        hard, and the joint bounds relaxed as ``lo - s <= qddot <= hi + s``."""
         n, k = h.shape[0], c_ca.shape[0]
-        n_slack = k + (n if soft_joints else 0)
+        n_slack = k + n
         size = n + n_slack
         c_tl, l_tl, u_tl = torque_rows
-        rows = [np.hstack([c_ca, np.eye(k), np.zeros((k, n_slack - k))]), np.hstack([c_tl, np.zeros((n, n_slack))])]
-        lower, upper = [l_ca, l_tl], [np.full(k, np.inf), u_tl]
+        joint_slack = np.hstack([np.eye(n), np.zeros((n, k)), np.eye(n)])
+        rows = [
+            np.hstack([c_ca, np.eye(k), np.zeros((k, n))]),
+            np.hstack([c_tl, np.zeros((n, n_slack))]),
+            joint_slack,
+            joint_slack * np.concatenate([np.ones(n), np.ones(k), -np.ones(n)]),
+        ]
+        lower = [l_ca, l_tl, lo, np.full(n, -np.inf)]
+        upper = [np.full(k, np.inf), u_tl, np.full(n, np.inf), hi]
         lb = np.concatenate([np.full(n, -np.inf), np.zeros(n_slack)])
         ub = np.full(size, np.inf)
-        if soft_joints:
-            joint_slack = np.hstack([np.eye(n), np.zeros((n, k)), np.eye(n)])
-            rows += [joint_slack, joint_slack * np.concatenate([np.ones(n), np.ones(k), -np.ones(n)])]
-            lower += [lo, np.full(n, -np.inf)]
-            upper += [np.full(n, np.inf), hi]
-        else:
-            lb[:n], ub[:n] = lo, hi
         hz = np.zeros((size, size))
         hz[:n, :n] = h
-        penalty = np.concatenate([np.full(k, SLACK_PENALTY), np.full(n_slack - k, JOINT_SLACK_PENALTY)])
+        penalty = np.concatenate([np.full(k, SLACK_PENALTY), np.full(n, JOINT_SLACK_PENALTY)])
         hz[n:, n:] = np.diag(2.0 * penalty)
         gz = np.concatenate([g, np.zeros(n_slack)])
         a_all = np.vstack(rows)

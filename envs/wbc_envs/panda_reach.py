@@ -44,11 +44,12 @@ Reward (both modes): ``-|target - hand| + success_bonus * [|target - hand| < 0.0
 contains the cost. ``info``: ``is_success``, ``distance``, ``cost`` (1.0 if any safety violation
 happened during the policy step, Safety-Gymnasium's convention), ``violations`` (counts per kind
 over the policy step's physics steps, measured in the simulation), ``qp_status`` (the worst
-status of the step: ``"optimal"``, ``"upper_levels"`` (the posture level failed: the hand
-level's solution), ``"clarabel"`` (the active-set back-end failed: Clarabel's solution),
-``"relaxed"`` (slack QP fallback) or ``"damping"``
-(damping + gravity compensation fallback); ``"none"`` in torque mode), ``fallback`` (whether any physics step used the
-fallback controller), ``fallback_steps``. With ``timing_in_info=True`` also ``wbc_solve_us``.
+status of the step: ``"optimal"``, ``"collision_relaxed"`` (the limits left no acceleration that
+meets every collision row: the iHQP relaxed them the least, not a fallback), ``"upper_levels"``
+(the posture level failed: the hand level's solution), ``"clarabel"`` (the active-set back-end
+failed: Clarabel's solution), ``"relaxed"`` (slack QP fallback) or ``"damping"`` (damping +
+gravity compensation fallback); ``"none"`` in torque mode), ``fallback`` (whether any physics
+step used the fallback controller), ``fallback_steps``. With ``timing_in_info=True`` also ``wbc_solve_us``.
 """
 
 from __future__ import annotations
@@ -93,7 +94,15 @@ DEFAULT_CAMERA_CONFIG: dict[str, Any] = {
 }
 
 #: ``info["qp_status"]`` is the worst of the policy step's physics steps, in this order.
-STATUS_RANK = {"none": -1, "optimal": 0, "upper_levels": 1, "clarabel": 2, "relaxed": 3, "damping": 4}
+STATUS_RANK = {
+    "none": -1,
+    "optimal": 0,
+    "collision_relaxed": 1,
+    "upper_levels": 2,
+    "clarabel": 3,
+    "relaxed": 4,
+    "damping": 5,
+}
 
 OBS_SIZE = 7 + 7 + 3 + 3 + 3 + 3 + 8 * MAX_OBSTACLES
 

@@ -533,6 +533,21 @@ impl PyConstraint {
         with_robot(py, self.model.as_ref(), |m, d| self.inner.update(m, d))
     }
 
+    /// Make the rows relaxable: enforced whenever the level can be solved with them, widened
+    /// by the least amount that makes it feasible when it cannot (`iHQP.relaxation` reports
+    /// it). Read when a solver is built; on an aggregate, every part. Bounds cannot be relaxed.
+    #[pyo3(signature = (relaxable = true))]
+    fn set_relaxable(&self, relaxable: bool) -> PyResult<()> {
+        self.inner.set_relaxable(relaxable).map_err(to_py_err)
+    }
+
+    /// Whether the rows are relaxable (`set_relaxable`).
+    fn is_relaxable(&self) -> PyResult<bool> {
+        self.inner
+            .with_leaf(|c| c.is_relaxable())
+            .map_err(to_py_err)
+    }
+
     /// `C1 << C2`: both constraints together.
     fn __lshift__(
         slf: &Bound<'_, Self>,
@@ -821,6 +836,13 @@ impl PyIHqp {
     #[getter]
     fn last_solution<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         vec_to_py(py, self.inner.last_solution())
+    }
+
+    /// Per level, how far the last solve widened the bounds of its relaxable rows
+    /// (`Constraint.set_relaxable`; 0.0: not at all).
+    #[getter]
+    fn relaxation(&self) -> Vec<f64> {
+        self.inner.relaxations()
     }
 
     /// The stack being solved.

@@ -252,6 +252,11 @@ class Constraint:
     def is_bound(self) -> bool: ...
     def update(self) -> None:
         """Recompute from the model."""
+    def set_relaxable(self, relaxable: bool = True) -> None:
+        """Enforced whenever the level can be solved with these rows; when it cannot, widened by
+        the least amount (least squares) that makes it feasible (``iHQP.relaxation`` reports it).
+        Read when a solver is built; on an aggregate, every part. Bounds cannot be relaxed."""
+    def is_relaxable(self) -> bool: ...
     def __lshift__(self, other: Constraint) -> Constraint:
         """Both constraints together."""
 
@@ -311,6 +316,9 @@ class iHQP:
     def level_status(self) -> list[str | None]: ...
     @property
     def last_solution(self) -> _Vector: ...
+    @property
+    def relaxation(self) -> list[float]:
+        """Per level, how far the last solve widened its relaxable rows (0.0: not at all)."""
     @property
     def stack(self) -> AutoStack: ...
 

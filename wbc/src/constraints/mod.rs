@@ -97,6 +97,7 @@ pub struct Constraint {
     u_y: DVector<f64>,
     cones_y: Vec<SecondOrderCone>,
     out: ConstraintOutput,
+    relaxable: bool,
 }
 
 impl Constraint {
@@ -148,7 +149,40 @@ impl Constraint {
                 bound_offset,
                 cones: dims.iter().map(|&k| cone(k, n)).collect(),
             },
+            relaxable: false,
         })
+    }
+
+    /// Make the rows relaxable (`true`) or strictly hard (`false`, the default).
+    ///
+    /// A relaxable constraint is enforced whenever its level can be solved with it; when the
+    /// level is infeasible, [`IHqp`](crate::solvers::ihqp::IHqp) widens its rows by the least
+    /// amount that makes the level feasible (see [`crate::solvers::relaxation`]) and reports
+    /// the widening ([`IHqp::relaxations`](crate::solvers::ihqp::IHqp::relaxations)). Read
+    /// when a solver is built. Bounds (a constraint handed to the QP as variable bounds)
+    /// cannot be relaxed: that is an error.
+    pub fn set_relaxable(&mut self, relaxable: bool) -> Result<(), WbcError> {
+        self.check_relaxable(relaxable)?;
+        self.relaxable = relaxable;
+        Ok(())
+    }
+
+    /// Error if `relaxable` is asked of a bound.
+    fn check_relaxable(&self, relaxable: bool) -> Result<(), WbcError> {
+        if relaxable && self.out.bound_offset.is_some() {
+            return Err(WbcError::InvalidArgument(format!(
+                "constraint '{}' ({}) is a bound on the variables and cannot be made \
+                 relaxable; only general rows can",
+                self.name,
+                self.kind()
+            )));
+        }
+        Ok(())
+    }
+
+    /// Whether the rows are relaxable ([`Constraint::set_relaxable`]).
+    pub fn is_relaxable(&self) -> bool {
+        self.relaxable
     }
 
     /// The constraint's name.
@@ -300,6 +334,20 @@ impl ConstraintRef {
                 "this needs a single constraint, not an aggregate".into(),
             )),
         }
+    }
+
+    /// [`Constraint::set_relaxable`] on every leaf below `self` (all or none: a bound among
+    /// them is an error and leaves every leaf unchanged).
+    pub fn set_relaxable(&self, relaxable: bool) -> Result<(), WbcError> {
+        let mut leaves = Vec::new();
+        self.collect_leaves(&mut leaves);
+        for leaf in &leaves {
+            leaf.with_leaf(|c| c.check_relaxable(relaxable))??;
+        }
+        for leaf in &leaves {
+            leaf.with_leaf(|c| c.set_relaxable(relaxable))??;
+        }
+        Ok(())
     }
 
     /// Update every leaf below `self` from the model.

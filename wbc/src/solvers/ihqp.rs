@@ -23,6 +23,7 @@ use nalgebra::{DMatrix, DVector};
 use crate::constraints::{ConstraintNode, ConstraintRef};
 use crate::error::WbcError;
 use crate::solvers::backend::{QpBackend, QpError, QpProblem, QpStatus};
+use crate::solvers::relaxation::Relaxation;
 use crate::stack::AutoStack;
 use crate::tasks::TaskOutput;
 
@@ -40,6 +41,10 @@ struct Level {
     wa: DMatrix<f64>,
     wb: DVector<f64>,
     status: Option<QpStatus>,
+    /// The relaxation QP of the level's relaxable rows (`None`: it has none).
+    relaxation: Option<Relaxation>,
+    /// How far the last solve widened the relaxable rows (0: not at all).
+    relaxed: f64,
 }
 
 /// A row adds a direction to the kept row space when its remainder exceeds this fraction of
@@ -84,6 +89,41 @@ fn general_rows(leaves: &[ConstraintRef]) -> usize {
             ConstraintNode::Aggregated(_) => 0,
         })
         .sum()
+}
+
+/// Indices, among the general rows a level hands to its QP (in [`IHqp::fill_level`]'s
+/// order), of the rows of relaxable constraints.
+fn relaxable_rows(leaves: &[ConstraintRef]) -> Vec<usize> {
+    let mut rows = Vec::new();
+    let mut row = 0;
+    for c in leaves {
+        if let ConstraintNode::Leaf(k) = &*c.lock() {
+            let o = k.output();
+            if o.bound_offset.is_none() {
+                let r = o.c.nrows();
+                if k.is_relaxable() {
+                    rows.extend(row..row + r);
+                }
+                row += r;
+            }
+        }
+    }
+    rows
+}
+
+/// Solve `level`'s QP, copying an optimal solution into `x`; crossed bounds (e.g. two bound
+/// constraints that exclude each other) mean the level is infeasible, not malformed input.
+fn solve_level(level: &mut Level, x: &mut DVector<f64>) -> Result<QpStatus, WbcError> {
+    match level.backend.solve(&level.problem) {
+        Ok(sol) => {
+            if sol.status == QpStatus::Optimal {
+                x.copy_from(&sol.x);
+            }
+            Ok(sol.status)
+        }
+        Err(QpError::InvertedBounds { .. }) => Ok(QpStatus::Infeasible),
+        Err(e) => Err(e.into()),
+    }
 }
 
 /// `H = 2AᵀWA + 2εI` and `g = c − 2AᵀWb` of a level's cost, exactly symmetric, without
@@ -146,6 +186,9 @@ impl IHqp {
             let constraints = stack.level_constraints(i);
             let m = general_rows(&constraints) + rows_above.min(n);
             let rows = task.rows();
+            let relaxable = relaxable_rows(&constraints);
+            let relaxation =
+                (!relaxable.is_empty()).then(|| Relaxation::new(n, m, relaxable, factory));
             levels.push(Level {
                 backend: factory(n, m),
                 problem: QpProblem::new(n, m),
@@ -153,6 +196,8 @@ impl IHqp {
                 wa: DMatrix::zeros(rows, n),
                 wb: DVector::zeros(rows),
                 status: None,
+                relaxation,
+                relaxed: 0.0,
             });
             rows_above += rows;
         }
@@ -178,27 +223,33 @@ impl IHqp {
     /// On success returns `x`. If level `i` fails (infeasible constraints, iteration limit,
     /// numerical failure) the error names the level and status; [`IHqp::last_solution`] then
     /// holds the solution of the levels above `i`, which satisfies every constraint.
+    ///
+    /// A level found infeasible that has relaxable rows
+    /// ([`Constraint::set_relaxable`](crate::constraints::Constraint::set_relaxable)) is
+    /// solved again with those rows widened by the least amount that makes it feasible
+    /// ([`crate::solvers::relaxation`]); it fails only if the other rows exclude each other.
+    /// [`IHqp::relaxations`] reports the widening.
     pub fn solve(&mut self) -> Result<&DVector<f64>, WbcError> {
         self.solved_levels = 0;
         self.rank = 0;
         for l in &mut self.levels {
             l.status = None;
+            l.relaxed = 0.0;
         }
         for i in 0..self.levels.len() {
             self.fill_level(i);
             let level = &mut self.levels[i];
-            // Crossed bounds (e.g. two bound constraints that exclude each other) mean the
-            // level is infeasible, not that the input was malformed.
-            let status = match level.backend.solve(&level.problem) {
-                Ok(sol) => {
-                    if sol.status == QpStatus::Optimal {
-                        self.x.copy_from(&sol.x);
-                    }
-                    sol.status
+            let mut status = solve_level(level, &mut self.x)?;
+            if status == QpStatus::Infeasible {
+                if let Some(widened) = level
+                    .relaxation
+                    .as_mut()
+                    .and_then(|r| r.relax(&mut level.problem))
+                {
+                    level.relaxed = widened;
+                    status = solve_level(level, &mut self.x)?;
                 }
-                Err(QpError::InvertedBounds { .. }) => QpStatus::Infeasible,
-                Err(e) => return Err(e.into()),
-            };
+            }
             level.status = Some(status);
             if status != QpStatus::Optimal {
                 return Err(WbcError::SolverFailed {
@@ -228,6 +279,12 @@ impl IHqp {
     /// Each level's status in the last solve (`None`: not reached).
     pub fn statuses(&self) -> Vec<Option<QpStatus>> {
         self.levels.iter().map(|l| l.status).collect()
+    }
+
+    /// Per level, how far the last solve widened its relaxable rows (the largest excess of a
+    /// relaxed row over its own bounds at the widened bounds; 0 when no row was relaxed).
+    pub fn relaxations(&self) -> Vec<f64> {
+        self.levels.iter().map(|l| l.relaxed).collect()
     }
 
     /// Write level `i`'s QP from the stack's current rows and the solution above it.

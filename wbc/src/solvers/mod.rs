@@ -6,3 +6,4 @@ pub mod backend;
 pub mod clarabel_backend;
 pub mod ehqp;
 pub mod ihqp;
+pub mod relaxation;
