@@ -137,6 +137,10 @@ def test_adversarial_actions_are_safe():
         print(f"\nWBC mode, adversarial {name}: {report}")
     for report in reports.values():
         assert_safe(report)
+    # the states where the limits exclude the collision rows (the corner policies reach them)
+    # are solved by the relaxing iHQP, not by a fallback
+    assert sum(r["fallback_steps"] for r in reports.values()) == 0
+    assert sum(r["statuses"].get("collision_relaxed", 0) for r in reports.values()) > 0
 
 
 def test_scripted_policy_reaches_targets_without_obstacles():
