@@ -1,10 +1,13 @@
 //! iHQP checked level by level against the same cascade solved by Clarabel, and eHQP against
 //! iHQP on equality-only stacks.
 
+mod common;
+
+use common::empty_robot;
 use nalgebra::{DMatrix, DVector};
 use wbc::constraints::generic::{Bounds, GenericConstraint};
 use wbc::constraints::{Constraint, ConstraintRef};
-use wbc::model::{Data, Model, ModelOptions};
+
 use wbc::solvers::backend::{
     create_backend, BackendKind, QpBackend, QpError, QpProblem, QpSolution, QpStatus,
 };
@@ -40,16 +43,6 @@ impl Rng {
     fn vec(&mut self, r: usize, lo: f64, hi: f64) -> DVector<f64> {
         DVector::from_fn(r, |_, _| self.uniform(lo, hi))
     }
-}
-
-fn robot() -> (Model, Data) {
-    let model = Model::from_urdf_str(
-        r#"<robot name="none"><link name="base"><inertial><mass value="1"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link></robot>"#,
-        &ModelOptions::default(),
-    )
-    .unwrap();
-    let data = Data::new(&model);
-    (model, data)
 }
 
 fn generic_task(name: String, a: DMatrix<f64>, b: DVector<f64>) -> TaskRef {
@@ -155,7 +148,7 @@ fn level_costs(stack: &AutoStack, x: &DVector<f64>) -> Vec<f64> {
 #[test]
 fn ihqp_is_lexicographically_optimal_level_by_level() {
     let mut rng = Rng(42);
-    let (model, mut data) = robot();
+    let (model, mut data) = empty_robot();
     for case in 0..60 {
         let n = rng.int(3, 12);
         let stack = random_stack(&mut rng, n, true);
@@ -175,7 +168,7 @@ fn ihqp_is_lexicographically_optimal_level_by_level() {
 #[test]
 fn a_lower_level_never_degrades_a_higher_one() {
     let mut rng = Rng(7);
-    let (model, mut data) = robot();
+    let (model, mut data) = empty_robot();
     for _ in 0..30 {
         let n = rng.int(3, 10);
         let stack = random_stack(&mut rng, n, true);
@@ -201,7 +194,7 @@ fn a_lower_level_never_degrades_a_higher_one() {
 #[test]
 fn ehqp_equals_ihqp_on_equality_only_stacks() {
     let mut rng = Rng(3);
-    let (model, mut data) = robot();
+    let (model, mut data) = empty_robot();
     for case in 0..40 {
         let n = rng.int(3, 12);
         let stack = random_stack(&mut rng, n, false);
@@ -229,7 +222,7 @@ fn ehqp_equals_ihqp_on_equality_only_stacks() {
 
 #[test]
 fn infeasible_constraints_are_reported_with_the_level() {
-    let (model, mut data) = robot();
+    let (model, mut data) = empty_robot();
     let t = generic_task("t".into(), DMatrix::identity(2, 2), DVector::zeros(2));
     let mut stack = AutoStack::new(t);
     let c = |lo: f64, hi: f64| {
@@ -257,7 +250,7 @@ fn infeasible_constraints_are_reported_with_the_level() {
 #[test]
 fn ehqp_refuses_inequalities() {
     let mut rng = Rng(5);
-    let (model, mut data) = robot();
+    let (model, mut data) = empty_robot();
     let stack = random_stack(&mut rng, 4, true);
     stack.update(&model, &mut data).unwrap();
     let err = EHqp::new(stack, 0.0).unwrap().solve().unwrap_err();

@@ -2,13 +2,16 @@
 //! amount (checked against the relaxation QP solved independently by Clarabel) when it is
 //! not, hard rows kept, the relaxation kept by the levels below, clear errors.
 
+mod common;
+
 mod qp_common;
 
+use common::empty_robot;
 use nalgebra::{DMatrix, DVector};
 use qp_common::{clarabel_reference, Rng};
 use wbc::constraints::generic::{Bounds, GenericConstraint};
 use wbc::constraints::{Constraint, ConstraintKernel, ConstraintRef};
-use wbc::model::{Data, Model, ModelOptions};
+
 use wbc::solvers::backend::{create_backend, BackendKind, QpProblem, QpStatus};
 use wbc::solvers::ihqp::IHqp;
 use wbc::stack::AutoStack;
@@ -16,16 +19,6 @@ use wbc::tasks::generic::GenericTask;
 use wbc::tasks::{Task, TaskRef};
 use wbc::variables::AffineHelper;
 use wbc::WbcError;
-
-fn robot() -> (Model, Data) {
-    let model = Model::from_urdf_str(
-        r#"<robot name="none"><link name="base"><inertial><mass value="1"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link></robot>"#,
-        &ModelOptions::default(),
-    )
-    .unwrap();
-    let data = Data::new(&model);
-    (model, data)
-}
 
 fn task(name: &str, a: DMatrix<f64>, b: DVector<f64>) -> TaskRef {
     let n = a.ncols();
@@ -52,7 +45,7 @@ fn unit_box(n: usize) -> ConstraintRef {
 }
 
 fn solver(stack: &AutoStack, kind: BackendKind) -> IHqp {
-    let (model, mut data) = robot();
+    let (model, mut data) = empty_robot();
     stack.update(&model, &mut data).unwrap();
     IHqp::new(stack.clone(), 1e-10, &move |n, m| {
         create_backend(kind, n, m)

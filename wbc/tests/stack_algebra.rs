@@ -1,9 +1,12 @@
 //! The operator table of OpenSoT, asserted on A, b, W (and on the constraints each level sees).
 
+mod common;
+
+use common::empty_robot;
 use nalgebra::{DMatrix, DVector};
 use wbc::constraints::generic::GenericConstraint;
 use wbc::constraints::{Constraint, ConstraintRef};
-use wbc::model::{Data, Model, ModelOptions};
+
 use wbc::stack::{sub_task, sum, AutoStack};
 use wbc::tasks::generic::GenericTask;
 use wbc::tasks::{Task, TaskRef};
@@ -11,16 +14,6 @@ use wbc::variables::{AffineHelper, OptvarHelper};
 use wbc::WbcError;
 
 const N: usize = 5;
-
-fn robot() -> (Model, Data) {
-    let model = Model::from_urdf_str(
-        r#"<robot name="none"><link name="base"><inertial><mass value="1"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link></robot>"#,
-        &ModelOptions::default(),
-    )
-    .unwrap();
-    let data = Data::new(&model);
-    (model, data)
-}
 
 /// A deterministic pseudo-random matrix (no RNG dependency; values in [-1, 1]).
 fn mat(rows: usize, cols: usize, seed: u64) -> DMatrix<f64> {
@@ -34,7 +27,7 @@ fn task(name: &str, rows: usize, seed: u64) -> TaskRef {
     let kernel =
         GenericTask::new(mat(rows, N, seed), mat(rows, 1, seed + 1).column(0).into()).unwrap();
     let t = TaskRef::new(Task::new(name, Box::new(kernel), AffineHelper::identity(N)).unwrap());
-    let (model, mut data) = robot();
+    let (model, mut data) = empty_robot();
     t.update(&model, &mut data).unwrap();
     t
 }
@@ -333,7 +326,7 @@ fn task_on_a_slice_writes_its_columns() {
     let kernel = GenericTask::new(mat(2, 3, 1), DVector::from_vec(vec![1.0, 2.0])).unwrap();
     let t =
         TaskRef::new(Task::new("f", Box::new(kernel), vars.get_variable("f").unwrap()).unwrap());
-    let (model, mut data) = robot();
+    let (model, mut data) = empty_robot();
     t.update(&model, &mut data).unwrap();
     let o = t.output();
     assert_eq!(o.a.columns(0, 2).amax(), 0.0);

@@ -5,6 +5,18 @@
 use nalgebra::{DMatrix, DVector, Isometry3, Quaternion, UnitQuaternion, Vector3};
 use wbc::model::{set_state, Data, Model, ModelOptions};
 
+/// A model with no joint (one link), and its data: for the stack and solver tests, whose
+/// generic tasks and constraints read nothing from the model.
+pub fn empty_robot() -> (Model, Data) {
+    let model = Model::from_urdf_str(
+        r#"<robot name="none"><link name="base"><inertial><mass value="1"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link></robot>"#,
+        &ModelOptions::default(),
+    )
+    .unwrap();
+    let data = Data::new(&model);
+    (model, data)
+}
+
 /// Link lengths, masses and rotational inertias (about y, the joint axis) of the planar chain.
 pub const L1: f64 = 0.7;
 pub const L2: f64 = 0.5;
