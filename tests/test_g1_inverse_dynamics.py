@@ -1,8 +1,9 @@
 """examples/g1_inverse_dynamics.py: the MuJoCo G1 balances on the WBC's torques alone.
 
 Closed loop, 2 ms physics steps, free-floating base (no weld, no root actuation): it stands
-10 s, tracks a lateral CoM sinusoid (±3 cm, 0.5 Hz) within 1 cm, recovers from a 0.1 s
-lateral push on the pelvis; MuJoCo's contact forces stay in the controller's friction cones,
+10 s, tracks a lateral CoM sinusoid (±3 cm, 0.5 Hz) within 1 cm, recovers from 0.1 s lateral
+pushes on the pelvis (55 N within every criterion, 150 N with corners lifting for a moment);
+MuJoCo's contact forces stay in the controller's friction cones,
 the torques within the effort limits, and every QP solves (``wbc.SolverError`` otherwise).
 """
 
@@ -17,8 +18,12 @@ import pytest
 from example_loader import EXAMPLES, load_example
 
 EXAMPLE = EXAMPLES / "g1_inverse_dynamics.py"
-#: The push the README states: 50 N for 0.1 s (5 N s) on the pelvis, lateral.
-PUSH_N = 50.0
+#: The largest push the README states under every criterion below: 55 N for 0.1 s (5.5 N s)
+#: on the pelvis, lateral (at 60 N a foot's measured resultant leaves the cone: 0.507 > MU).
+PUSH_N = 55.0
+#: The largest push the README states the G1 recovers from with sole corners lifting and
+#: slipping for a moment (beyond the friction criterion).
+HARD_PUSH_N = 150.0
 #: A sole point moves less than this (MuJoCo's soft contacts sink and creep by ~1 mm).
 FOOT_DRIFT_M = 2e-3
 
@@ -62,6 +67,18 @@ def test_recovers_from_a_lateral_push(g1: ModuleType) -> None:
     assert error.max() > 0.003, "the push moved the CoM"
     assert log.tracking_error(after=3.0).max() < 0.001, "back on the reference"
     assert min(log.contacts) == 8, "no sole point lifts"
+    # each foot's measured resultant (single points: MuJoCo's own share of a foot's load)
+    assert max(log.foot_friction_ratio) <= g1.MU, "MuJoCo's foot forces inside the friction cones"
+
+
+def test_recovers_from_the_hardest_push(g1: ModuleType) -> None:
+    log = g1.simulate(4.0, push=(1.0, 0.1, np.array([0.0, HARD_PUSH_N, 0.0])))
+    assert log.statuses == {"optimal"}, "every QP solved through the push"
+    assert max(log.torque_ratio) <= 1.0 + 1e-9, "torques within the effort limits"
+    assert log.tracking_error().max() > 0.02, "the push moved the CoM by centimetres"
+    assert log.tracking_error(after=3.0).max() < 0.001, "back on the reference"
+    assert min(log.contacts) < 8 and log.contacts[-1] == 8, "corners lifted, and came down again"
+    assert max(log.foot_drift) < 0.01, f"feet moved {max(log.foot_drift) * 1e3:.2f} mm"
 
 
 def test_the_script_prints_a_summary() -> None:

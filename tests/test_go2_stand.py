@@ -17,8 +17,10 @@ import pytest
 from example_loader import EXAMPLES, load_example
 
 EXAMPLE = EXAMPLES / "go2_stand.py"
-#: The push the README states: 30 N for 0.1 s (3 N s) on the trunk, lateral.
-PUSH_N = 30.0
+#: The largest push the README states under every criterion of ``check_common``: 40 N for
+#: 0.1 s (4 N s) on the trunk, lateral (feet 4.97 mm; at 50 N 6.6 mm: MuJoCo's soft contacts
+#: creep under the tangential load; at 60 N the friction use reaches 0.506 > MU).
+PUSH_N = 40.0
 #: A foot sphere's centre moves less than this (the spheres roll a little: the controller
 #: holds their centres and leaves out the moment of the tangential force about them).
 FOOT_DRIFT_M = 5e-3
