@@ -11,7 +11,9 @@ actuation), four contact points per foot (the sole spheres of the URDF):
 solved by ``wbc.iHQP`` at every physics step (2 ms); the torques ``dynamics.computed_torque(x)``
 go to MuJoCo's motors. The loop moves the CoM reference (a lateral sinusoid by default) and can
 push the pelvis. ``python examples/g1_inverse_dynamics.py`` runs 10 s and prints the tracking
-error, the contact forces' friction use and the torques' share of their limits.
+error, the contact forces' friction use and the torques' share of their limits; with
+``--contacts surface`` each foot is one 6D wrench about the sole's centre with CoP and
+normal-torque constraints instead (placo's contact model, 47 variables).
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ import numpy as np
 
 import wbc
 from wbc.constraints.acceleration import JointLimits, TorqueLimits, VelocityLimits
-from wbc.constraints.force import FrictionCone, WrenchLimits
+from wbc.constraints.force import CoP, FrictionCone, NormalTorque, WrenchLimits
 from wbc.tasks.acceleration import Cartesian, CoM, Contact, DynamicFeasibility, Postural
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -41,6 +43,12 @@ SIDES = ("left", "right")
 FOOT = "{}_ankle_roll_link"
 #: Sole contact points in the ankle-roll frame: the bottoms of the URDF's sole spheres.
 SOLE_POINTS = ((-0.05, 0.025, -0.035), (-0.05, -0.025, -0.035), (0.12, 0.03, -0.035), (0.12, -0.03, -0.035))
+#: ``contacts="surface"``: the centre of the four sole points (ankle-roll frame), and the half
+#: sizes (x, y) of the rectangle the centre of pressure stays in: 2 cm and 7 mm inside the box
+#: of the sole points (0.085 x 0.025). With the whole box, a corner can unload: MuJoCo's
+#: contact there slips (|f_t|/f_n = 1.0 at one point under the sinusoid, 7 of 8 in contact).
+SOLE_CENTRE = (0.035, 0.0, -0.035)
+SOLE_HALF_SIZE = (0.065, 0.018)
 SOLE_RADIUS = 0.005
 PENETRATION = 5e-4
 #: Minimum normal force per contact point (N): keeps every sole corner pressed (the centre of
@@ -115,34 +123,55 @@ class Controller:
         return self.dynamics.computed_torque(x), x
 
 
-def build_controller(model: wbc.Model, backend: str = "active_set", faces: int = 4) -> Controller:
-    """The inverse-dynamics stack at the model's current state (which it holds)."""
-    contacts = contact_frames()
-    names = [f"contact_{i}" for i in range(len(contacts))]
-    variables = wbc.OptvarHelper({"qddot": model.nv, **{n: 3 for n in names}})
+def build_controller(
+    model: wbc.Model, backend: str = "active_set", faces: int = 4, contacts: str = "points"
+) -> Controller:
+    """The inverse-dynamics stack at the model's current state (which it holds).
+
+    ``contacts="points"``: a 3D force at each of the eight sole points (the issue's stack).
+    ``contacts="surface"``: one 6D wrench per foot about the sole's centre, a 6-row ``Contact``
+    per foot, the centre of pressure inside the sole rectangle (``CoP``), the moment about the
+    normal bounded (``NormalTorque``), the friction cone on the force and at least 4 x F_MIN
+    of normal force per foot (x = 35 + 12 = 47 variables, placo's contact model).
+    """
+    if contacts not in ("points", "surface"):
+        raise ValueError(f"contacts must be 'points' or 'surface', got {contacts!r}")
+    surface = contacts == "surface"
+    specs = [(FOOT.format(side), SOLE_CENTRE) for side in SIDES] if surface else contact_frames()
+    names = [f"contact_{i}" for i in range(len(specs))]
+    size = 6 if surface else 3
+    variables = wbc.OptvarHelper({"qddot": model.nv, **{n: size for n in names}})
     qddot = variables.get_variable("qddot")
     forces = [variables.get_variable(n) for n in names]
 
     com = CoM(model, qddot)
     base = Cartesian("base", model, "pelvis", "world", qddot)
-    contact_tasks = [Contact(n, model, frame, qddot, offset=p) for n, (frame, p) in zip(names, contacts, strict=True)]
+    contact_tasks = [
+        Contact(n, model, frame, qddot, offset=p, surface=surface) for n, (frame, p) in zip(names, specs, strict=True)
+    ]
     posture = Postural(model, qddot)
-    specs = [(frame, p) for frame, p in contacts]
     dynamics = DynamicFeasibility("floating_base_dynamics", model, qddot, forces, specs)
     joint_limits = JointLimits(model, DT, qddot)
     velocity_limits = VelocityLimits(model, DT, qddot)
     torque_limits = TorqueLimits(model, qddot, forces=forces, contacts=specs)
-    cones = [
+    force_constraints: list[wbc.Constraint] = [
         FrictionCone(f"cone_{i}", f, model, MU, faces=faces, exact=backend == "clarabel") for i, f in enumerate(forces)
     ]
-
-    pressed = [WrenchLimits(f"pressed_{i}", f, model, f_min=F_MIN) for i, f in enumerate(forces)]
+    points_per_contact = len(SOLE_POINTS) if surface else 1
+    force_constraints += [
+        WrenchLimits(f"pressed_{i}", f, model, f_min=points_per_contact * F_MIN) for i, f in enumerate(forces)
+    ]
+    if surface:
+        x, y = SOLE_HALF_SIZE
+        for i, (f, (frame, centre)) in enumerate(zip(forces, specs, strict=True)):
+            force_constraints.append(CoP(f"cop_{i}", f, model, frame, -x, x, -y, y, offset=centre))
+            force_constraints.append(NormalTorque(f"normal_torque_{i}", f, model, frame, x, y, MU, offset=centre))
 
     lv1 = 0.1 * com + 0.1 * (base % [3, 4, 5])
     for task in contact_tasks:
         lv1 = lv1 + 10.0 * task
     stack = (lv1 / posture) << dynamics << joint_limits << velocity_limits
-    for c in cones + pressed:
+    for c in force_constraints:
         stack = stack << c
     stack = stack << torque_limits
     solver = wbc.iHQP(stack, backend=backend, eps_regularisation=EPS)
@@ -154,17 +183,19 @@ def simulate(
     com_offset: Trajectory | None = None,
     push: tuple[float, float, np.ndarray] | None = None,
     backend: str = "active_set",
+    contacts: str = "points",
 ) -> Log:
     """Run the G1 for ``seconds``: ``com_offset(t)`` moves the CoM reference from its start
     (with its velocity and acceleration as feed-forward); ``push = (start, duration, force)``
-    applies a world force on the pelvis. The log's tracked quantity is the CoM. Raises
-    ``wbc.SolverError`` if a QP fails."""
+    applies a world force on the pelvis; ``contacts`` as in :func:`build_controller` (MuJoCo's
+    feet are the same four sole spheres either way). The log's tracked quantity is the CoM.
+    Raises ``wbc.SolverError`` if a QP fails."""
     model = build_model()
     mj, data = scene(model)
     q0 = initial_configuration(model)
     data.qpos[:] = q0
     model.set_state(q0, np.zeros(model.nv))
-    controller = build_controller(model, backend)
+    controller = build_controller(model, backend, contacts=contacts)
     com0 = model.com()
     offset = com_offset or hold()
 
@@ -188,8 +219,14 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=10.0)
     parser.add_argument("--amplitude", type=float, default=0.03, help="lateral CoM sinusoid (m)")
     parser.add_argument("--backend", default="active_set", choices=["active_set", "clarabel"])
+    parser.add_argument(
+        "--contacts",
+        default="points",
+        choices=["points", "surface"],
+        help="a force per sole point (default) or a 6D wrench per foot with CoP",
+    )
     args = parser.parse_args()
-    log = simulate(args.seconds, lateral_sinusoid(args.amplitude), backend=args.backend)
+    log = simulate(args.seconds, lateral_sinusoid(args.amplitude), backend=args.backend, contacts=args.contacts)
     error = log.tracking_error()
     print(f"CoM error: max {1000 * error.max():.2f} mm, mean {1000 * error.mean():.2f} mm")
     print(

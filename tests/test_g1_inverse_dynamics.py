@@ -81,6 +81,33 @@ def test_recovers_from_the_hardest_push(g1: ModuleType) -> None:
     assert max(log.foot_drift) < 0.01, f"feet moved {max(log.foot_drift) * 1e3:.2f} mm"
 
 
+def test_surface_contacts_track_the_sinusoid(g1: ModuleType) -> None:
+    """One 6D wrench per foot with CoP and normal-torque constraints (47 variables)."""
+    log = g1.simulate(10.0, g1.lateral_sinusoid(0.03, 0.5), contacts="surface")
+    check_common(g1, log, log.base_height[0])
+    error = log.tracking_error()
+    assert error.max() < 0.01, f"CoM error {error.max() * 1e3:.2f} mm"
+    assert np.ptp(np.asarray(log.tracked)[:, 1]) > 0.055, "the CoM really moves ±3 cm"
+    assert min(log.contacts) == 8, "the CoP margin keeps every sole corner loaded"
+    assert max(log.friction_ratio) <= g1.MU, "MuJoCo's contact forces inside the friction cones"
+
+
+def test_surface_contacts_recover_from_the_push(g1: ModuleType) -> None:
+    log = g1.simulate(4.0, push=(1.0, 0.1, np.array([0.0, PUSH_N, 0.0])), contacts="surface")
+    check_common(g1, log, log.base_height[0])
+    assert log.tracking_error().max() > 0.003, "the push moved the CoM"
+    assert log.tracking_error(after=3.0).max() < 0.001, "back on the reference"
+    assert min(log.contacts) == 8
+    assert max(log.foot_friction_ratio) <= g1.MU, "MuJoCo's foot forces inside the friction cones"
+
+
+def test_unknown_contact_model_is_refused(g1: ModuleType) -> None:
+    model = g1.build_model()
+    model.set_state(g1.initial_configuration(model), np.zeros(model.nv))
+    with pytest.raises(ValueError, match="'points' or 'surface'"):
+        g1.build_controller(model, contacts="plane")
+
+
 def test_the_script_prints_a_summary() -> None:
     out = subprocess.run(
         [sys.executable, str(EXAMPLE), "--seconds", "0.2"],
