@@ -12,21 +12,25 @@ anchors' "apply"); the phase medians are printed too.
 
 - ``wbc-4pt`` (``g1_tsid_stand``): TSID's problem. x = [qddot (35), 4 point forces per foot] =
   59 variables. Contacts: a 6D ``Contact`` task per foot (``surface=True``, Kp 10, Kd 2√Kp,
-  reference the initial foot pose); TSID imposes them as equalities (priority 0), which wbc can
-  only do as a higher level, so the stack is ``contacts / (com + torso + posture +
-  force regularisation)`` with the dynamics, cones, normal-force bounds and torque limits as
-  constraints of both levels. TSID's cone is the pyramid ``|f_x|, |f_y| ≤ μ f_n`` (faces through
-  the cone's edges), which is wbc's inscribed 4-face pyramid with ``μ √2``; fMin 1 N / fMax
-  1000 N bound each foot's total normal force (as TSID's Contact6d). TSID's force regularisation
-  (``w_forceRef`` 1e-5 times ``|diag(1,1,1e-3,2,2,2) G f|²``, G the 6 x 12 map from the four
-  point forces to the foot wrench) is a constant ``GenericTask``.
-- ``wbc-4pt-1level``: the same with the contacts soft, weight 10 in the one level of the other
-  tasks (one QP per step, as TSID's; the feet may then move a little).
+  reference the initial foot pose), imposed as equalities of the one QP
+  (``wbc.constraints.TaskToConstraint``), as TSID imposes them (priority 0); the stack is
+  ``com + torso + posture + force regularisation`` with the dynamics, contact equalities,
+  cones, normal-force bounds and torque limits as constraints. TSID's cone is the pyramid
+  ``|f_x|, |f_y| ≤ μ f_n`` (faces through the cone's edges), which is wbc's inscribed 4-face
+  pyramid with ``μ √2``; fMin 1 N / fMax 1000 N bound each foot's total normal force (as TSID's
+  Contact6d). TSID's force regularisation (``w_forceRef`` 1e-5 times
+  ``|diag(1,1,1e-3,2,2,2) G f|²``, G the 6 x 12 map from the four point forces to the foot
+  wrench) is a constant ``GenericTask``.
+- ``wbc-4pt-2level``: the same with the contacts a level above the other tasks instead (two
+  QPs per step; the formulation before ``TaskToConstraint`` existed).
+- ``wbc-4pt-soft``: the same with the contacts soft, weight 10 in the one level of the other
+  tasks (the feet may then move a little).
 - ``wbc-6d`` (``g1_placo_dyn``): placo's contact model. x = [qddot, a 6D wrench per foot] = 47
-  variables; per foot ``Contact(surface=True)`` (placo's "hard" foot task, Kp 10), the friction
-  pyramid on the force (as above), ``CoP`` in the 0.17 x 0.05 rectangle centred on the
-  ankle-roll frame, ``WrenchLimits`` f_n ≥ 0 (placo's unilateral row). Not reproduced: placo's
-  torque cost (1e-3 |τ|², τ depends on the state, wbc has no torque task); it is left out.
+  variables; per foot ``Contact(surface=True)`` (placo's "hard" foot task, Kp 10) as equalities
+  of the one QP, the friction pyramid on the force (as above), ``CoP`` in the 0.17 x 0.05
+  rectangle centred on the ankle-roll frame, ``WrenchLimits`` f_n ≥ 0 (placo's unilateral
+  row). Not reproduced: placo's torque cost (1e-3 |τ|², τ depends on the state, wbc has no
+  torque task); it is left out.
 
 TSID is not always installed (its source build takes ~20 min on this VM): its rows run only
 with ``--anchor-python`` (an interpreter with tsid 1.10, see ANCHORS.md) and are skipped,
@@ -60,6 +64,7 @@ from anchor_runner import (
 )
 
 import wbc
+from wbc.constraints import TaskToConstraint
 from wbc.constraints.acceleration import TorqueLimits
 from wbc.constraints.force import CoP, FrictionCone, WrenchLimits
 from wbc.tasks import GenericTask
@@ -131,10 +136,11 @@ class Controller:
     constraints: list[wbc.Constraint]
 
 
-def build(surface: bool, contact_weight: float | None = None) -> Controller:
+def build(surface: bool, contact_weight: float | None = None, contacts_as: str = "equality") -> Controller:
     """The controller of ``g1_tsid_stand`` (``surface=False``: 4 point forces per foot) or of
-    ``g1_placo_dyn`` (a 6D wrench per foot), at q0. The contacts are a level above the other
-    tasks, or (``contact_weight``) in their level with that weight."""
+    ``g1_placo_dyn`` (a 6D wrench per foot), at q0. The contacts are equality constraints of
+    the one level (``TaskToConstraint``, ``contacts_as="equality"``), a level above the other
+    tasks (``"level"``), or (``contact_weight``) soft in the one level with that weight."""
     model = wbc.Model.from_urdf_string(wbc.robots.urdf_text("g1"), floating_base=True)
     q0 = initial_state(model)
     model.set_state(q0, np.zeros(model.nv))
@@ -183,19 +189,22 @@ def build(surface: bool, contact_weight: float | None = None) -> Controller:
             regularisation = GenericTask(f"force_reg_{foot}", weights @ generator, np.zeros(6), stacked)
             soft = soft + 1e-5 * regularisation
     constraints.append(TorqueLimits(model, qddot, forces=forces, contacts=specs))
-    if contact_weight is None:
+    if contact_weight is not None:
+        stack = soft + contact_weight * contacts[0] + contact_weight * contacts[1]
+    elif contacts_as == "level":
         stack = (contacts[0] + contacts[1]) / soft
     else:
-        stack = soft + contact_weight * contacts[0] + contact_weight * contacts[1]
+        stack = soft
+        constraints += [TaskToConstraint(c) for c in contacts]
     for c in constraints:
         stack = stack << c
     solver = wbc.iHQP(stack, backend="active_set", eps_regularisation=1e-8)
     return Controller(model, solver, com, dynamics, variables, com0, constraints)  # type: ignore[arg-type]
 
 
-def wbc_job(surface: bool, contact_weight: float | None = None) -> None:
+def wbc_job(surface: bool, contact_weight: float | None = None, contacts_as: str = "equality") -> None:
     """Time the wbc step of one case; prints its CSV row and its ``#phases`` line."""
-    ctl = build(surface, contact_weight)
+    ctl = build(surface, contact_weight, contacts_as)
     model, now = ctl.model, time.perf_counter_ns
     q, v = model.state()
     state: dict[str, Any] = {"q": q.copy(), "v": v.copy()}
@@ -238,9 +247,10 @@ def wbc_job(surface: bool, contact_weight: float | None = None) -> None:
         return float(np.linalg.norm(model.com() - ctl.com0 - circle(k * DT)[0]) * 1e3) if ok else 1e9
 
     median, p90, phases, err = time_steps(step, check, PHASES)
-    library = ("wbc-6d" if surface else "wbc-4pt") + ("" if contact_weight is None else "-1level")
+    suffix = "-soft" if contact_weight is not None else ("-2level" if contacts_as == "level" else "")
+    library = ("wbc-6d" if surface else "wbc-4pt") + suffix
     case = CASES[1] if surface else CASES[0]
-    n_constraints = sum(c.get_C().shape[0] for c in ctl.constraints)  # rows, without the contacts' 12
+    n_constraints = sum(c.get_C().shape[0] for c in ctl.constraints)  # general rows of the one QP
     print(f"{library},{case},{ctl.variables.size},{n_constraints},{median:.1f},{p90:.1f},,,,{err:.3g}")
     print(f"#phases,{library}," + ",".join(f"{k}={v:.2f}" for k, v in phases.items()), flush=True)
     print(f"#check,{library}," + ",".join(f"{k}={v:.3g}" for k, v in checks.items()), flush=True)
@@ -250,13 +260,15 @@ def wbc_job(surface: bool, contact_weight: float | None = None) -> None:
 WBC_JOBS: dict[str, Callable[[], None]] = {
     "wbc-4pt": lambda: wbc_job(False),
     "wbc-6d": lambda: wbc_job(True),
-    "wbc-4pt-1level": lambda: wbc_job(False, 10.0),
+    "wbc-4pt-2level": lambda: wbc_job(False, contacts_as="level"),
+    "wbc-4pt-soft": lambda: wbc_job(False, 10.0),
 }
 #: (ours, anchor, whether the contact model is the same).
 PAIRS = (
     ("wbc-4pt", "tsid[HQuadProgFast]", True),
     ("wbc-4pt", "tsid[HQuadProg]", True),
-    ("wbc-4pt-1level", "tsid[HQuadProgFast]", True),
+    ("wbc-4pt-2level", "tsid[HQuadProgFast]", True),
+    ("wbc-4pt-soft", "tsid[HQuadProgFast]", True),
     ("wbc-6d", "placo_dyn", True),
     ("wbc-4pt", "placo_dyn", False),
 )

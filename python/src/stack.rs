@@ -11,6 +11,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyList;
 
 use wbc::constraints::generic::{Bounds, GenericConstraint};
+use wbc::constraints::task_to_constraint::TaskToConstraint;
 use wbc::constraints::{Constraint, ConstraintRef};
 use wbc::model::{Data, Model, ModelOptions};
 use wbc::solvers::backend::{create_backend, BackendKind};
@@ -611,6 +612,48 @@ impl PyBounds {
     }
 }
 
+/// `TaskToConstraint(task, name=None)`: the task's rows as equalities `A x = b` (OpenSoT's
+/// `TaskToConstraint`), e.g. a contact task imposed as hard as the dynamics in one QP.
+///
+/// The constraint updates the task at each of its updates (the task need not be in a stack)
+/// and follows its references, gains and mask; its weight, linear term and local constraints
+/// are not carried over. The name defaults to `<task name>_constraint`.
+#[pyclass(name = "TaskToConstraint", module = "wbc.constraints", extends = PyConstraint)]
+pub struct PyTaskToConstraint {
+    task: Py<PyAny>,
+}
+
+#[pymethods]
+impl PyTaskToConstraint {
+    #[new]
+    #[pyo3(signature = (task, name = None))]
+    fn new(task: &Bound<'_, PyTask>, name: Option<&str>) -> PyResult<PyClassInitializer<Self>> {
+        let py = task.py();
+        let (inner, model) = {
+            let t = task.borrow();
+            (t.inner.clone(), t.model.as_ref().map(|m| m.clone_ref(py)))
+        };
+        let mut constraint = TaskToConstraint::constraint(&inner).map_err(to_py_err)?;
+        if let Some(name) = name {
+            let kernel = TaskToConstraint::new(&inner);
+            let n = inner.x_size();
+            constraint = Constraint::new(name, Box::new(kernel), AffineHelper::identity(n))
+                .map_err(to_py_err)?;
+        }
+        with_robot(py, model.as_ref(), |m, d| constraint.update(m, d))?;
+        let base = PyConstraint::leaf(constraint, model);
+        Ok(PyClassInitializer::from(base).add_subclass(Self {
+            task: task.clone().into_any().unbind(),
+        }))
+    }
+
+    /// The task whose rows are imposed (the very object given).
+    #[getter]
+    fn task(&self, py: Python<'_>) -> Py<PyAny> {
+        self.task.clone_ref(py)
+    }
+}
+
 /// A model-free constraint, updated once so that its rows are readable at once.
 fn updated_constraint(mut c: Constraint) -> PyResult<PyConstraint> {
     let model = empty_model()?;
@@ -861,6 +904,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyConstraint>()?;
     m.add_class::<PyGenericConstraint>()?;
     m.add_class::<PyBounds>()?;
+    m.add_class::<PyTaskToConstraint>()?;
     m.add_class::<PyAutoStack>()?;
     m.add_class::<PyIHqp>()?;
     m.add_class::<PyEHqp>()?;

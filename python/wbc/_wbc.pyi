@@ -278,6 +278,20 @@ class Bounds(Constraint):
         variable: AffineHelper | None = None,
     ) -> None: ...
 
+class TaskToConstraint(Constraint):
+    """``TaskToConstraint(task, name=None)``: the task's rows as equalities ``A x = b``.
+
+    OpenSoT's TaskToConstraint: e.g. a contact task imposed as hard as the dynamics in one QP
+    (instead of a level above). The constraint updates the task at each of its updates and
+    follows its references, gains and mask; the task's weight, linear term and local
+    constraints are not carried over. The name defaults to ``<task name>_constraint``.
+    """
+
+    def __init__(self, task: Task, name: str | None = None) -> None: ...
+    @property
+    def task(self) -> Task:
+        """The task whose rows are imposed (the very object given)."""
+
 class AutoStack:
     """Priority levels and global constraints (OpenSoT's AutoStack)."""
 

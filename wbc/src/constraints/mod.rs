@@ -11,6 +11,7 @@ pub mod collision_avoidance;
 pub mod collision_pairs;
 pub mod force;
 pub mod generic;
+pub mod task_to_constraint;
 pub mod velocity;
 
 use std::any::Any;
