@@ -37,8 +37,7 @@ struct Level {
     backend: Box<dyn QpBackend + Send>,
     problem: QpProblem,
     constraints: Vec<ConstraintRef>,
-    wa: DMatrix<f64>,
-    wb: DVector<f64>,
+    cost: CostScratch,
     status: Option<QpStatus>,
 }
 
@@ -86,45 +85,91 @@ fn general_rows(leaves: &[ConstraintRef]) -> usize {
         .sum()
 }
 
+/// Scratch of [`weighted_cost`], sized once per level.
+struct CostScratch {
+    /// `W A` (general `W`).
+    wa: DMatrix<f64>,
+    /// `W b` (general `W`).
+    wb: DVector<f64>,
+    /// Column indices and values of the nonzeros of one row of `A`.
+    idx: Vec<usize>,
+    val: Vec<f64>,
+}
+
+impl CostScratch {
+    fn new(rows: usize, n: usize) -> Self {
+        Self {
+            wa: DMatrix::zeros(rows, n),
+            wb: DVector::zeros(rows),
+            idx: Vec::with_capacity(n),
+            val: Vec::with_capacity(n),
+        }
+    }
+}
+
 /// `H = 2AᵀWA + 2εI` and `g = c − 2AᵀWb` of a level's cost, exactly symmetric, without
-/// allocating: `wa = WA` and `wb = Wb` are scratch (`W A` is skipped for a diagonal `W`).
+/// allocating (`s` is scratch).
 ///
-/// The matrices are small (a few rows, `n` columns): plain loops over contiguous columns beat
-/// a general matrix product, which spends its time packing.
+/// For a diagonal `W` (the usual case: scalar weights of a sum of tasks) `H` is accumulated
+/// row by row, `H += 2 w_r a_rᵀ a_r` over the nonzeros of `a_r` only: the rows of a level are
+/// sparse (a posture row has one nonzero, a CoM row none on the contact forces, a force task
+/// none on `qddot`), so this costs `Σ_r nnz(a_r)²` instead of `rows · n²`. A general `W` takes
+/// plain loops over `Aᵀ (W A)`.
 fn weighted_cost(
     o: &TaskOutput,
     eps: f64,
-    wa: &mut DMatrix<f64>,
-    wb: &mut DVector<f64>,
+    s: &mut CostScratch,
     h: &mut DMatrix<f64>,
     g: &mut DVector<f64>,
 ) {
     let (a, w) = (&o.a, &o.w);
     let rows = a.nrows();
+    let n = a.ncols();
     let diagonal = (0..rows).all(|j| (0..rows).all(|i| i == j || w[(i, j)] == 0.0));
     if diagonal {
-        for (r, (wb_r, b_r)) in wb.iter_mut().zip(o.b.iter()).enumerate() {
-            *wb_r = w[(r, r)] * b_r;
-        }
-        for (j, mut col) in wa.column_iter_mut().enumerate() {
-            for (r, x) in col.iter_mut().enumerate() {
-                *x = w[(r, r)] * a[(r, j)];
+        h.fill(0.0);
+        g.copy_from(&o.c);
+        for r in 0..rows {
+            s.idx.clear();
+            s.val.clear();
+            for j in 0..n {
+                let v = a[(r, j)];
+                if v != 0.0 {
+                    s.idx.push(j);
+                    s.val.push(v);
+                }
+            }
+            let w2 = 2.0 * w[(r, r)];
+            let wb = w2 * o.b[r];
+            // Upper triangle (idx is increasing), mirrored below.
+            for (bb, (&j, &vj)) in s.idx.iter().zip(&s.val).enumerate() {
+                let f = w2 * vj;
+                let mut col = h.column_mut(j);
+                for (&i, &vi) in s.idx[..=bb].iter().zip(&s.val[..=bb]) {
+                    col[i] += f * vi;
+                }
+                g[j] -= wb * vj;
             }
         }
-    } else {
-        wa.gemm(1.0, w, a, 0.0);
-        wb.gemv(1.0, w, &o.b, 0.0);
+        for j in 0..n {
+            for i in 0..j {
+                h[(j, i)] = h[(i, j)];
+            }
+            h[(j, j)] += 2.0 * eps;
+        }
+        return;
     }
-    let n = a.ncols();
+    s.wa.gemm(1.0, w, a, 0.0);
+    s.wb.gemv(1.0, w, &o.b, 0.0);
     for j in 0..n {
-        let wa_j = wa.column(j);
+        let wa_j = s.wa.column(j);
         for i in 0..=j {
             let v = 2.0 * a.column(i).dot(&wa_j);
             h[(i, j)] = v;
             h[(j, i)] = v;
         }
         h[(j, j)] += 2.0 * eps;
-        g[j] = o.c[j] - 2.0 * a.column(j).dot(wb);
+        g[j] = o.c[j] - 2.0 * a.column(j).dot(&s.wb);
     }
 }
 
@@ -150,8 +195,7 @@ impl IHqp {
                 backend: factory(n, m),
                 problem: QpProblem::new(n, m),
                 constraints,
-                wa: DMatrix::zeros(rows, n),
-                wb: DVector::zeros(rows),
+                cost: CostScratch::new(rows, n),
                 status: None,
             });
             rows_above += rows;
@@ -251,7 +295,7 @@ impl IHqp {
         let p = &mut level.problem;
         // Cost: ‖A x − b‖²_W + cᵀx + ε‖x‖² = ½ xᵀ(2AᵀWA + 2εI)x + (c − 2AᵀWb)ᵀx + const.
         stack.levels()[i].with_output(|o| {
-            weighted_cost(o, eps, &mut level.wa, &mut level.wb, &mut p.h, &mut p.g);
+            weighted_cost(o, eps, &mut level.cost, &mut p.h, &mut p.g);
         });
         p.lb.fill(f64::NEG_INFINITY);
         p.ub.fill(f64::INFINITY);
