@@ -213,7 +213,7 @@ impl PyModel {
     /// Set the armature (rotor inertia on the diagonal of M) of every movable joint.
     fn set_armature(&mut self, values: &Bound<'_, PyAny>) -> PyResult<()> {
         let values = read_vector("armature", values)?;
-        // No cached result depends on the armature: it is added by each mass_matrix call.
+        // The mass matrix cached per state remembers its armature and is recomputed on a change.
         self.model.set_armature(&values).map_err(to_py_err)
     }
 

@@ -12,7 +12,7 @@
 //! contact's "no motion" condition is `J qddot + J̇ v = 0` on the same rows. Every contact task,
 //! the dynamics and the torque limits read contacts through this one type.
 
-use nalgebra::{DMatrix, Matrix3, Vector3, Vector6};
+use nalgebra::{DMatrix, Matrix3, UnitQuaternion, Vector3, Vector6};
 
 use crate::error::WbcError;
 use crate::model::{frame_jacobian_at, frame_jdot_v_at, Data, FrameId, Model};
@@ -117,6 +117,11 @@ impl ContactPoint {
     pub fn position(&self, data: &Data) -> Vector3<f64> {
         let pose = data.frame_pose(self.frame);
         pose.translation.vector + pose.rotation * self.offset
+    }
+
+    /// World orientation of the frame, as the model stores it (no conversion).
+    pub fn orientation(&self, data: &Data) -> UnitQuaternion<f64> {
+        data.frame_pose(self.frame).rotation
     }
 
     /// World rotation of the frame (its columns are the frame's axes; for a surface contact the

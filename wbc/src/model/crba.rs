@@ -48,6 +48,10 @@ pub(crate) fn update_composites(model: &Model, data: &mut Data) {
 /// Joint-space mass matrix `M(q)` at the state of the last `set_state`, full and symmetric,
 /// armature added on the diagonal (equals MuJoCo's `mj_fullM`).
 pub fn mass_matrix<'a>(model: &Model, data: &'a mut Data) -> &'a DMatrix<f64> {
+    // Computed once per state (and armature): a stack update reads it several times.
+    if data.mass_valid && data.mass_armature == model.armature {
+        return &data.mass_matrix;
+    }
     update_composites(model, data);
     for j in 0..model.nv {
         // Momentum of the subtree moved by dof j; its power on each ancestor dof is M[k, j].
@@ -64,5 +68,7 @@ pub fn mass_matrix<'a>(model: &Model, data: &'a mut Data) -> &'a DMatrix<f64> {
         let d = model.joint_v_index(j);
         data.mass_matrix[(d, d)] += a;
     }
+    data.mass_armature.copy_from(&model.armature);
+    data.mass_valid = true;
     &data.mass_matrix
 }

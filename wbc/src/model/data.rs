@@ -35,6 +35,13 @@ pub struct Data {
     pub(crate) force: Vec<Force>,
     pub(crate) mass_matrix: DMatrix<f64>,
     pub(crate) tau: DVector<f64>,
+    /// `mass_matrix` holds `M` of the current state with the armature `mass_armature`.
+    pub(crate) mass_valid: bool,
+    pub(crate) mass_armature: DVector<f64>,
+    /// `h = C v + g` of the current state, valid when `bias_valid` (the tasks and constraints
+    /// of one stack update read it several times).
+    pub(crate) bias: DVector<f64>,
+    pub(crate) bias_valid: bool,
 }
 
 impl Data {
@@ -57,6 +64,10 @@ impl Data {
             force: vec![Force::default(); nb],
             mass_matrix: DMatrix::zeros(model.nv, model.nv),
             tau: DVector::zeros(model.nv),
+            mass_valid: false,
+            mass_armature: DVector::zeros(model.armature.len()),
+            bias: DVector::zeros(model.nv),
+            bias_valid: false,
         };
         super::kinematics::forward_kinematics(model, &mut data);
         data

@@ -121,6 +121,8 @@ pub(crate) fn forward_kinematics(model: &Model, data: &mut Data) {
     }
     data.inertia_valid = false;
     data.composite_valid = false;
+    data.mass_valid = false;
+    data.bias_valid = false;
 }
 
 /// MuJoCo's free joint: translations along the world axes, rotations about the body axes at

@@ -10,8 +10,13 @@ use super::spatial::Motion;
 
 /// Bias forces `h(q, v) = C(q, v) v + g(q)` (equals MuJoCo's `qfrc_bias`).
 pub fn bias_forces<'a>(model: &Model, data: &'a mut Data) -> &'a DVector<f64> {
-    rnea(model, data, None, true);
-    &data.tau
+    // Computed once per state: a stack update reads it several times.
+    if !data.bias_valid {
+        rnea(model, data, None, true);
+        data.bias.copy_from(&data.tau);
+        data.bias_valid = true;
+    }
+    &data.bias
 }
 
 /// Gravity forces `g(q)` (the bias forces at zero velocity).

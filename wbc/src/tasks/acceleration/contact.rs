@@ -2,7 +2,7 @@
 
 use std::any::Any;
 
-use nalgebra::{DMatrix, Matrix3, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{DMatrix, UnitQuaternion, Vector3, Vector6};
 
 use super::gains::Gains;
 use crate::contact::{ContactKind, ContactPoint};
@@ -51,7 +51,7 @@ impl Contact {
     /// Hold the contact's current pose (the reference of the `Kp` term).
     pub fn reset_reference(&mut self, data: &Data) {
         self.position_ref = self.point.position(data);
-        self.rotation_ref = UnitQuaternion::from_matrix(&self.point.rotation(data));
+        self.rotation_ref = self.point.orientation(data);
     }
 
     /// The contact.
@@ -109,8 +109,7 @@ impl TaskKernel for Contact {
         let position_error = self.position_ref - self.point.position(data);
         self.error.fixed_rows_mut::<3>(0).copy_from(&position_error);
         if self.point.kind() == ContactKind::Surface {
-            let r: Matrix3<f64> = self.point.rotation(data);
-            let actual = UnitQuaternion::from_matrix(&r);
+            let actual = self.point.orientation(data);
             let e = orientation_error(&self.rotation_ref, &actual);
             self.error.fixed_rows_mut::<3>(3).copy_from(&e);
         }
