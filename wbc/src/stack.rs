@@ -22,6 +22,7 @@ use crate::constraints::ConstraintRef;
 use crate::error::WbcError;
 use crate::model::{Data, Model};
 use crate::tasks::{TaskNode, TaskOutput, TaskRef};
+use crate::variables::copy_rows_into;
 
 /// `T1 + T2 + …`: the rows of every part, stacked.
 pub struct Aggregated {
@@ -57,7 +58,7 @@ impl Aggregated {
         for child in &self.children {
             child.with_output(|o| {
                 let r = o.b.len();
-                self.out.a.rows_mut(row, r).copy_from(&o.a);
+                copy_rows_into(&mut self.out.a, row, &o.a);
                 self.out.b.rows_mut(row, r).copy_from(&o.b);
                 if self.weight_override.is_none() {
                     self.out.w.view_mut((row, row), (r, r)).copy_from(&o.w);

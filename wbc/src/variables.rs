@@ -115,10 +115,14 @@ impl AffineHelper {
     /// are small: a general matrix product would spend more time packing than computing).
     pub fn pull_back_matrix(&self, a_y: &DMatrix<f64>, a_x: &mut DMatrix<f64>) {
         match self.slice {
-            Some(0) if a_y.ncols() == a_x.ncols() => a_x.copy_from(a_y),
             Some(offset) => {
-                a_x.fill(0.0);
-                a_x.view_mut((0, offset), a_y.shape()).copy_from(a_y);
+                // Column-major: the columns of the slice are one contiguous block of `a_x`.
+                let rows = a_x.nrows();
+                let (start, len) = (offset * rows, a_y.ncols() * rows);
+                let out = a_x.as_mut_slice();
+                out[..start].fill(0.0);
+                out[start..start + len].copy_from_slice(a_y.as_slice());
+                out[start + len..].fill(0.0);
             }
             None => {
                 a_x.fill(0.0);
@@ -217,6 +221,19 @@ impl AffineHelper {
             });
         }
         Ok(())
+    }
+}
+
+/// `dst[row .. row + rows(src), ..] = src` (same number of columns), column by column as
+/// contiguous copies (a strided row view copies element by element).
+pub(crate) fn copy_rows_into(dst: &mut DMatrix<f64>, row: usize, src: &DMatrix<f64>) {
+    let (r, big) = (src.nrows(), dst.nrows());
+    if r == 0 {
+        return;
+    }
+    let (out, inp) = (dst.as_mut_slice(), src.as_slice());
+    for (j, col) in inp.chunks_exact(r).enumerate() {
+        out[j * big + row..j * big + row + r].copy_from_slice(col);
     }
 }
 

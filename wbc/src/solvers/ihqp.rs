@@ -25,6 +25,7 @@ use crate::error::WbcError;
 use crate::solvers::backend::{QpBackend, QpError, QpProblem, QpStatus};
 use crate::stack::AutoStack;
 use crate::tasks::TaskOutput;
+use crate::variables::copy_rows_into;
 
 /// Makes a back-end for a QP of `n` variables and `m` general rows.
 pub type BackendFactory = dyn Fn(usize, usize) -> Box<dyn QpBackend + Send> + Send + Sync;
@@ -127,7 +128,7 @@ fn weighted_cost(
     let n = a.ncols();
     let diagonal = (0..rows).all(|j| (0..rows).all(|i| i == j || w[(i, j)] == 0.0));
     if diagonal {
-        h.fill(0.0);
+        h.as_mut_slice().fill(0.0);
         g.copy_from(&o.c);
         for r in 0..rows {
             s.idx.clear();
@@ -332,7 +333,7 @@ impl IHqp {
                     }
                     None => {
                         let r = o.c.nrows();
-                        p.a.rows_mut(row, r).copy_from(&o.c);
+                        copy_rows_into(&mut p.a, row, &o.c);
                         p.l.rows_mut(row, r).copy_from(&o.l);
                         p.u.rows_mut(row, r).copy_from(&o.u);
                         if widen {
