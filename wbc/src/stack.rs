@@ -51,19 +51,28 @@ impl Aggregated {
     /// Stack the parts' current rows.
     pub fn assemble(&mut self) -> Result<(), WbcError> {
         let mut row = 0;
-        self.out.c.fill(0.0);
+        let total = self.out.w.nrows();
+        let c = self.out.c.as_mut_slice();
+        c.fill(0.0);
         if self.weight_override.is_none() {
-            self.out.w.fill(0.0);
+            self.out.w.as_mut_slice().fill(0.0);
         }
         for child in &self.children {
             child.with_output(|o| {
                 let r = o.b.len();
                 copy_rows_into(&mut self.out.a, row, &o.a);
-                self.out.b.rows_mut(row, r).copy_from(&o.b);
+                self.out.b.as_mut_slice()[row..row + r].copy_from_slice(o.b.as_slice());
                 if self.weight_override.is_none() {
-                    self.out.w.view_mut((row, row), (r, r)).copy_from(&o.w);
+                    // The diagonal block, column by column (contiguous in both).
+                    let w = self.out.w.as_mut_slice();
+                    for (j, col) in o.w.as_slice().chunks_exact(r.max(1)).enumerate() {
+                        let start = (row + j) * total + row;
+                        w[start..start + r].copy_from_slice(col);
+                    }
                 }
-                self.out.c += &o.c;
+                for (ci, oi) in c.iter_mut().zip(o.c.iter()) {
+                    *ci += oi;
+                }
                 row += r;
             });
         }

@@ -16,27 +16,30 @@ pub fn cholesky_in_place(a: &mut DMatrix<f64>, shift: f64, rel_tol: f64) -> bool
         max_diag = max_diag.max(a[(j, j)].abs());
     }
     let floor = rel_tol * max_diag.max(f64::MIN_POSITIVE);
-    // Right-looking column Cholesky: each column update is a contiguous axpy.
+    // Right-looking column Cholesky: each column update is a contiguous axpy (on slices:
+    // nalgebra's column views would copy element by element).
+    let data = a.as_mut_slice();
     for j in 0..n {
-        let d = a[(j, j)];
+        let d = data[j * n + j];
         if d <= floor || !d.is_finite() {
             return false;
         }
         let ljj = d.sqrt();
-        a[(j, j)] = ljj;
+        data[j * n + j] = ljj;
         let inv = 1.0 / ljj;
-        for i in j + 1..n {
-            a[(i, j)] *= inv;
+        for v in &mut data[j * n + j + 1..(j + 1) * n] {
+            *v *= inv;
         }
+        // Columns k > j lie after column j: split there to borrow both.
+        let (left, right) = data.split_at_mut((j + 1) * n);
+        let col_j = &left[j * n..];
         for k in j + 1..n {
-            let lkj = a[(k, j)];
+            let lkj = col_j[k];
             if lkj == 0.0 {
                 continue;
             }
-            let (left, mut right) = a.columns_range_pair_mut(j, k);
-            let src = left.rows_range(k..n);
-            let mut dst = right.rows_range_mut(k..n);
-            dst.axpy(-lkj, &src, 1.0);
+            let dst = &mut right[(k - j - 1) * n + k..(k - j) * n];
+            axpy_slice(-lkj, &col_j[k..], dst);
         }
     }
     true

@@ -138,6 +138,8 @@ pub struct ActiveSet {
     chol: DMatrix<f64>,
     /// The `H` that `chol` factors (to detect an unchanged Hessian).
     h_key: DMatrix<f64>,
+    /// Whether `h_key` is exactly symmetric.
+    h_symmetric: bool,
     factor_ok: bool,
     /// Proximal weight (0 when `H` itself was factored).
     rho: f64,
@@ -228,6 +230,7 @@ impl ActiveSet {
             sol: QpSolution::new(n, m),
             chol: DMatrix::zeros(n, n),
             h_key: DMatrix::zeros(n, n),
+            h_symmetric: false,
             factor_ok: false,
             rho: 0.0,
             geff: DVector::zeros(n),
@@ -272,17 +275,17 @@ impl ActiveSet {
     /// Factor `H` (symmetric part), or `H + ρI` when `H` is semidefinite; reuse when unchanged.
     fn factor(&mut self, h: &DMatrix<f64>) -> bool {
         let same_rho = self.factor_rho_rel == 0.0 || self.factor_rho_rel == self.rho_rel;
-        if self.factor_ok && same_rho && self.h_key == *h {
+        if self.factor_ok && same_rho && self.h_key.as_slice() == h.as_slice() {
             return true;
         }
         self.factor_ok = false;
         self.rho = 0.0;
         // A semidefinite H seen before goes straight to the regularised factorisation.
-        let plain = self.factor_rho_rel == 0.0 || self.h_key != *h;
+        let plain = self.factor_rho_rel == 0.0 || self.h_key.as_slice() != h.as_slice();
         if plain {
             self.load_sym(h);
             if cholesky_in_place(&mut self.chol, 0.0, self.settings.chol_tol) {
-                self.h_key.copy_from(h);
+                self.h_key.as_mut_slice().copy_from_slice(h.as_slice());
                 self.factor_rho_rel = 0.0;
                 self.factor_ok = true;
                 return true;
@@ -294,7 +297,7 @@ impl ActiveSet {
         if !cholesky_in_place(&mut self.chol, self.rho, 0.0) {
             return false;
         }
-        self.h_key.copy_from(h);
+        self.h_key.as_mut_slice().copy_from_slice(h.as_slice());
         self.factor_rho_rel = self.rho_rel;
         self.factor_ok = true;
         true
@@ -302,10 +305,25 @@ impl ActiveSet {
 
     /// Copy `(H + Hᵀ)/2` into the lower triangle of `chol`.
     fn load_sym(&mut self, h: &DMatrix<f64>) {
+        let mut symmetric = true;
         for j in 0..self.n {
             for i in j..self.n {
-                self.chol[(i, j)] = 0.5 * (h[(i, j)] + h[(j, i)]);
+                let (a, b) = (h[(i, j)], h[(j, i)]);
+                symmetric &= a == b;
+                self.chol[(i, j)] = 0.5 * (a + b);
             }
+        }
+        self.h_symmetric = symmetric;
+    }
+
+    /// `work = ½(H + Hᵀ) x` (one product `Hᵀx` when `H` is exactly symmetric, as checked
+    /// when it was factored).
+    fn sym_h_times_x(&mut self, h: &DMatrix<f64>) {
+        if self.h_symmetric {
+            self.work.gemv_tr(1.0, h, &self.x, 0.0);
+        } else {
+            self.work.gemv(0.5, h, &self.x, 0.0);
+            self.work.gemv_tr(0.5, h, &self.x, 1.0);
         }
     }
 
@@ -664,8 +682,7 @@ impl ActiveSet {
                 return;
             }
             // w = L⁻¹ r₁ (the symmetric part of H is the one factored).
-            self.work.gemv(0.5, &p.h, &self.x, 0.0);
-            self.work.gemv_tr(0.5, &p.h, &self.x, 1.0);
+            self.sym_h_times_x(&p.h);
             self.work.axpy(self.rho, &self.x, 1.0);
             self.work += &self.geff;
             for i in 0..q {
@@ -884,8 +901,7 @@ impl ActiveSet {
         self.fill_multipliers();
         // work = H x + g + Aᵀ y + z
         // Only the symmetric part of H defines the problem: work = ½(H + Hᵀ) x.
-        self.work.gemv(0.5, &p.h, &self.x, 0.0);
-        self.work.gemv_tr(0.5, &p.h, &self.x, 1.0);
+        self.sym_h_times_x(&p.h);
         let mut scale = self.work.amax().max(p.g.amax()).max(1.0);
         self.work += &p.g;
         if self.m > 0 {
