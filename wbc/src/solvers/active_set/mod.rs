@@ -41,7 +41,10 @@ mod gram;
 use nalgebra::{DMatrix, DVector};
 
 use super::backend::{ActiveSide, QpBackend, QpError, QpProblem, QpSolution, QpStatus};
-use dense::{backward_solve_transposed, cholesky_in_place, dot, forward_solve, gram_matrix};
+use dense::{
+    backward_solve_transposed, cholesky_in_place, dot, forward_solve, forward_solve_columns,
+    gram_matrix,
+};
 use gram::GramLdl;
 
 /// Tuning of the `active_set` back-end (the defaults suit problems scaled around 1).
@@ -138,6 +141,8 @@ pub struct ActiveSet {
     chol: DMatrix<f64>,
     /// The `H` that `chol` factors (to detect an unchanged Hessian).
     h_key: DMatrix<f64>,
+    /// `1 / L_jj` of `chol`.
+    inv_diag: Vec<f64>,
     /// Whether `h_key` is exactly symmetric.
     h_symmetric: bool,
     factor_ok: bool,
@@ -230,6 +235,7 @@ impl ActiveSet {
             sol: QpSolution::new(n, m),
             chol: DMatrix::zeros(n, n),
             h_key: DMatrix::zeros(n, n),
+            inv_diag: vec![0.0; n],
             h_symmetric: false,
             factor_ok: false,
             rho: 0.0,
@@ -284,7 +290,12 @@ impl ActiveSet {
         let plain = self.factor_rho_rel == 0.0 || self.h_key.as_slice() != h.as_slice();
         if plain {
             self.load_sym(h);
-            if cholesky_in_place(&mut self.chol, 0.0, self.settings.chol_tol) {
+            if cholesky_in_place(
+                &mut self.chol,
+                0.0,
+                self.settings.chol_tol,
+                &mut self.inv_diag,
+            ) {
                 self.h_key.as_mut_slice().copy_from_slice(h.as_slice());
                 self.factor_rho_rel = 0.0;
                 self.factor_ok = true;
@@ -294,7 +305,7 @@ impl ActiveSet {
         self.load_sym(h);
         let max_diag = (0..self.n).map(|i| h[(i, i)].abs()).fold(1.0, f64::max);
         self.rho = self.rho_rel * max_diag;
-        if !cholesky_in_place(&mut self.chol, self.rho, 0.0) {
+        if !cholesky_in_place(&mut self.chol, self.rho, 0.0, &mut self.inv_diag) {
             return false;
         }
         self.h_key.as_mut_slice().copy_from_slice(h.as_slice());
@@ -366,7 +377,7 @@ impl ActiveSet {
     fn compute_normal(&mut self, p: &QpProblem, k: usize, slot: usize) -> f64 {
         let first = self.load_normal(p, k, slot);
         let mut col = self.normals.column_mut(slot);
-        forward_solve(&self.chol, col.as_mut_slice(), first);
+        forward_solve(&self.chol, &self.inv_diag, col.as_mut_slice(), first);
         let s = col.as_slice();
         dot(s, s)
     }
@@ -493,7 +504,7 @@ impl ActiveSet {
             self.dep_residual = self.dres.amax();
             self.dep_scale = scale;
             self.dres_t.copy_from_slice(self.dres.as_slice());
-            forward_solve(&self.chol, &mut self.dres_t, 0);
+            forward_solve(&self.chol, &self.inv_diag, &mut self.dres_t, 0);
             self.dep_pivot = dot(&self.dres_t, &self.dres_t);
             if pass == DEPENDENCY_REFINE_PASSES || self.dep_residual <= 4.0 * f64::EPSILON * scale {
                 break;
@@ -598,7 +609,7 @@ impl ActiveSet {
         }
         self.x.copy_from(&self.work);
         self.x -= &self.v;
-        backward_solve_transposed(&self.chol, &mut self.x);
+        backward_solve_transposed(&self.chol, &self.inv_diag, &mut self.x);
     }
 
     /// The most violated constraint outside the working set: `(k, sign, is_equality)`.
@@ -689,7 +700,7 @@ impl ActiveSet {
                 let e = self.ws[i];
                 Self::add_row(n, p, e.con, self.lam[i] * e.sign, &mut self.work);
             }
-            forward_solve(&self.chol, self.work.as_mut_slice(), 0);
+            forward_solve(&self.chol, &self.inv_diag, self.work.as_mut_slice(), 0);
             // δλ = G⁻¹(r₂ − (sᵢ tᵢᵀ w)ᵢ)
             for i in 0..q {
                 let e = self.ws[i];
@@ -704,7 +715,7 @@ impl ActiveSet {
                 self.work
                     .axpy(self.lam_star[i] * e.sign, &self.normals.column(e.slot), 1.0);
             }
-            backward_solve_transposed(&self.chol, &mut self.work);
+            backward_solve_transposed(&self.chol, &self.inv_diag, &mut self.work);
             self.x -= &self.work;
             if self.m > 0 {
                 self.ax.gemv(1.0, &p.a, &self.x, 0.0);
@@ -861,8 +872,10 @@ impl ActiveSet {
         let c = self.cand.len();
         for i in 0..c {
             let k = self.cand[i].0;
-            self.compute_normal(p, k, i);
+            self.load_normal(p, k, i);
         }
+        // L⁻¹ c_k of all candidates, four right-hand sides per pass over L.
+        forward_solve_columns(&self.chol, &self.inv_diag, &mut self.normals, c);
         // All Gram entries of the candidates at once: one gemm (matrixmultiply's SIMD kernels)
         // instead of c²/2 separate dot products. Xᵀ is a strided view of the same columns.
         gram_matrix(&self.normals, c, &mut self.gbuf);
@@ -888,7 +901,7 @@ impl ActiveSet {
     /// Recompute `v = L⁻¹ geff` and every working-set member's dual right-hand side.
     fn refresh_linear_term(&mut self, p: &QpProblem) {
         self.v.copy_from(&self.geff);
-        forward_solve(&self.chol, self.v.as_mut_slice(), 0);
+        forward_solve(&self.chol, &self.inv_diag, self.v.as_mut_slice(), 0);
         for i in 0..self.ws.len() {
             let e = self.ws[i];
             self.ws[i].d = self.dual_rhs(p, e.con, e.sign, e.slot);
@@ -1036,7 +1049,7 @@ impl ActiveSet {
             self.geff.axpy(-self.rho, &self.xk, 1.0);
         }
         self.v.copy_from(&self.geff);
-        forward_solve(&self.chol, self.v.as_mut_slice(), 0);
+        forward_solve(&self.chol, &self.inv_diag, self.v.as_mut_slice(), 0);
         self.seed_working_set(p);
         let mut status = self.iterate(p, &mut iters);
         if status == QpStatus::Optimal && self.rho > 0.0 {
