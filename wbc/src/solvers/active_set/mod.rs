@@ -316,12 +316,16 @@ impl ActiveSet {
 
     /// Copy `(H + Hᵀ)/2` into the lower triangle of `chol`.
     fn load_sym(&mut self, h: &DMatrix<f64>) {
+        let n = self.n;
+        let (hs, ls) = (h.as_slice(), self.chol.as_mut_slice());
         let mut symmetric = true;
-        for j in 0..self.n {
-            for i in j..self.n {
-                let (a, b) = (h[(i, j)], h[(j, i)]);
+        for j in 0..n {
+            // Column j below the diagonal, and row j (strided) right of it.
+            let col = &hs[j * n + j..(j + 1) * n];
+            let row = hs[j * n + j..].iter().step_by(n);
+            for ((out, &a), &b) in ls[j * n + j..(j + 1) * n].iter_mut().zip(col).zip(row) {
                 symmetric &= a == b;
-                self.chol[(i, j)] = 0.5 * (a + b);
+                *out = 0.5 * (a + b);
             }
         }
         self.h_symmetric = symmetric;
@@ -1057,7 +1061,7 @@ impl ActiveSet {
         }
         if status == QpStatus::Optimal
             && (self.stationarity(p) > 10.0 * self.settings.kkt_tol
-                || self.primal_violation(p) > self.settings.primal_tol)
+                || self.primal_violation(p, self.rho == 0.0) > self.settings.primal_tol)
         {
             status = QpStatus::NumericalFailure;
         }
@@ -1065,8 +1069,10 @@ impl ActiveSet {
     }
 
     /// Largest violation of any constraint (working set included), relative to its bound.
-    fn primal_violation(&mut self, p: &QpProblem) -> f64 {
-        if self.m > 0 {
+    /// `ax_current`: `ax` already holds `A x` (`iterate` returns `Optimal` right after
+    /// computing it for the final `x`; the proximal loop moves `x` after that).
+    fn primal_violation(&mut self, p: &QpProblem, ax_current: bool) -> f64 {
+        if self.m > 0 && !ax_current {
             self.ax.gemv(1.0, &p.a, &self.x, 0.0);
         }
         let mut worst = 0.0_f64;
