@@ -41,7 +41,10 @@ mod gram;
 use nalgebra::{DMatrix, DVector};
 
 use super::backend::{ActiveSide, QpBackend, QpError, QpProblem, QpSolution, QpStatus};
-use dense::{backward_solve_transposed, cholesky_in_place, dot, forward_solve, gram_matrix};
+use dense::{
+    backward_solve_transposed, cholesky_in_place, dot, forward_solve, forward_solve_columns,
+    gram_matrix,
+};
 use gram::GramLdl;
 
 /// Tuning of the `active_set` back-end (the defaults suit problems scaled around 1).
@@ -138,6 +141,10 @@ pub struct ActiveSet {
     chol: DMatrix<f64>,
     /// The `H` that `chol` factors (to detect an unchanged Hessian).
     h_key: DMatrix<f64>,
+    /// `1 / L_jj` of `chol`.
+    inv_diag: Vec<f64>,
+    /// Whether `h_key` is exactly symmetric.
+    h_symmetric: bool,
     factor_ok: bool,
     /// Proximal weight (0 when `H` itself was factored).
     rho: f64,
@@ -228,6 +235,8 @@ impl ActiveSet {
             sol: QpSolution::new(n, m),
             chol: DMatrix::zeros(n, n),
             h_key: DMatrix::zeros(n, n),
+            inv_diag: vec![0.0; n],
+            h_symmetric: false,
             factor_ok: false,
             rho: 0.0,
             geff: DVector::zeros(n),
@@ -272,17 +281,22 @@ impl ActiveSet {
     /// Factor `H` (symmetric part), or `H + ρI` when `H` is semidefinite; reuse when unchanged.
     fn factor(&mut self, h: &DMatrix<f64>) -> bool {
         let same_rho = self.factor_rho_rel == 0.0 || self.factor_rho_rel == self.rho_rel;
-        if self.factor_ok && same_rho && self.h_key == *h {
+        if self.factor_ok && same_rho && self.h_key.as_slice() == h.as_slice() {
             return true;
         }
         self.factor_ok = false;
         self.rho = 0.0;
         // A semidefinite H seen before goes straight to the regularised factorisation.
-        let plain = self.factor_rho_rel == 0.0 || self.h_key != *h;
+        let plain = self.factor_rho_rel == 0.0 || self.h_key.as_slice() != h.as_slice();
         if plain {
             self.load_sym(h);
-            if cholesky_in_place(&mut self.chol, 0.0, self.settings.chol_tol) {
-                self.h_key.copy_from(h);
+            if cholesky_in_place(
+                &mut self.chol,
+                0.0,
+                self.settings.chol_tol,
+                &mut self.inv_diag,
+            ) {
+                self.h_key.as_mut_slice().copy_from_slice(h.as_slice());
                 self.factor_rho_rel = 0.0;
                 self.factor_ok = true;
                 return true;
@@ -291,10 +305,10 @@ impl ActiveSet {
         self.load_sym(h);
         let max_diag = (0..self.n).map(|i| h[(i, i)].abs()).fold(1.0, f64::max);
         self.rho = self.rho_rel * max_diag;
-        if !cholesky_in_place(&mut self.chol, self.rho, 0.0) {
+        if !cholesky_in_place(&mut self.chol, self.rho, 0.0, &mut self.inv_diag) {
             return false;
         }
-        self.h_key.copy_from(h);
+        self.h_key.as_mut_slice().copy_from_slice(h.as_slice());
         self.factor_rho_rel = self.rho_rel;
         self.factor_ok = true;
         true
@@ -302,10 +316,29 @@ impl ActiveSet {
 
     /// Copy `(H + Hᵀ)/2` into the lower triangle of `chol`.
     fn load_sym(&mut self, h: &DMatrix<f64>) {
-        for j in 0..self.n {
-            for i in j..self.n {
-                self.chol[(i, j)] = 0.5 * (h[(i, j)] + h[(j, i)]);
+        let n = self.n;
+        let (hs, ls) = (h.as_slice(), self.chol.as_mut_slice());
+        let mut symmetric = true;
+        for j in 0..n {
+            // Column j below the diagonal, and row j (strided) right of it.
+            let col = &hs[j * n + j..(j + 1) * n];
+            let row = hs[j * n + j..].iter().step_by(n);
+            for ((out, &a), &b) in ls[j * n + j..(j + 1) * n].iter_mut().zip(col).zip(row) {
+                symmetric &= a == b;
+                *out = 0.5 * (a + b);
             }
+        }
+        self.h_symmetric = symmetric;
+    }
+
+    /// `work = ½(H + Hᵀ) x` (one product `Hᵀx` when `H` is exactly symmetric, as checked
+    /// when it was factored).
+    fn sym_h_times_x(&mut self, h: &DMatrix<f64>) {
+        if self.h_symmetric {
+            self.work.gemv_tr(1.0, h, &self.x, 0.0);
+        } else {
+            self.work.gemv(0.5, h, &self.x, 0.0);
+            self.work.gemv_tr(0.5, h, &self.x, 1.0);
         }
     }
 
@@ -348,7 +381,7 @@ impl ActiveSet {
     fn compute_normal(&mut self, p: &QpProblem, k: usize, slot: usize) -> f64 {
         let first = self.load_normal(p, k, slot);
         let mut col = self.normals.column_mut(slot);
-        forward_solve(&self.chol, col.as_mut_slice(), first);
+        forward_solve(&self.chol, &self.inv_diag, col.as_mut_slice(), first);
         let s = col.as_slice();
         dot(s, s)
     }
@@ -475,7 +508,7 @@ impl ActiveSet {
             self.dep_residual = self.dres.amax();
             self.dep_scale = scale;
             self.dres_t.copy_from_slice(self.dres.as_slice());
-            forward_solve(&self.chol, &mut self.dres_t, 0);
+            forward_solve(&self.chol, &self.inv_diag, &mut self.dres_t, 0);
             self.dep_pivot = dot(&self.dres_t, &self.dres_t);
             if pass == DEPENDENCY_REFINE_PASSES || self.dep_residual <= 4.0 * f64::EPSILON * scale {
                 break;
@@ -580,7 +613,7 @@ impl ActiveSet {
         }
         self.x.copy_from(&self.work);
         self.x -= &self.v;
-        backward_solve_transposed(&self.chol, &mut self.x);
+        backward_solve_transposed(&self.chol, &self.inv_diag, &mut self.x);
     }
 
     /// The most violated constraint outside the working set: `(k, sign, is_equality)`.
@@ -664,15 +697,14 @@ impl ActiveSet {
                 return;
             }
             // w = L⁻¹ r₁ (the symmetric part of H is the one factored).
-            self.work.gemv(0.5, &p.h, &self.x, 0.0);
-            self.work.gemv_tr(0.5, &p.h, &self.x, 1.0);
+            self.sym_h_times_x(&p.h);
             self.work.axpy(self.rho, &self.x, 1.0);
             self.work += &self.geff;
             for i in 0..q {
                 let e = self.ws[i];
                 Self::add_row(n, p, e.con, self.lam[i] * e.sign, &mut self.work);
             }
-            forward_solve(&self.chol, self.work.as_mut_slice(), 0);
+            forward_solve(&self.chol, &self.inv_diag, self.work.as_mut_slice(), 0);
             // δλ = G⁻¹(r₂ − (sᵢ tᵢᵀ w)ᵢ)
             for i in 0..q {
                 let e = self.ws[i];
@@ -687,7 +719,7 @@ impl ActiveSet {
                 self.work
                     .axpy(self.lam_star[i] * e.sign, &self.normals.column(e.slot), 1.0);
             }
-            backward_solve_transposed(&self.chol, &mut self.work);
+            backward_solve_transposed(&self.chol, &self.inv_diag, &mut self.work);
             self.x -= &self.work;
             if self.m > 0 {
                 self.ax.gemv(1.0, &p.a, &self.x, 0.0);
@@ -844,8 +876,10 @@ impl ActiveSet {
         let c = self.cand.len();
         for i in 0..c {
             let k = self.cand[i].0;
-            self.compute_normal(p, k, i);
+            self.load_normal(p, k, i);
         }
+        // L⁻¹ c_k of all candidates, four right-hand sides per pass over L.
+        forward_solve_columns(&self.chol, &self.inv_diag, &mut self.normals, c);
         // All Gram entries of the candidates at once: one gemm (matrixmultiply's SIMD kernels)
         // instead of c²/2 separate dot products. Xᵀ is a strided view of the same columns.
         gram_matrix(&self.normals, c, &mut self.gbuf);
@@ -871,7 +905,7 @@ impl ActiveSet {
     /// Recompute `v = L⁻¹ geff` and every working-set member's dual right-hand side.
     fn refresh_linear_term(&mut self, p: &QpProblem) {
         self.v.copy_from(&self.geff);
-        forward_solve(&self.chol, self.v.as_mut_slice(), 0);
+        forward_solve(&self.chol, &self.inv_diag, self.v.as_mut_slice(), 0);
         for i in 0..self.ws.len() {
             let e = self.ws[i];
             self.ws[i].d = self.dual_rhs(p, e.con, e.sign, e.slot);
@@ -884,8 +918,7 @@ impl ActiveSet {
         self.fill_multipliers();
         // work = H x + g + Aᵀ y + z
         // Only the symmetric part of H defines the problem: work = ½(H + Hᵀ) x.
-        self.work.gemv(0.5, &p.h, &self.x, 0.0);
-        self.work.gemv_tr(0.5, &p.h, &self.x, 1.0);
+        self.sym_h_times_x(&p.h);
         let mut scale = self.work.amax().max(p.g.amax()).max(1.0);
         self.work += &p.g;
         if self.m > 0 {
@@ -1020,7 +1053,7 @@ impl ActiveSet {
             self.geff.axpy(-self.rho, &self.xk, 1.0);
         }
         self.v.copy_from(&self.geff);
-        forward_solve(&self.chol, self.v.as_mut_slice(), 0);
+        forward_solve(&self.chol, &self.inv_diag, self.v.as_mut_slice(), 0);
         self.seed_working_set(p);
         let mut status = self.iterate(p, &mut iters);
         if status == QpStatus::Optimal && self.rho > 0.0 {
@@ -1028,7 +1061,7 @@ impl ActiveSet {
         }
         if status == QpStatus::Optimal
             && (self.stationarity(p) > 10.0 * self.settings.kkt_tol
-                || self.primal_violation(p) > self.settings.primal_tol)
+                || self.primal_violation(p, self.rho == 0.0) > self.settings.primal_tol)
         {
             status = QpStatus::NumericalFailure;
         }
@@ -1036,8 +1069,10 @@ impl ActiveSet {
     }
 
     /// Largest violation of any constraint (working set included), relative to its bound.
-    fn primal_violation(&mut self, p: &QpProblem) -> f64 {
-        if self.m > 0 {
+    /// `ax_current`: `ax` already holds `A x` (`iterate` returns `Optimal` right after
+    /// computing it for the final `x`; the proximal loop moves `x` after that).
+    fn primal_violation(&mut self, p: &QpProblem, ax_current: bool) -> f64 {
+        if self.m > 0 && !ax_current {
             self.ax.gemv(1.0, &p.a, &self.x, 0.0);
         }
         let mut worst = 0.0_f64;
