@@ -1,6 +1,7 @@
-//! Shared set-up of the Panda control-step benches: the example-robot-data Panda with its
-//! fingers locked, the `panda_diffik` target circle of `shared/bench/ANCHORS.md`, and the
-//! timing loop (only the control step is timed, the plant and the references are not).
+//! Shared set-up of the control-step benches: the example-robot-data Panda with its fingers
+//! locked, the `panda_diffik` target circle of `shared/bench/ANCHORS.md`, and the timing loop
+//! (only the control step is timed, the plant and the references are not), which the G1 bench
+//! `g1_anchor_cases` uses too.
 #![allow(dead_code)]
 
 #[path = "../robots/mod.rs"]
@@ -9,7 +10,7 @@ mod robots;
 use std::time::{Duration, Instant};
 
 use nalgebra::{DVector, Isometry3, Translation3, Vector3};
-use robots::robots_dir;
+pub use robots::robots_dir;
 use wbc::model::{Model, ModelOptions};
 
 /// Control period (s).
