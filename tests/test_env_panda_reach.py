@@ -21,6 +21,7 @@ from wbc_envs.geometry import segment_segment_distance
 from wbc_envs.panda_reach import (
     COMMAND_LEASH,
     OBS_SIZE,
+    REACH_CLEARANCE,
     SUCCESS_DISTANCE,
     TARGET_CLEARANCE,
     WORKSPACE_HIGH,
@@ -260,10 +261,22 @@ def test_resets_draw_valid_scenes(n_obstacles):
         slots = obs[26:].reshape(3, 8)
         assert slots[:, 7].sum() == n_obstacles
         assert np.all(slots[n_obstacles:] == 0.0)
+        # the reach posture: the hand on the target in the start orientation
+        q = env.reach_posture(target, env.hand_rotation_ref, env.joint_positions)
+        assert q is not None
+        env.wbc_model.set_state(q, np.zeros(7))
+        position, rotation = env.wbc_model.frame_pose(env.robot.end_effector)
+        assert np.linalg.norm(position - target) < 1e-3
+        assert np.allclose(rotation, env.hand_rotation_ref, atol=2e-2)
+        reach = env._posture_capsules(q)
         for center, half, radius, _ in ((s[:3], s[3:6], s[6], s[7]) for s in slots[:n_obstacles]):
             # the hand can stand on the target, pointing down, clear of every obstacle
             d = segment_segment_distance(center - half, center + half, target, target + np.array([0.0, 0.0, 0.25]))
             assert d - radius >= TARGET_CLEARANCE - 1e-12
+            # ... and so can the whole arm
+            for a, b, r in reach:
+                d = segment_segment_distance(center - half, center + half, a, b)
+                assert d - radius - r >= REACH_CLEARANCE - 1e-12
         assert not info["is_success"]
     env.close()
 

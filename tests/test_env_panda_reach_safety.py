@@ -7,7 +7,9 @@
   zero joint position, velocity and torque violations beyond 1e-6 relative, zero
   penetrations, no NaN. Fallbacks of the controller are counted and printed.
 * A scripted policy (the commanded target moved towards the target) reaches >= 90 % of the
-  targets without obstacles.
+  targets without obstacles, and >= 85 % with the default 2 obstacles at the middle weights
+  and stiffness (``a[3:6] = 0``): the reset sampling keeps the whole arm clear of the obstacles
+  with the hand on the target, so only a straight path blocked by an obstacle fails.
 
 Size: the env runs 200-800 policy steps/s in WBC mode on the 2-core machine (20 WBC solves per
 step; the range is the machine's load), so the 12,000 steps take 15-60 s.
@@ -139,14 +141,27 @@ def test_adversarial_actions_are_safe():
         assert_safe(report)
 
 
-def test_scripted_policy_reaches_targets_without_obstacles():
-    env = PandaReachEnv(action_mode="wbc", n_obstacles=0)
-    episodes, successes = 20, 0
+def scripted_successes(n_obstacles: int, episodes: int) -> int:
+    env = PandaReachEnv(action_mode="wbc", n_obstacles=n_obstacles)
+    successes = 0
     for seed in range(episodes):
         obs, _ = env.reset(seed=seed)
         for _ in range(STEPS):
             direction = obs[17:20] - obs[23:26]  # target - commanded target
             obs, _, _, _, info = env.step(np.concatenate([np.clip(direction / 0.03, -1.0, 1.0), np.zeros(3)]))
         successes += bool(info["is_success"])
+    return successes
+
+
+def test_scripted_policy_reaches_targets_without_obstacles():
+    episodes = 20
+    successes = scripted_successes(0, episodes)
     print(f"\nscripted policy, no obstacles: {successes}/{episodes} targets reached")
     assert successes >= 0.9 * episodes
+
+
+def test_scripted_policy_reaches_targets_with_obstacles_at_the_middle_weights():
+    episodes = 40
+    successes = scripted_successes(2, episodes)
+    print(f"\nscripted policy, 2 obstacles, a[3:6] = 0: {successes}/{episodes} targets reached")
+    assert successes >= 0.85 * episodes

@@ -2,8 +2,16 @@
 
 The Panda (fingers locked closed) must bring its hand (``panda_hand_tcp``) to a random target
 inside a workspace box while 0-3 spherical or capsule obstacles stand between the hand's start
-and the target. Physics runs at 2 ms, the policy at 25 Hz (``frame_skip=20``), 100 policy
-steps per episode (the ``TimeLimit`` of the registration).
+and the target. The reset keeps every obstacle clear (``REACH_CLEARANCE`` = 3 cm, surface to
+surface) of the whole arm in the *reach posture*: the hand on the target in its start
+orientation, joint positions by damped least-squares IK (:meth:`PandaReachEnv.reach_posture`).
+So every target is reachable with the orientation task satisfied; before this (clearance of
+the hand's column above the target only) about a quarter of the targets put the 25 cm wide
+hand or the wrist inside the collision constraint's safety distance, and the hand then stopped
+2-5 cm short unless the policy set the orientation weight far below the position weight.
+
+Physics runs at 2 ms, the policy at 25 Hz (``frame_skip=20``), 100 policy steps per episode
+(the ``TimeLimit`` of the registration).
 
 Action, ``action_mode="wbc"`` (default): ``Box(-1, 1, (6,))``, clipped to it (NaN or inf raise
 ``ValueError``), held for the 20 physics steps of a policy step:
@@ -38,7 +46,9 @@ With it the command is a bounded offset of at most 10 cm from the hand: after th
 clip, an offset longer than the leash is shortened to it along its direction (then clipped to
 the workspace again). ``command_leash=None`` turns it off (the command then only stays inside
 the workspace). A scripted policy (command towards the target, position weight 1e2,
-orientation weight 1e-2, stiffness 316) reaches 30/30 targets with 2 obstacles either way.
+orientation weight 1e-2, stiffness 316) reaches 60/60 targets with 2 obstacles; with the
+middle weights and stiffness (``a[3:6] = 0``) 189/200 (the rest: a straight path blocked by an
+obstacle, the hand held behind it).
 
 Reward (both modes): ``-|target - hand| + success_bonus * [|target - hand| < 0.02]``; it never
 contains the cost. ``info``: ``is_success``, ``distance``, ``cost`` (1.0 if any safety violation
@@ -82,8 +92,18 @@ SUCCESS_DISTANCE = 0.02
 #: target, obstacle surface to every link capsule at the start, obstacle bottom above the floor.
 TARGET_CLEARANCE = 0.08
 START_CLEARANCE = 0.12
+#: Obstacle surface to every link capsule of the reach posture (m): the arm with the hand on the
+#: target in the start orientation (:meth:`PandaReachEnv.reach_posture`). The controller keeps
+#: its capsules 1 cm from the obstacles; the margin absorbs the difference between this posture
+#: and the one the controller's null space ends in.
+REACH_CLEARANCE = 0.03
 FLOOR_CLEARANCE = 0.05
 MIN_TARGET_DISTANCE = 0.25
+#: Damped least-squares IK of the reach posture: iterations, damping, tolerances (m, rad).
+IK_ITERATIONS = 100
+IK_DAMPING = 1e-2
+IK_POSITION_TOLERANCE = 1e-3
+IK_ORIENTATION_TOLERANCE = 1e-2
 
 DEFAULT_CAMERA_CONFIG: dict[str, Any] = {
     "distance": 2.0,
@@ -96,6 +116,31 @@ DEFAULT_CAMERA_CONFIG: dict[str, Any] = {
 STATUS_RANK = {"none": -1, "optimal": 0, "upper_levels": 1, "clarabel": 2, "relaxed": 3, "damping": 4}
 
 OBS_SIZE = 7 + 7 + 3 + 3 + 3 + 3 + 8 * MAX_OBSTACLES
+
+
+Capsules = tuple[FloatArray, FloatArray, FloatArray]
+
+
+def _stack_capsules(capsules: list[tuple[FloatArray, FloatArray, float]]) -> Capsules:
+    """Capsules ``(p0, p1, radius)`` as arrays ``(p0 [n, 3], p1 [n, 3], radius [n])``."""
+    return (
+        np.array([c[0] for c in capsules]),
+        np.array([c[1] for c in capsules]),
+        np.array([c[2] for c in capsules]),
+    )
+
+
+def _clear_of(p0: FloatArray, p1: FloatArray, radius: float, capsules: Capsules, clearance: float) -> bool:
+    """Whether the capsule ``(p0, p1, radius)`` is at least ``clearance`` from every one of
+    ``capsules`` (surface to surface). A vectorised lower bound (centre-to-segment distance
+    minus the half length) settles the far ones; the rest get the exact distance."""
+    a, b, r = capsules
+    center, half = 0.5 * (p0 + p1), 0.5 * float(np.linalg.norm(p1 - p0))
+    d = b - a
+    t = np.clip(np.einsum("ij,ij->i", center - a, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-14), 0.0, 1.0)
+    bound = np.linalg.norm(center - (a + t[:, None] * d), axis=1) - half - radius - r
+    near = np.flatnonzero(bound < clearance)
+    return all(segment_segment_distance(p0, p1, a[i], b[i]) - radius - r[i] >= clearance for i in near)
 
 
 class PandaReachEnv(WbcMujocoEnv, EzPickle):
@@ -249,16 +294,20 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
             raise RuntimeError("could not draw a collision-free start posture")
         start = self.hand_position
         self.hand_rotation_ref = self.data.xmat[self._hand_body].reshape(3, 3).copy()
-        capsules = self._world_capsules()
+        capsules = _stack_capsules(self._world_capsules())
         for _ in range(1000):
             target = rng.uniform(WORKSPACE_LOW, WORKSPACE_HIGH)
             if np.linalg.norm(target - start) < MIN_TARGET_DISTANCE:
                 continue
-            obstacles = self._draw_obstacles(start, target, capsules)
+            reach = self.reach_posture(target, self.hand_rotation_ref, q)
+            if reach is None:
+                continue
+            obstacles = self._draw_obstacles(start, target, capsules, _stack_capsules(self._posture_capsules(reach)))
             if obstacles is not None:
                 break
         else:
             raise RuntimeError("could not draw a target and obstacles")
+        self.sync_wbc_model()  # the reach posture's IK moved it
         self.target = target
         self.command = start.copy()
         self.obstacles = obstacles
@@ -291,13 +340,52 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
             out.append((center - half * axis, center + half * axis, float(radius)))
         return out
 
+    def reach_posture(self, position: FloatArray, rotation: FloatArray, q0: FloatArray) -> FloatArray | None:
+        """Joint positions that put the hand at ``position`` with ``rotation`` (world), from
+        ``q0``, by damped least squares with the home posture in the null space, within the
+        joint limits; None when it does not converge (obstacles ignored). Uses (and changes the
+        state of) :attr:`wbc_model`; deterministic."""
+        model, frame = self.wbc_model, self.robot.end_effector
+        margin = 0.02 * (self.q_max - self.q_min)
+        lo, hi = self.q_min + margin, self.q_max - margin
+        q = np.clip(np.asarray(q0, dtype=float), lo, hi)
+        zero = np.zeros(model.nv)
+        quat, quat_ref, err = np.zeros(4), np.zeros(4), np.zeros(3)
+        mujoco.mju_mat2Quat(quat_ref, np.asarray(rotation, dtype=float).ravel())
+        for _ in range(IK_ITERATIONS):
+            model.set_state(q, zero)
+            p, r = model.frame_pose(frame)
+            mujoco.mju_mat2Quat(quat, np.ascontiguousarray(r).ravel())
+            mujoco.mju_subQuat(err, quat_ref, quat)  # rotation quat -> quat_ref, in quat's axes
+            e = np.concatenate([position - p, r @ err])
+            if np.linalg.norm(e[:3]) < IK_POSITION_TOLERANCE and np.linalg.norm(e[3:]) < IK_ORIENTATION_TOLERANCE:
+                return q
+            jac = model.frame_jacobian(frame)
+            jjt = jac @ jac.T + IK_DAMPING**2 * np.eye(6)
+            step = jac.T @ np.linalg.solve(jjt, e)
+            null = np.eye(model.nv) - jac.T @ np.linalg.solve(jjt, jac)
+            q = np.clip(q + step + 0.1 * null @ (self.home - q), lo, hi)
+        return None
+
+    def _posture_capsules(self, q: FloatArray) -> list[tuple[FloatArray, FloatArray, float]]:
+        """The robot's link capsules in the world at joint positions ``q`` (of :attr:`wbc_model`)."""
+        self.wbc_model.set_state(q, np.zeros(self.wbc_model.nv))
+        out = []
+        for c in self.robot.capsules:
+            p, r = self.wbc_model.frame_pose(c.link)
+            out.append((p + r @ np.asarray(c.p0), p + r @ np.asarray(c.p1), float(c.radius)))
+        return out
+
     def _draw_obstacles(
         self,
         start: FloatArray,
         target: FloatArray,
-        capsules: list[tuple[FloatArray, FloatArray, float]],
+        capsules: Capsules,
+        reach_capsules: Capsules,
     ) -> list[tuple[FloatArray, FloatArray, float]] | None:
-        """Obstacles on the way from ``start`` to ``target``, or None if they do not fit."""
+        """Obstacles on the way from ``start`` to ``target``, or None if they do not fit:
+        clear of the hand's column above the target, of the start posture's capsules and of
+        the reach posture's (``reach_capsules``)."""
         rng = self.np_random
         column = (target, target + np.array([0.0, 0.0, 0.25]))
         obstacles: list[tuple[FloatArray, FloatArray, float]] = []
@@ -316,7 +404,9 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
                     continue
                 if segment_segment_distance(p0, p1, *column) - radius < TARGET_CLEARANCE:
                     continue
-                if any(segment_segment_distance(p0, p1, a, b) - radius - r < START_CLEARANCE for a, b, r in capsules):
+                if not _clear_of(p0, p1, radius, capsules, START_CLEARANCE):
+                    continue
+                if not _clear_of(p0, p1, radius, reach_capsules, REACH_CLEARANCE):
                     continue
                 obstacles.append((p0, p1, float(radius)))
                 break
