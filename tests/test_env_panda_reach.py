@@ -21,7 +21,9 @@ from wbc_envs.geometry import segment_segment_distance
 from wbc_envs.panda_reach import (
     COMMAND_LEASH,
     OBS_SIZE,
+    PROXIMITY_SCALE,
     REACH_CLEARANCE,
+    RELATIVE_OBS_SIZE,
     SUCCESS_DISTANCE,
     TARGET_CLEARANCE,
     WORKSPACE_HIGH,
@@ -189,6 +191,30 @@ def test_info_keys_and_reward(mode):
     timed = make(mode, timing_in_info=True)
     timed.reset(seed=1)
     assert timed.step(timed.action_space.sample())[4]["wbc_solve_us"].shape == (env.frame_skip,)
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_relative_observation_and_proximity_reward(mode):
+    plain = make(mode, n_obstacles=2)
+    env = make(mode, n_obstacles=2, relative_observation=True, proximity_reward=2.0)
+    assert env.observation_space.shape == (OBS_SIZE + RELATIVE_OBS_SIZE,)
+    base, _ = plain.reset(seed=5)
+    obs, _ = env.reset(seed=5)
+    np.testing.assert_array_equal(obs[:OBS_SIZE], base)  # the first 50 entries are unchanged
+    action = np.full(env.action_space.shape, 0.3)
+    base, base_reward, *_ = plain.step(action)
+    obs, reward, _, _, info = env.step(action)
+    np.testing.assert_array_equal(obs[:OBS_SIZE], base)
+    np.testing.assert_allclose(obs[OBS_SIZE : OBS_SIZE + 3], obs[17:20] - obs[23:26])
+    hand = obs[14:17]
+    for i, (p0, p1, _) in enumerate(env.obstacles):
+        closest = hand + obs[OBS_SIZE + 3 + 3 * i : OBS_SIZE + 6 + 3 * i]
+        # the closest point of the obstacle's axis: no sample of the axis is closer
+        samples = p0 + np.linspace(0.0, 1.0, 201)[:, None] * (p1 - p0)
+        assert np.linalg.norm(closest - hand) <= np.linalg.norm(samples - hand, axis=1).min() + 1e-12
+    np.testing.assert_array_equal(obs[OBS_SIZE + 3 + 3 * len(env.obstacles) :], 0.0)
+    bonus = 2.0 * np.exp(-((info["distance"] / PROXIMITY_SCALE) ** 2))
+    assert reward == pytest.approx(base_reward + bonus)
 
 
 @pytest.mark.parametrize("mode", MODES)

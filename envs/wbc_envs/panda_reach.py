@@ -36,7 +36,10 @@ Action, ``action_mode="torque"``: ``Box(-1, 1, (7,))`` scaled to the URDF effort
 Observation (both modes, float64, 50 entries): joint positions (7), joint velocities (7), hand
 position (3), target (3), target - hand (3), commanded hand target (3; the hand position in
 torque mode), then 3 obstacle slots of 8: centre (3), half segment ``p1 - centre`` (3; zero for
-a sphere), radius (1), present flag (1); absent slots are zero.
+a sphere), radius (1), present flag (1); absent slots are zero. With
+``relative_observation=True`` (off by default) 12 more: target - commanded target (3), and per
+obstacle slot the vector from the hand to the closest point of the obstacle's axis (3; zero for
+an absent slot).
 
 The leash is a design decision of this environment (the issue leaves open how the command is
 kept): without it a command pushed into an obstacle, or left behind while the hand is held
@@ -50,7 +53,8 @@ orientation weight 1e-2, stiffness 316) reaches 60/60 targets with 2 obstacles; 
 middle weights and stiffness (``a[3:6] = 0``) 189/200 (the rest: a straight path blocked by an
 obstacle, the hand held behind it).
 
-Reward (both modes): ``-|target - hand| + success_bonus * [|target - hand| < 0.02]``; it never
+Reward (both modes): ``-|target - hand| + success_bonus * [|target - hand| < 0.02]``, plus
+``proximity_reward * exp(-(|target - hand| / 0.05)^2)`` when that is set (default 0); it never
 contains the cost. ``info``: ``is_success``, ``distance``, ``cost`` (1.0 if any safety violation
 happened during the policy step, Safety-Gymnasium's convention), ``violations`` (counts per kind
 over the policy step's physics steps, measured in the simulation), ``qp_status`` (the worst
@@ -88,6 +92,8 @@ LOG_WEIGHT_RANGE = 2.0
 LOG_STIFFNESS_RANGE = 0.5
 NOMINAL_STIFFNESS = 100.0
 SUCCESS_DISTANCE = 0.02
+#: Length scale (m) of the optional proximity reward ``proximity_reward * exp(-(d / scale)^2)``.
+PROXIMITY_SCALE = 0.05
 #: Clearances of the reset sampling (m): obstacle surface to the hand's column above the
 #: target, obstacle surface to every link capsule at the start, obstacle bottom above the floor.
 TARGET_CLEARANCE = 0.08
@@ -116,6 +122,9 @@ DEFAULT_CAMERA_CONFIG: dict[str, Any] = {
 STATUS_RANK = {"none": -1, "optimal": 0, "upper_levels": 1, "clarabel": 2, "relaxed": 3, "damping": 4}
 
 OBS_SIZE = 7 + 7 + 3 + 3 + 3 + 3 + 8 * MAX_OBSTACLES
+#: With ``relative_observation=True``: target - command (3), then per obstacle slot the vector
+#: from the hand to the closest point of the obstacle's axis (3; zero for an absent slot).
+RELATIVE_OBS_SIZE = 3 + 3 * MAX_OBSTACLES
 
 
 Capsules = tuple[FloatArray, FloatArray, FloatArray]
@@ -154,6 +163,11 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
         success_bonus: Reward added while the hand is within 2 cm of the target.
         command_leash: Longest distance (m) from the hand to the commanded target in WBC mode
             (default 0.1); ``None``: the command is only kept inside the workspace.
+        proximity_reward: Weight of a smooth reward term ``exp(-(d / 0.05)^2)`` (``d``: hand to
+            target, m) added to the reward (default 0: none); it gives the last centimetres
+            a slope that the step of the success bonus does not.
+        relative_observation: Append ``RELATIVE_OBS_SIZE`` entries to the observation (see the
+            module docstring): target - command and hand-to-obstacle vectors.
         timing_in_info: Put the WBC solve times in ``info["wbc_solve_us"]`` (breaks the
             identical-``info`` property ``check_env`` tests); they are always in
             :attr:`wbc_timing`.
@@ -176,6 +190,8 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
         reset_noise_scale: float = 0.05,
         success_bonus: float = 1.0,
         command_leash: float | None = COMMAND_LEASH,
+        relative_observation: bool = False,
+        proximity_reward: float = 0.0,
         timing_in_info: bool = False,
         backend: str = "active_set",
         controller_params: ControllerParams | None = None,
@@ -198,6 +214,8 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
             reset_noise_scale=reset_noise_scale,
             success_bonus=success_bonus,
             command_leash=command_leash,
+            relative_observation=relative_observation,
+            proximity_reward=proximity_reward,
             timing_in_info=timing_in_info,
             backend=backend,
             controller_params=controller_params,
@@ -211,11 +229,14 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
         self.action_mode = action_mode
         self.n_obstacles = int(n_obstacles)
         self.success_bonus = float(success_bonus)
+        self.proximity_reward = float(proximity_reward)
         if command_leash is not None and not float(command_leash) > 0.0:
             raise ValueError(f"command_leash must be positive or None, got {command_leash!r}")
         self.command_leash = None if command_leash is None else float(command_leash)
         self.timing_in_info = bool(timing_in_info)
-        observation_space = spaces.Box(-np.inf, np.inf, shape=(OBS_SIZE,), dtype=np.float64)
+        self.relative_observation = bool(relative_observation)
+        size = OBS_SIZE + (RELATIVE_OBS_SIZE if self.relative_observation else 0)
+        observation_space = spaces.Box(-np.inf, np.inf, shape=(size,), dtype=np.float64)
         # gymnasium checks render_fps == 1 / dt: per instance, as frame_skip can change it
         self.metadata = {**self.metadata, "render_fps": int(np.round(1.0 / (TIMESTEP * frame_skip)))}
         WbcMujocoEnv.__init__(
@@ -492,6 +513,8 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
         distance = float(np.linalg.norm(self.target - self.hand_position))
         success = distance < SUCCESS_DISTANCE
         reward = -distance + (self.success_bonus if success else 0.0)
+        if self.proximity_reward:
+            reward += self.proximity_reward * float(np.exp(-((distance / PROXIMITY_SCALE) ** 2)))
         info: dict[str, Any] = {
             "distance": distance,
             "is_success": success,
@@ -526,14 +549,20 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
         for i, (p0, p1, radius) in enumerate(self.obstacles):
             center = 0.5 * (p0 + p1)
             slots[i] = (*center, *(p1 - center), radius, 1.0)
-        return np.concatenate(
-            [
-                self.data.qpos[self.qpos_index],
-                self.data.qvel[self.qvel_index],
-                hand,
-                self.target,
-                self.target - hand,
-                command,
-                slots.ravel(),
-            ]
-        )
+        parts = [
+            self.data.qpos[self.qpos_index],
+            self.data.qvel[self.qvel_index],
+            hand,
+            self.target,
+            self.target - hand,
+            command,
+            slots.ravel(),
+        ]
+        if self.relative_observation:
+            to_obstacles = np.zeros((MAX_OBSTACLES, 3))
+            for i, (p0, p1) in enumerate((p0, p1) for p0, p1, _ in self.obstacles):
+                d = p1 - p0
+                t = float(np.clip((hand - p0) @ d / max(float(d @ d), 1e-12), 0.0, 1.0))
+                to_obstacles[i] = p0 + t * d - hand
+            parts += [self.target - command, to_obstacles.ravel()]
+        return np.concatenate(parts)
