@@ -205,14 +205,18 @@ def test_relative_observation_and_proximity_reward(mode):
     base, base_reward, *_ = plain.step(action)
     obs, reward, _, _, info = env.step(action)
     np.testing.assert_array_equal(obs[:OBS_SIZE], base)
-    np.testing.assert_allclose(obs[OBS_SIZE : OBS_SIZE + 3], obs[17:20] - obs[23:26])
+    offset = obs[17:20] - obs[23:26]
+    np.testing.assert_allclose(obs[OBS_SIZE : OBS_SIZE + 3], offset)
+    magnified = obs[OBS_SIZE + 3 : OBS_SIZE + 6]
+    np.testing.assert_allclose(magnified / np.linalg.norm(magnified), offset / np.linalg.norm(offset))
+    assert np.linalg.norm(magnified) == pytest.approx(np.sqrt(np.linalg.norm(offset) / 0.01))
     hand = obs[14:17]
     for i, (p0, p1, _) in enumerate(env.obstacles):
-        closest = hand + obs[OBS_SIZE + 3 + 3 * i : OBS_SIZE + 6 + 3 * i]
+        closest = hand + obs[OBS_SIZE + 6 + 3 * i : OBS_SIZE + 9 + 3 * i]
         # the closest point of the obstacle's axis: no sample of the axis is closer
         samples = p0 + np.linspace(0.0, 1.0, 201)[:, None] * (p1 - p0)
         assert np.linalg.norm(closest - hand) <= np.linalg.norm(samples - hand, axis=1).min() + 1e-12
-    np.testing.assert_array_equal(obs[OBS_SIZE + 3 + 3 * len(env.obstacles) :], 0.0)
+    np.testing.assert_array_equal(obs[OBS_SIZE + 6 + 3 * len(env.obstacles) :], 0.0)
     bonus = 2.0 * np.exp(-((info["distance"] / PROXIMITY_SCALE) ** 2))
     assert reward == pytest.approx(base_reward + bonus)
 

@@ -37,7 +37,9 @@ Observation (both modes, float64, 50 entries): joint positions (7), joint veloci
 position (3), target (3), target - hand (3), commanded hand target (3; the hand position in
 torque mode), then 3 obstacle slots of 8: centre (3), half segment ``p1 - centre`` (3; zero for
 a sphere), radius (1), present flag (1); absent slots are zero. With
-``relative_observation=True`` (off by default) 12 more: target - commanded target (3), and per
+``relative_observation=True`` (off by default) 15 more: target - commanded target ``v`` (3),
+``v`` magnified near zero, ``v / sqrt(0.01 m |v|)`` (3: length 1 at 1 cm, 5 at 25 cm; the
+policy's zero crossing at the target is then a steep feature, not a 0.1-std detail), and per
 obstacle slot the vector from the hand to the closest point of the obstacle's axis (3; zero for
 an absent slot).
 
@@ -122,9 +124,12 @@ DEFAULT_CAMERA_CONFIG: dict[str, Any] = {
 STATUS_RANK = {"none": -1, "optimal": 0, "upper_levels": 1, "clarabel": 2, "relaxed": 3, "damping": 4}
 
 OBS_SIZE = 7 + 7 + 3 + 3 + 3 + 3 + 8 * MAX_OBSTACLES
-#: With ``relative_observation=True``: target - command (3), then per obstacle slot the vector
-#: from the hand to the closest point of the obstacle's axis (3; zero for an absent slot).
-RELATIVE_OBS_SIZE = 3 + 3 * MAX_OBSTACLES
+#: With ``relative_observation=True``: target - command ``v`` (3), the same magnified near zero,
+#: ``v / sqrt(RELATIVE_SCALE |v|)`` (3; length 1 at 1 cm, 2 at 4 cm, 5 at 25 cm), then per
+#: obstacle slot the vector from the hand to the closest point of the obstacle's axis (3; zero
+#: for an absent slot).
+RELATIVE_OBS_SIZE = 6 + 3 * MAX_OBSTACLES
+RELATIVE_SCALE = 0.01
 
 
 Capsules = tuple[FloatArray, FloatArray, FloatArray]
@@ -564,5 +569,7 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
                 d = p1 - p0
                 t = float(np.clip((hand - p0) @ d / max(float(d @ d), 1e-12), 0.0, 1.0))
                 to_obstacles[i] = p0 + t * d - hand
-            parts += [self.target - command, to_obstacles.ravel()]
+            offset = self.target - command
+            magnified = offset / np.sqrt(RELATIVE_SCALE * max(float(np.linalg.norm(offset)), 1e-9))
+            parts += [offset, magnified, to_obstacles.ravel()]
         return np.concatenate(parts)
