@@ -16,14 +16,17 @@ default:
 wbc/PandaReach-v0:
   # `make demo`'s default. Gradient steps dominate the cost (~7 ms CPU each vs ~1.2 ms per WBC
   # env step), so the budget buys cheap env steps: two subprocess envs, one gradient step per
-  # 4 transitions. Measured (README, Results): 26 % success, zero cost, `make demo` 13 min 11 s
-  # wall on the 2-core VM at load ~2 (100k steps of the same configuration: 14 %).
-  # The 90 % target of issue 6 is NOT reached with this (or any tried) configuration.
-  n_timesteps: 250000
+  # 4 transitions. The env's opt-in relative observation (target - command, also magnified
+  # near zero, and hand-to-obstacle vectors) and proximity reward (exp(-(d / 5 cm)^2)) give the
+  # last centimetres a steep feature and a slope. Measured (README, Results): 94 % success,
+  # zero cost, `make demo` 8 min 07 s wall on the 2-core VM at load 2.3-4.2 (seed 0).
+  # SAC's default target entropy (-6): the -18 of the earlier default explored too little.
+  n_timesteps: 100000
   policy: MlpPolicy
   n_envs: 2
   vec_env: subproc
   normalize: {norm_obs: true, norm_reward: false}
+  env_kwargs: {relative_observation: true, proximity_reward: 1.0}
   learning_rate: 1.0e-3
   buffer_size: 100000
   learning_starts: 1000
@@ -32,10 +35,6 @@ wbc/PandaReach-v0:
   tau: 0.02
   train_freq: 2
   gradient_steps: 1
-  # less exploration noise than SAC's default (-6 = -dim(A)); the hypothesis was that the noisy
-  # command pushes the policy to the lowest stiffness (which filters it); measured effect within
-  # noise (14 % at 100k steps vs 12 % at 60k steps without it, one seed each)
-  target_entropy: -18
   policy_kwargs:
     net_arch: [128, 128]
   eval_freq: 10000
