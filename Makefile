@@ -50,7 +50,7 @@ bench: build
 	cargo bench -p wbc
 
 # The README's main command: set up, train SAC on wbc/PandaReach-v0 (the config's default
-# budget: 13 min measured on the 2-core VM at load ~2, longer on a busy machine), evaluate it and print the table. Everything lands in
+# budget: 8 min measured on the 2-core VM at load 2-4, longer on a busy machine), evaluate it and print the table. Everything lands in
 # $(DEMO_OUT): model.zip, report.md, learning_curve.png, metrics.json. Running it again
 # continues (or reuses) that run. DEMO_STEPS=N changes the budget.
 DEMO_OUT ?= runs/demo

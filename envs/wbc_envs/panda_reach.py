@@ -6,7 +6,7 @@ and the target. The reset keeps every obstacle clear (``REACH_CLEARANCE`` = 3 cm
 surface) of the whole arm in the *reach posture*: the hand on the target in its start
 orientation, joint positions by damped least-squares IK (:meth:`PandaReachEnv.reach_posture`).
 So every target is reachable with the orientation task satisfied; before this (clearance of
-the hand's column above the target only) about a quarter of the targets put the 25 cm wide
+the hand's column above the target only) about a quarter of the targets put the 24 cm wide
 hand or the wrist inside the collision constraint's safety distance, and the hand then stopped
 2-5 cm short unless the policy set the orientation weight far below the position weight.
 

@@ -19,7 +19,8 @@ wbc/PandaReach-v0:
   # 4 transitions. The env's opt-in relative observation (target - command, also magnified
   # near zero, and hand-to-obstacle vectors) and proximity reward (exp(-(d / 5 cm)^2)) give the
   # last centimetres a steep feature and a slope. Measured (README, Results): 94 % success,
-  # zero cost, `make demo` 8 min 07 s wall on the 2-core VM at load 2.3-4.2 (seed 0).
+  # zero cost, `make demo` 8 min 07 s wall on the 2-core VM at load 2.3-4.2 (seed 0); seeds 1
+  # and 2 of the same configuration: 94 % and 92 %, zero cost (train 397 s and 501 s wall).
   # SAC's default target entropy (-6): the -18 of the earlier default explored too little.
   n_timesteps: 100000
   policy: MlpPolicy
