@@ -21,6 +21,9 @@ from wbc_envs.geometry import segment_segment_distance
 from wbc_envs.panda_reach import (
     COMMAND_LEASH,
     OBS_SIZE,
+    PROXIMITY_SCALE,
+    REACH_CLEARANCE,
+    RELATIVE_OBS_SIZE,
     SUCCESS_DISTANCE,
     TARGET_CLEARANCE,
     WORKSPACE_HIGH,
@@ -191,6 +194,34 @@ def test_info_keys_and_reward(mode):
 
 
 @pytest.mark.parametrize("mode", MODES)
+def test_relative_observation_and_proximity_reward(mode):
+    plain = make(mode, n_obstacles=2)
+    env = make(mode, n_obstacles=2, relative_observation=True, proximity_reward=2.0)
+    assert env.observation_space.shape == (OBS_SIZE + RELATIVE_OBS_SIZE,)
+    base, _ = plain.reset(seed=5)
+    obs, _ = env.reset(seed=5)
+    np.testing.assert_array_equal(obs[:OBS_SIZE], base)  # the first 50 entries are unchanged
+    action = np.full(env.action_space.shape, 0.3)
+    base, base_reward, *_ = plain.step(action)
+    obs, reward, _, _, info = env.step(action)
+    np.testing.assert_array_equal(obs[:OBS_SIZE], base)
+    offset = obs[17:20] - obs[23:26]
+    np.testing.assert_allclose(obs[OBS_SIZE : OBS_SIZE + 3], offset)
+    magnified = obs[OBS_SIZE + 3 : OBS_SIZE + 6]
+    np.testing.assert_allclose(magnified / np.linalg.norm(magnified), offset / np.linalg.norm(offset))
+    assert np.linalg.norm(magnified) == pytest.approx(np.sqrt(np.linalg.norm(offset) / 0.01))
+    hand = obs[14:17]
+    for i, (p0, p1, _) in enumerate(env.obstacles):
+        closest = hand + obs[OBS_SIZE + 6 + 3 * i : OBS_SIZE + 9 + 3 * i]
+        # the closest point of the obstacle's axis: no sample of the axis is closer
+        samples = p0 + np.linspace(0.0, 1.0, 201)[:, None] * (p1 - p0)
+        assert np.linalg.norm(closest - hand) <= np.linalg.norm(samples - hand, axis=1).min() + 1e-12
+    np.testing.assert_array_equal(obs[OBS_SIZE + 6 + 3 * len(env.obstacles) :], 0.0)
+    bonus = 2.0 * np.exp(-((info["distance"] / PROXIMITY_SCALE) ** 2))
+    assert reward == pytest.approx(base_reward + bonus)
+
+
+@pytest.mark.parametrize("mode", MODES)
 def test_pickles(mode):
     env = make(mode, n_obstacles=1)
     clone = pickle.loads(pickle.dumps(env))
@@ -260,10 +291,22 @@ def test_resets_draw_valid_scenes(n_obstacles):
         slots = obs[26:].reshape(3, 8)
         assert slots[:, 7].sum() == n_obstacles
         assert np.all(slots[n_obstacles:] == 0.0)
+        # the reach posture: the hand on the target in the start orientation
+        q = env.reach_posture(target, env.hand_rotation_ref, env.joint_positions)
+        assert q is not None
+        env.wbc_model.set_state(q, np.zeros(7))
+        position, rotation = env.wbc_model.frame_pose(env.robot.end_effector)
+        assert np.linalg.norm(position - target) < 1e-3
+        assert np.allclose(rotation, env.hand_rotation_ref, atol=2e-2)
+        reach = env._posture_capsules(q)
         for center, half, radius, _ in ((s[:3], s[3:6], s[6], s[7]) for s in slots[:n_obstacles]):
             # the hand can stand on the target, pointing down, clear of every obstacle
             d = segment_segment_distance(center - half, center + half, target, target + np.array([0.0, 0.0, 0.25]))
             assert d - radius >= TARGET_CLEARANCE - 1e-12
+            # ... and so can the whole arm
+            for a, b, r in reach:
+                d = segment_segment_distance(center - half, center + half, a, b)
+                assert d - radius - r >= REACH_CLEARANCE - 1e-12
         assert not info["is_success"]
     env.close()
 
