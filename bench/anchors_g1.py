@@ -51,6 +51,7 @@ import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -69,6 +70,9 @@ from wbc.constraints.acceleration import TorqueLimits
 from wbc.constraints.force import CoP, FrictionCone, WrenchLimits
 from wbc.tasks import GenericTask
 from wbc.tasks.acceleration import Cartesian, CoM, Contact, DynamicFeasibility, Postural
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "examples"))
+from legged_scene import stance  # the examples' stance helper
 
 DT = 0.002
 MU = 0.3
@@ -95,12 +99,7 @@ CASES = ("g1_tsid_stand", "g1_placo_dyn")
 
 def initial_state(model: wbc.Model) -> np.ndarray:
     """ANCHORS.md's q0: the stance, base at identity orientation, soles on z = 0."""
-    q = model.neutral_configuration()
-    offset = model.nq - len(model.joint_names)
-    for j, name in enumerate(model.joint_names):
-        for suffix, value in STAND.items():
-            if name.endswith(suffix):
-                q[offset + j] = value
+    q = stance(model, STAND)
     model.set_state(q, np.zeros(model.nv))
     position, rotation = model.frame_pose(FEET[0])
     q[2] -= (position + rotation @ np.asarray(SOLE[0]))[2]

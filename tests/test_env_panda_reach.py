@@ -20,6 +20,7 @@ from wbc_envs.controller import ControllerParams
 from wbc_envs.geometry import segment_segment_distance
 from wbc_envs.panda_reach import (
     COMMAND_LEASH,
+    IK_ORIENTATION_TOLERANCE,
     OBS_SIZE,
     PROXIMITY_SCALE,
     REACH_CLEARANCE,
@@ -297,7 +298,8 @@ def test_resets_draw_valid_scenes(n_obstacles):
         env.wbc_model.set_state(q, np.zeros(7))
         position, rotation = env.wbc_model.frame_pose(env.robot.end_effector)
         assert np.linalg.norm(position - target) < 1e-3
-        assert np.allclose(rotation, env.hand_rotation_ref, atol=2e-2)
+        # the IK stops within IK_ORIENTATION_TOLERANCE rad: entries of R within about twice that
+        assert np.allclose(rotation, env.hand_rotation_ref, atol=2 * IK_ORIENTATION_TOLERANCE)
         reach = env._posture_capsules(q)
         for center, half, radius, _ in ((s[:3], s[3:6], s[6], s[7]) for s in slots[:n_obstacles]):
             # the hand can stand on the target, pointing down, clear of every obstacle

@@ -11,6 +11,7 @@ by 2.5e-5 from the one QP's, where the rows hold exactly.
 from __future__ import annotations
 
 import numpy as np
+from example_loader import load_example
 
 import wbc
 from wbc.constraints import TaskToConstraint
@@ -43,12 +44,7 @@ def test_rows_are_the_tasks_rows_as_equalities() -> None:
 
 def g1() -> tuple[wbc.Model, np.ndarray]:
     model = wbc.Model.from_urdf_string(wbc.robots.urdf_text("g1"), floating_base=True)
-    q = model.neutral_configuration()
-    offset = model.nq - len(model.joint_names)
-    for j, name in enumerate(model.joint_names):
-        for suffix, value in STAND.items():
-            if name.endswith(suffix):
-                q[offset + j] = value
+    q = load_example("legged_scene").stance(model, STAND)
     model.set_state(q, np.zeros(model.nv))
     position, rotation = model.frame_pose(FEET[0])
     q[2] -= (position + rotation @ np.asarray(SOLE[0]))[2]
