@@ -26,6 +26,7 @@
 //! Run: `cargo bench -p wbc --bench g1_anchor_cases` (URDF as the other benches: `.venv`'s
 //! example-robot-data, or `WBC_ROBOTS_DIR`); compare with
 //! `OMP_NUM_THREADS=1 .venv/bin/python bench/anchors_g1.py --job wbc-4pt` (and `wbc-6d`).
+//! `WBC_G1_CASE=6d` (or `4pt`) runs one case only.
 
 mod common;
 
@@ -358,6 +359,10 @@ fn bench(c: &mut Criterion) {
         (false, "wbc-4pt g1_tsid_stand"),
         (true, "wbc-6d g1_placo_dyn"),
     ] {
+        // `WBC_G1_CASE=6d` (any part of a name) runs that case alone, e.g. under a profiler.
+        if std::env::var("WBC_G1_CASE").is_ok_and(|only| !name.contains(&only)) {
+            continue;
+        }
         let mut l = G1::new(surface);
         let mut k = 0;
         // The one-by-one steps first, so that they are the Python job's steps 500..3499 and
