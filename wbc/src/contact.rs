@@ -15,7 +15,7 @@
 use nalgebra::{DMatrix, Matrix3, UnitQuaternion, Vector3, Vector6};
 
 use crate::error::WbcError;
-use crate::model::{frame_jacobian_at, frame_jdot_v_at, Data, FrameId, Model};
+use crate::model::{frame_jdot_v_at, frame_velocity_at, point_jacobian, Data, FrameId, Model};
 use crate::variables::check_finite;
 
 /// What a contact transmits.
@@ -133,10 +133,17 @@ impl ContactPoint {
             .into_inner()
     }
 
-    /// The point's full Jacobian (6 x nv, `[linear; angular]`, world axes) into `out`; the
-    /// contact uses its first [`ContactPoint::dim`] rows.
-    pub fn jacobian(&self, model: &Model, data: &Data, out: &mut DMatrix<f64>) {
-        frame_jacobian_at(model, data, self.frame, &self.offset, out);
+    /// The point's full Jacobian (6 x nv, `[linear; angular]`, world axes) at the state of
+    /// `data`; the contact uses its first [`ContactPoint::dim`] rows. Computed once per state
+    /// (see [`point_jacobian`]): the dynamics, the torque limits and the contact tasks of one
+    /// update share it.
+    pub fn jacobian<'a>(&self, model: &Model, data: &'a mut Data) -> &'a DMatrix<f64> {
+        point_jacobian(model, data, self.frame, &self.offset)
+    }
+
+    /// The point's velocity `J v` (`[linear; angular]`, world axes).
+    pub fn velocity(&self, model: &Model, data: &Data) -> Vector6<f64> {
+        frame_velocity_at(model, data, self.frame, &self.offset)
     }
 
     /// `J̇ v` of the point (`[linear; angular]`, world axes).

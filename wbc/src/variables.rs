@@ -89,7 +89,11 @@ impl AffineHelper {
     /// `y = M x + p` at a given `x`.
     pub fn value(&self, x: &DVector<f64>) -> Result<DVector<f64>, WbcError> {
         self.check_input(x.len(), "x")?;
-        Ok(&self.m * x + &self.p)
+        Ok(match self.slice {
+            // A selection reads its entries (`M x` would add zeros to them).
+            Some(offset) => x.rows(offset, self.output_size()).into_owned(),
+            None => &self.m * x + &self.p,
+        })
     }
 
     /// `A_x = A_y M` and `b_x = b_y - A_y p`: a linear expression `A_y y - b_y` written on `x`.

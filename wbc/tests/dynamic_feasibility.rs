@@ -12,7 +12,7 @@ use velocity_common::*;
 use wbc::constraints::acceleration::{dynamic_feasibility, DynamicFeasibility, TorqueLimits};
 use wbc::constraints::{Constraint, ConstraintRef};
 use wbc::contact::{ContactKind, ContactPoint};
-use wbc::model::{bias_forces, mass_matrix, set_state, Data, Model};
+use wbc::model::{bias_forces, frame_jacobian_at, mass_matrix, set_state, Data, Model};
 use wbc::solvers::backend::QpBackend;
 use wbc::solvers::clarabel_backend::ClarabelBackend;
 use wbc::solvers::ihqp::IHqp;
@@ -48,7 +48,7 @@ fn contact_forces(model: &Model, data: &Data, points: &[ContactPoint], w: &[f64]
     let mut j = DMatrix::zeros(6, model.nv());
     let mut at = 0;
     for p in points {
-        p.jacobian(model, data, &mut j);
+        frame_jacobian_at(model, data, p.frame(), p.offset(), &mut j);
         let wi = DVector::from_column_slice(&w[at..at + p.dim()]);
         out += j.rows(0, p.dim()).transpose() * wi;
         at += p.dim();

@@ -5,7 +5,8 @@ mod common;
 use common::*;
 use nalgebra::{DMatrix, DVector, Matrix6xX, Point3, Vector3};
 use wbc::model::{
-    frame_jacobian, frame_jacobian_at, frame_jdot_v, frame_jdot_v_at, frame_velocity, Data, Model,
+    frame_jacobian, frame_jacobian_at, frame_jdot_v, frame_jdot_v_at, frame_velocity,
+    frame_velocity_at, point_jacobian, set_state, Data, Model,
 };
 
 fn jacobian(model: &Model, data: &Data, f: usize, offset: &Vector3<f64>) -> DMatrix<f64> {
@@ -101,4 +102,36 @@ fn root_frame_of_a_fixed_base_does_not_move() {
         0.0
     );
     assert_eq!(frame_jdot_v(&model, &data, 0).abs().max(), 0.0);
+}
+
+#[test]
+fn cached_point_jacobians_follow_the_state() {
+    let model = model(&tree_urdf(), true);
+    let frames = model.frame_names().len();
+    let mut rng = Rng::new(17);
+    let mut data = Data::new(&model);
+    let points: Vec<(usize, Vector3<f64>)> = (0..4)
+        .map(|i| (i % frames, Vector3::new(0.1 * i as f64, -0.05, 0.02)))
+        .collect();
+    // Each state asks for a different set of points in a different order (a point asked for
+    // twice, points dropped and new ones), so that cached entries are read, recomputed and
+    // reused for other points.
+    let asked: [&[usize]; 5] = [&[0, 1], &[2, 0, 1, 1], &[3], &[1, 3, 0, 2], &[2, 2, 0]];
+    for order in asked {
+        let q = random_q(&model, &mut rng);
+        let v = rng.vector(model.nv(), 1.0);
+        set_state(&model, &mut data, q.as_slice(), v.as_slice()).unwrap();
+        for &i in order {
+            let (f, offset) = &points[i];
+            let expected = jacobian(&model, &data, *f, offset);
+            assert_eq!(
+                point_jacobian(&model, &mut data, *f, offset),
+                &expected,
+                "point {i}"
+            );
+            let velocity = frame_velocity_at(&model, &data, *f, offset);
+            let jv = &expected * &v;
+            assert!((DVector::from_column_slice(velocity.as_slice()) - jv).norm() < 1e-12);
+        }
+    }
 }

@@ -1,6 +1,6 @@
 //! The per-model workspace: the state and everything computed from it, allocated once.
 
-use nalgebra::{DMatrix, DVector, Isometry3};
+use nalgebra::{DMatrix, DVector, Isometry3, Vector3};
 
 use super::model::{FrameId, Model};
 use super::spatial::{Force, Inertia, Motion};
@@ -8,7 +8,9 @@ use super::spatial::{Force, Inertia, Motion};
 /// Workspace of one [`Model`]: the current state `(q, v)`, the kinematics computed by
 /// [`set_state`](super::set_state), and the buffers of the dynamics algorithms.
 ///
-/// Every buffer is allocated by [`Data::new`]; the algorithms never allocate.
+/// Every buffer is allocated by [`Data::new`] and the algorithms never allocate, except the
+/// cache of [`point_jacobian`](super::point_jacobian), which grows by one entry the first time
+/// a state asks for more distinct points than any state before.
 #[derive(Clone, Debug)]
 pub struct Data {
     pub(crate) q: DVector<f64>,
@@ -42,6 +44,20 @@ pub struct Data {
     /// of one stack update read it several times).
     pub(crate) bias: DVector<f64>,
     pub(crate) bias_valid: bool,
+    /// Jacobians of points fixed in frames, each computed once per state (the contacts'
+    /// Jacobians are read by the dynamics, the torque limits, the contact tasks and the
+    /// computed torque of one control step).
+    pub(crate) point_jacobians: Vec<PointJacobian>,
+}
+
+/// A cached Jacobian of the point at `offset` (frame axes) fixed in frame `frame`.
+#[derive(Clone, Debug)]
+pub(crate) struct PointJacobian {
+    pub(crate) frame: FrameId,
+    pub(crate) offset: Vector3<f64>,
+    /// `jacobian` is the point's Jacobian at the current state.
+    pub(crate) valid: bool,
+    pub(crate) jacobian: DMatrix<f64>,
 }
 
 impl Data {
@@ -68,6 +84,7 @@ impl Data {
             mass_armature: DVector::zeros(model.armature.len()),
             bias: DVector::zeros(model.nv),
             bias_valid: false,
+            point_jacobians: Vec::new(),
         };
         super::kinematics::forward_kinematics(model, &mut data);
         data

@@ -2,7 +2,7 @@
 
 use nalgebra::{DMatrix, Dyn, Matrix, Point3, StorageMut, Vector3, Vector6};
 
-use super::data::Data;
+use super::data::{Data, PointJacobian};
 use super::model::{FrameId, Model};
 
 /// World position of the point at `offset` (frame axes) fixed in frame `f`.
@@ -56,10 +56,68 @@ pub fn frame_jacobian_into<S: StorageMut<f64, Dyn, Dyn>>(
     }
 }
 
+/// [`frame_jacobian_at`] of the current state, computed once per state: the first call for a
+/// point after [`set_state`](super::set_state) computes it into `data`'s cache, the next ones
+/// read it there (a control step reads a contact's Jacobian in several tasks and constraints).
+///
+/// The cache holds as many entries as the most points asked for in one state: an entry not
+/// asked for since the last state change is reused for a new point.
+pub fn point_jacobian<'a>(
+    model: &Model,
+    data: &'a mut Data,
+    f: FrameId,
+    offset: &Vector3<f64>,
+) -> &'a DMatrix<f64> {
+    let cache = &data.point_jacobians;
+    let found = cache
+        .iter()
+        .position(|e| e.frame == f && e.offset == *offset);
+    let i = match found {
+        Some(i) if cache[i].valid => return &data.point_jacobians[i].jacobian,
+        Some(i) => i,
+        None => match cache.iter().position(|e| !e.valid) {
+            Some(stale) => stale,
+            None => {
+                data.point_jacobians.push(PointJacobian {
+                    frame: f,
+                    offset: *offset,
+                    valid: false,
+                    jacobian: DMatrix::zeros(6, model.nv),
+                });
+                data.point_jacobians.len() - 1
+            }
+        },
+    };
+    // Out of the cache while it is computed from the rest of `data` (no allocation: the
+    // placeholder is an empty matrix).
+    let mut jacobian =
+        std::mem::replace(&mut data.point_jacobians[i].jacobian, DMatrix::zeros(0, 0));
+    frame_jacobian_into(model, data, f, offset, &mut jacobian);
+    let entry = &mut data.point_jacobians[i];
+    *entry = PointJacobian {
+        frame: f,
+        offset: *offset,
+        valid: true,
+        jacobian,
+    };
+    &entry.jacobian
+}
+
 /// Velocity `[linear; angular]` (world axes) of the origin of frame `f`, equal to `J v`.
 pub fn frame_velocity(model: &Model, data: &Data, f: FrameId) -> Vector6<f64> {
+    frame_velocity_at(model, data, f, &Vector3::zeros())
+}
+
+/// Velocity `[linear; angular]` (world axes) of the point at `offset` (frame axes) fixed in
+/// frame `f`, equal to [`frame_jacobian_at`] times `v`.
+pub fn frame_velocity_at(
+    model: &Model,
+    data: &Data,
+    f: FrameId,
+    offset: &Vector3<f64>,
+) -> Vector6<f64> {
     let velocity = &data.body_velocity[model.frames[f].body];
-    let p = point(data, f, &Vector3::zeros());
+    let p = point(data, f, offset);
     stack(&velocity.velocity_at(&p), &velocity.ang)
 }
 

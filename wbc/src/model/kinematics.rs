@@ -123,6 +123,9 @@ pub(crate) fn forward_kinematics(model: &Model, data: &mut Data) {
     data.composite_valid = false;
     data.mass_valid = false;
     data.bias_valid = false;
+    for cached in &mut data.point_jacobians {
+        cached.valid = false;
+    }
 }
 
 /// MuJoCo's free joint: translations along the world axes, rotations about the body axes at

@@ -39,7 +39,7 @@ pub use data::Data;
 pub use error::ModelError;
 pub use jacobian::{
     frame_jacobian, frame_jacobian_at, frame_jacobian_into, frame_jdot_v, frame_jdot_v_at,
-    frame_velocity,
+    frame_velocity, frame_velocity_at, point_jacobian,
 };
 pub use kinematics::{integrate, set_state, QUATERNION_NORM_TOLERANCE};
 pub use model::{FrameId, Model, ModelOptions};

@@ -9,18 +9,18 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::contact::ContactPoint;
 use crate::error::WbcError;
-use crate::model::{bias_forces, inverse_dynamics, mass_matrix, Data, Model};
+use crate::model::{bias_forces, mass_matrix, Data, Model};
 use crate::tasks::velocity::joint_v_indices;
 
 /// `g(y) = (M qddot + h − Σᵢ Jᵢᵀ wᵢ)[rows] = C y + d`, with `M` (armature included) and
 /// `h = C v + g` at the current state and `Jᵢ` the rows of contact `i`'s Jacobian its variable
-/// has (see [`ContactPoint`]).
+/// has (see [`ContactPoint`]). `M`, `h` and the `Jᵢ` are the per-state ones of `Data`: every
+/// reader of one state shares them.
 #[derive(Clone, Debug)]
 pub struct EquationsOfMotion {
     nv: usize,
     rows: Vec<usize>,
     contacts: Vec<ContactPoint>,
-    jacobian: DMatrix<f64>,
 }
 
 impl EquationsOfMotion {
@@ -46,7 +46,6 @@ impl EquationsOfMotion {
             nv: model.nv(),
             rows,
             contacts,
-            jacobian: DMatrix::zeros(6, model.nv()),
         }
     }
 
@@ -67,38 +66,46 @@ impl EquationsOfMotion {
 
     /// Write `C` (`rows x variable_size`) and `d` (`rows`) at the current state.
     pub fn compute(
-        &mut self,
+        &self,
         model: &Model,
         data: &mut Data,
         c: &mut DMatrix<f64>,
         d: &mut DVector<f64>,
     ) {
-        let m = mass_matrix(model, data);
-        for (r, &vi) in self.rows.iter().enumerate() {
-            for k in 0..self.nv {
-                c[(r, k)] = m[(vi, k)];
+        let (nr, nv) = (self.rows.len(), self.nv);
+        // Column by column, on the storage (column-major): C's first `nv` columns are M's
+        // rows `rows`, i.e. (M symmetric) the entries `rows` of M's columns.
+        // (`max(1)`: a model without joints or a row-less C has nothing to copy.)
+        let m = mass_matrix(model, data).as_slice();
+        let c_columns = c.as_mut_slice().chunks_exact_mut(nr.max(1));
+        for (c_k, m_k) in c_columns.zip(m.chunks_exact(nv.max(1))) {
+            for (c_rk, &vi) in c_k.iter_mut().zip(&self.rows) {
+                *c_rk = m_k[vi];
             }
         }
         let h = bias_forces(model, data);
-        for (r, &vi) in self.rows.iter().enumerate() {
-            d[r] = h[vi];
+        for (d_r, &vi) in d.iter_mut().zip(&self.rows) {
+            *d_r = h[vi];
         }
-        let mut col = self.nv;
+        let mut col = nv;
         for contact in &self.contacts {
-            contact.jacobian(model, data, &mut self.jacobian);
-            for (r, &vi) in self.rows.iter().enumerate() {
-                for k in 0..contact.dim() {
-                    c[(r, col + k)] = -self.jacobian[(k, vi)];
+            // Column `vi` of the 6 x nv Jacobian holds the entries `6 vi ..` of its storage.
+            let jacobian = contact.jacobian(model, data).as_slice();
+            for k in 0..contact.dim() {
+                let c_k = &mut c.as_mut_slice()[(col + k) * nr..(col + k + 1) * nr];
+                for (c_rk, &vi) in c_k.iter_mut().zip(&self.rows) {
+                    *c_rk = -jacobian[6 * vi + k];
                 }
             }
             col += contact.dim();
         }
     }
 
-    /// `g(y)` at the current state into `out` (`rows` entries), by inverse dynamics (RNEA)
-    /// and the contacts' Jacobians; `y` is checked for size and finiteness.
+    /// `g(y)` at the current state into `out` (`rows` entries): `C y + d`, from the same
+    /// per-state `M`, `h` and contact Jacobians as [`EquationsOfMotion::compute`] (after a
+    /// stack update, no dynamics is computed again); `y` is checked for size and finiteness.
     pub fn evaluate(
-        &mut self,
+        &self,
         model: &Model,
         data: &mut Data,
         y: &[f64],
@@ -112,20 +119,29 @@ impl EquationsOfMotion {
                 expected: self.rows().to_string(),
             });
         }
-        let generalised = inverse_dynamics(model, data, &y[..self.nv])?;
+        let nv = self.nv;
+        let qddot = &y[..nv];
+        // (M qddot)[vi] = M[:, vi] · qddot (M is symmetric; its columns are contiguous).
+        let m = mass_matrix(model, data).as_slice();
         for (o, &vi) in out.iter_mut().zip(&self.rows) {
-            *o = generalised[vi];
+            let m_vi = &m[vi * nv..(vi + 1) * nv];
+            *o = m_vi.iter().zip(qddot).map(|(a, b)| a * b).sum::<f64>();
         }
-        let mut col = self.nv;
+        let h = bias_forces(model, data);
+        for (o, &vi) in out.iter_mut().zip(&self.rows) {
+            *o += h[vi];
+        }
+        let mut col = nv;
         for contact in &self.contacts {
-            contact.jacobian(model, data, &mut self.jacobian);
-            let w = &y[col..col + contact.dim()];
+            let dim = contact.dim();
+            let jacobian = contact.jacobian(model, data).as_slice();
+            let w = &y[col..col + dim];
             for (o, &vi) in out.iter_mut().zip(&self.rows) {
-                for (k, wk) in w.iter().enumerate() {
-                    *o -= self.jacobian[(k, vi)] * wk;
+                for (j, wk) in jacobian[6 * vi..6 * vi + dim].iter().zip(w) {
+                    *o -= j * wk;
                 }
             }
-            col += contact.dim();
+            col += dim;
         }
         Ok(())
     }

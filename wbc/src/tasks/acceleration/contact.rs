@@ -2,7 +2,7 @@
 
 use std::any::Any;
 
-use nalgebra::{DMatrix, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{UnitQuaternion, Vector3, Vector6};
 
 use super::gains::Gains;
 use crate::contact::{ContactKind, ContactPoint};
@@ -26,7 +26,6 @@ pub struct Contact {
     gains: Gains,
     position_ref: Vector3<f64>,
     rotation_ref: UnitQuaternion<f64>,
-    jacobian: DMatrix<f64>,
     velocity: Vector6<f64>,
     error: Vector6<f64>,
 }
@@ -40,7 +39,6 @@ impl Contact {
             gains: Gains::new(point.dim(), 0.0)?,
             position_ref: Vector3::zeros(),
             rotation_ref: UnitQuaternion::identity(),
-            jacobian: DMatrix::zeros(6, model.nv()),
             velocity: Vector6::zeros(),
             error: Vector6::zeros(),
         };
@@ -101,9 +99,9 @@ impl TaskKernel for Contact {
         rows: TaskRows<'_>,
     ) -> Result<(), WbcError> {
         let dim = self.point.dim();
-        self.point.jacobian(model, data, &mut self.jacobian);
-        rows.a.copy_from(&self.jacobian.rows(0, dim));
-        self.velocity = Vector6::from_iterator((&self.jacobian * data.v()).iter().copied());
+        rows.a
+            .copy_from(&self.point.jacobian(model, data).rows(0, dim));
+        self.velocity = self.point.velocity(model, data);
         let drift = self.point.jdot_v(model, data);
         self.error.fill(0.0);
         let position_error = self.position_ref - self.point.position(data);

@@ -22,6 +22,8 @@ pub struct Gains {
     kp: DMatrix<f64>,
     kd: DMatrix<f64>,
     kd_follows_kp: bool,
+    /// Both `Kp` and `Kd` are diagonal (the usual case): the feedback is one product per row.
+    diagonal: bool,
 }
 
 impl Gains {
@@ -31,6 +33,7 @@ impl Gains {
             kp: DMatrix::zeros(dim, dim),
             kd: DMatrix::zeros(dim, dim),
             kd_follows_kp: true,
+            diagonal: true,
         };
         gains.set_kp(kp)?;
         Ok(gains)
@@ -75,6 +78,7 @@ impl Gains {
         if self.kd_follows_kp {
             self.kd.copy_from(&(sqrt * 2.0));
         }
+        self.diagonal = is_diagonal(&self.kp) && is_diagonal(&self.kd);
         Ok(())
     }
 
@@ -96,6 +100,7 @@ impl Gains {
         self.check_psd("Kd", kd)?;
         self.kd.copy_from(kd);
         self.kd_follows_kp = false;
+        self.diagonal = is_diagonal(&self.kp) && is_diagonal(&self.kd);
         Ok(())
     }
 
@@ -107,11 +112,19 @@ impl Gains {
         if let Ok(sqrt) = self.check_psd("Kp", &kp) {
             self.kd = sqrt * 2.0;
         }
+        self.diagonal = is_diagonal(&self.kp) && is_diagonal(&self.kd);
     }
 
     /// `out += λ Kp e + Kd ė` (`e`, `ė`, `out` of length `dim`); no allocation.
     pub fn add_feedback(&self, lambda: f64, e: &[f64], e_dot: &[f64], out: &mut [f64]) {
         let n = self.dim();
+        if self.diagonal {
+            // The row's only non-zero terms: the same sum as below without its zeros.
+            for (i, o) in out.iter_mut().enumerate().take(n) {
+                *o += lambda * self.kp[(i, i)] * e[i] + self.kd[(i, i)] * e_dot[i];
+            }
+            return;
+        }
         for (i, o) in out.iter_mut().enumerate().take(n) {
             let mut acc = 0.0;
             for j in 0..n {
@@ -161,8 +174,7 @@ impl Gains {
                 "{what} must be symmetric (max |K - Kᵀ| = {asym:e})"
             )));
         }
-        let diagonal = (0..n).all(|i| (0..n).all(|j| i == j || k[(i, j)] == 0.0));
-        if diagonal {
+        if is_diagonal(k) {
             if let Some(i) = (0..n).find(|&i| k[(i, i)] < 0.0) {
                 return Err(WbcError::InvalidArgument(format!(
                     "{what} must be positive semidefinite (diagonal entry {i} is {})",
@@ -187,5 +199,47 @@ impl Gains {
         let roots = eig.eigenvalues.map(|l| l.max(0.0).sqrt());
         let v = &eig.eigenvectors;
         Ok(v * DMatrix::from_diagonal(&roots) * v.transpose())
+    }
+}
+
+/// Whether the square matrix `k` is zero off its diagonal.
+fn is_diagonal(k: &DMatrix<f64>) -> bool {
+    let n = k.nrows();
+    (0..n).all(|i| (0..n).all(|j| i == j || k[(i, j)] == 0.0))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::DVector;
+
+    /// `λ Kp e + Kd ė` as a matrix expression.
+    fn expected(g: &Gains, lambda: f64, e: &[f64], e_dot: &[f64]) -> DVector<f64> {
+        let (e, e_dot) = (
+            DVector::from_column_slice(e),
+            DVector::from_column_slice(e_dot),
+        );
+        g.kp() * e * lambda + g.kd() * e_dot
+    }
+
+    #[test]
+    fn feedback_follows_the_gains_diagonal_or_full() {
+        let (e, e_dot) = ([0.3, -1.2, 2.0], [-0.7, 0.4, 1.1]);
+        let mut g = Gains::new(3, 4.0).unwrap();
+        let full = DMatrix::from_row_slice(3, 3, &[2.0, 0.5, 0.0, 0.5, 3.0, 0.2, 0.0, 0.2, 1.0]);
+        let steps: [&dyn Fn(&mut Gains); 5] = [
+            &|_| {},
+            &|g| g.set_kp_matrix(&full).unwrap(),
+            &|g| g.set_kp_diagonal(&[1.0, 2.0, 9.0]).unwrap(),
+            &|g| g.set_kd_matrix(&full).unwrap(),
+            &|g| g.set_critical_damping(),
+        ];
+        for step in steps {
+            step(&mut g);
+            let mut out = [1.0, 2.0, 3.0];
+            g.add_feedback(0.5, &e, &e_dot, &mut out);
+            let want = expected(&g, 0.5, &e, &e_dot) + DVector::from_column_slice(&[1.0, 2.0, 3.0]);
+            assert!((DVector::from_column_slice(&out) - want).amax() < 1e-14);
+        }
     }
 }
