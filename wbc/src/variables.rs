@@ -107,6 +107,16 @@ impl AffineHelper {
         b_x: &mut DVector<f64>,
     ) {
         self.pull_back_matrix(a_y, a_x);
+        self.pull_back_offset(a_y, b_y, b_x);
+    }
+
+    /// `b_x = b_y - A_y p`.
+    pub(crate) fn pull_back_offset(
+        &self,
+        a_y: &DMatrix<f64>,
+        b_y: &DVector<f64>,
+        b_x: &mut DVector<f64>,
+    ) {
         b_x.copy_from(b_y);
         if self.slice.is_none() {
             b_x.gemv(-1.0, a_y, &self.p, 1.0);
@@ -118,15 +128,27 @@ impl AffineHelper {
     /// A slice of `x` copies columns; other maps multiply with plain loops (these matrices
     /// are small: a general matrix product would spend more time packing than computing).
     pub fn pull_back_matrix(&self, a_y: &DMatrix<f64>, a_x: &mut DMatrix<f64>) {
+        if let Some(offset) = self.slice {
+            let rows = a_x.nrows();
+            let (start, len) = (offset * rows, a_y.ncols() * rows);
+            let out = a_x.as_mut_slice();
+            out[..start].fill(0.0);
+            out[start + len..].fill(0.0);
+        }
+        self.pull_back_matrix_onto_zeros(a_y, a_x);
+    }
+
+    /// [`AffineHelper::pull_back_matrix`] into an `a_x` whose columns outside a slice's are
+    /// zero already: a buffer that only ever receives this variable's pull-backs (a task's or
+    /// a constraint's output), whose other columns stay as they were built, zero. A slice
+    /// then writes its own columns only.
+    pub(crate) fn pull_back_matrix_onto_zeros(&self, a_y: &DMatrix<f64>, a_x: &mut DMatrix<f64>) {
         match self.slice {
             Some(offset) => {
                 // Column-major: the columns of the slice are one contiguous block of `a_x`.
                 let rows = a_x.nrows();
                 let (start, len) = (offset * rows, a_y.ncols() * rows);
-                let out = a_x.as_mut_slice();
-                out[..start].fill(0.0);
-                out[start..start + len].copy_from_slice(a_y.as_slice());
-                out[start + len..].fill(0.0);
+                a_x.as_mut_slice()[start..start + len].copy_from_slice(a_y.as_slice());
             }
             None => {
                 a_x.fill(0.0);
@@ -145,14 +167,24 @@ impl AffineHelper {
     /// `c_x = Mᵀ c_y`: a linear term `c_yᵀ y` written on `x` (up to the constant `c_yᵀ p`);
     /// no allocation.
     pub fn pull_back_linear(&self, c_y: &DVector<f64>, c_x: &mut DVector<f64>) {
+        if self.slice.is_some() {
+            c_x.fill(0.0);
+        }
+        self.pull_back_linear_onto_zeros(c_y, c_x);
+    }
+
+    /// [`AffineHelper::pull_back_linear`] into a `c_x` that is zero outside a slice's entries
+    /// already (as [`AffineHelper::pull_back_matrix_onto_zeros`]).
+    pub(crate) fn pull_back_linear_onto_zeros(&self, c_y: &DVector<f64>, c_x: &mut DVector<f64>) {
         match self.slice {
-            Some(0) if c_y.len() == c_x.len() => c_x.copy_from(c_y),
-            Some(offset) => {
-                c_x.fill(0.0);
-                c_x.rows_mut(offset, c_y.len()).copy_from(c_y);
-            }
+            Some(offset) => c_x.rows_mut(offset, c_y.len()).copy_from(c_y),
             None => c_x.gemv_tr(1.0, &self.m, c_y, 0.0),
         }
+    }
+
+    /// Whether `y = x`.
+    pub(crate) fn is_identity(&self) -> bool {
+        self.slice == Some(0) && self.output_size() == self.input_size()
     }
 
     /// Stack `self` over `other` (the same `x`).
@@ -353,5 +385,36 @@ impl OptvarHelper {
                 name: name.into(),
                 known: self.names.join(", "),
             })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pull_backs_onto_kept_zeros_equal_the_full_ones() {
+        let general = AffineHelper::new(
+            DMatrix::from_fn(2, 5, |i, j| (i + 2 * j) as f64 - 3.0),
+            DVector::from_column_slice(&[0.5, -1.0]),
+        )
+        .unwrap();
+        for variable in [AffineHelper::slice(2, 2, 5), general] {
+            // A buffer that only ever receives this variable's pull-backs, built zero.
+            let (mut kept, mut kept_c) = (DMatrix::zeros(3, 5), DVector::zeros(5));
+            for seed in [1.0, -2.5] {
+                let a_y = DMatrix::from_fn(3, 2, |i, j| seed * (1.0 + i as f64) - j as f64);
+                let c_y = DVector::from_column_slice(&[seed, 2.0 * seed]);
+                variable.pull_back_matrix_onto_zeros(&a_y, &mut kept);
+                variable.pull_back_linear_onto_zeros(&c_y, &mut kept_c);
+                let (mut full, mut full_c) = (DMatrix::repeat(3, 5, 7.0), DVector::repeat(5, 7.0));
+                variable.pull_back_matrix(&a_y, &mut full);
+                variable.pull_back_linear(&c_y, &mut full_c);
+                assert_eq!(kept, full);
+                assert_eq!(kept_c, full_c);
+                assert_eq!(full, &a_y * variable.matrix());
+                assert_eq!(full_c, variable.matrix().transpose() * &c_y);
+            }
+        }
     }
 }

@@ -98,6 +98,9 @@ pub struct Constraint {
     u_y: DVector<f64>,
     cones_y: Vec<SecondOrderCone>,
     out: ConstraintOutput,
+    /// `y = x` and general rows: the kernel writes `C`, `l`, `u` on `x` itself (`c_y`, `l_y`,
+    /// `u_y` are then unused).
+    direct: bool,
     relaxable: bool,
 }
 
@@ -131,7 +134,12 @@ impl Constraint {
             mu: 1.0,
         };
         let dims = kernel.cone_dims();
-        let mut c_y = DMatrix::zeros(rows, ny);
+        let direct = !kernel.is_bound() && variable.is_identity();
+        let mut c_y = if direct {
+            DMatrix::zeros(0, 0)
+        } else {
+            DMatrix::zeros(rows, ny)
+        };
         if kernel.is_bound() {
             c_y.fill_with_identity();
         }
@@ -150,6 +158,7 @@ impl Constraint {
                 bound_offset,
                 cones: dims.iter().map(|&k| cone(k, n)).collect(),
             },
+            direct,
             relaxable: false,
         })
     }
@@ -193,10 +202,18 @@ impl Constraint {
 
     /// Re-read the model and recompute the rows.
     pub fn update(&mut self, model: &Model, data: &mut Data) -> Result<(), WbcError> {
-        let rows = ConstraintRows {
-            c: &mut self.c_y,
-            l: &mut self.l_y,
-            u: &mut self.u_y,
+        let rows = if self.direct {
+            ConstraintRows {
+                c: &mut self.out.c,
+                l: &mut self.out.l,
+                u: &mut self.out.u,
+            }
+        } else {
+            ConstraintRows {
+                c: &mut self.c_y,
+                l: &mut self.l_y,
+                u: &mut self.u_y,
+            }
         };
         self.kernel.compute(model, data, rows)?;
         let p = self.variable.offset();
@@ -210,13 +227,18 @@ impl Constraint {
                 out.mu = cone.mu;
             }
         }
+        if self.direct {
+            return Ok(());
+        }
         if self.out.bound_offset.is_some() {
             self.out.l.copy_from(&self.l_y);
             self.out.u.copy_from(&self.u_y);
             return Ok(());
         }
-        // l ≤ C_y (M x + p) ≤ u  ⇔  l − C_y p ≤ (C_y M) x ≤ u − C_y p
-        self.variable.pull_back_matrix(&self.c_y, &mut self.out.c);
+        // l ≤ C_y (M x + p) ≤ u  ⇔  l − C_y p ≤ (C_y M) x ≤ u − C_y p. `out.c` receives
+        // nothing but this pull-back: outside a slice's columns it keeps its initial zeros.
+        self.variable
+            .pull_back_matrix_onto_zeros(&self.c_y, &mut self.out.c);
         self.out.l.copy_from(&self.l_y);
         self.out.u.copy_from(&self.u_y);
         if p.iter().any(|&v| v != 0.0) {

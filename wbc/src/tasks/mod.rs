@@ -26,7 +26,9 @@ use crate::variables::{check_finite, AffineHelper};
 
 /// The rows a task kernel writes each update, in the space of its variable `y`.
 pub struct TaskRows<'a> {
-    /// `A_y`, `rows x size(y)`.
+    /// `A_y`, `rows x size(y)`. On entry it holds the kernel's `A_y` of the last update (zero
+    /// before the first) with the columns an active-joint mask excludes zeroed: a kernel whose
+    /// zero entries never change may write its other entries only.
     pub a: &'a mut DMatrix<f64>,
     /// `b_y`, `rows`.
     pub b: &'a mut DVector<f64>,
@@ -142,9 +144,12 @@ impl Task {
                 self.c_y[j] = 0.0;
             }
         }
-        self.variable
-            .pull_back(&self.a_y, &self.b_y, &mut self.out.a, &mut self.out.b);
-        self.variable.pull_back_linear(&self.c_y, &mut self.out.c);
+        // `out.a` and `out.c` receive nothing but these pull-backs: outside a slice variable's
+        // columns they keep the zeros they were built with.
+        let (variable, out) = (&self.variable, &mut self.out);
+        variable.pull_back_matrix_onto_zeros(&self.a_y, &mut out.a);
+        variable.pull_back_offset(&self.a_y, &self.b_y, &mut out.b);
+        variable.pull_back_linear_onto_zeros(&self.c_y, &mut out.c);
         Ok(())
     }
 

@@ -149,7 +149,7 @@ impl TaskKernel for Postural {
         lambda: f64,
         rows: TaskRows<'_>,
     ) -> Result<(), WbcError> {
-        rows.a.as_mut_slice().fill(0.0);
+        // A selects the joints: its zeros are there from the last update (see `TaskRows`).
         for (row, (&qi, &vi)) in self.q_index.iter().zip(&self.v_index).enumerate() {
             rows.a[(row, vi)] = 1.0;
             self.error[row] = self.reference[row] - data.q()[qi];
