@@ -86,9 +86,10 @@ impl ConstraintKernel for TaskToConstraint {
             node.update_node(model, data)?;
         }
         self.task.with_output(|o| {
-            rows.c.copy_from(&o.a);
-            rows.l.copy_from(&o.b);
-            rows.u.copy_from(&o.b);
+            // Same shapes: plain slice copies.
+            rows.c.as_mut_slice().copy_from_slice(o.a.as_slice());
+            rows.l.as_mut_slice().copy_from_slice(o.b.as_slice());
+            rows.u.as_mut_slice().copy_from_slice(o.b.as_slice());
         });
         Ok(())
     }

@@ -20,6 +20,9 @@ use crate::tasks::velocity::joint_v_indices;
 pub struct EquationsOfMotion {
     nv: usize,
     rows: Vec<usize>,
+    /// The first of `rows` when they are consecutive (the base's, a tree's joints): M's
+    /// entries are then copied as slices.
+    first_row: Option<usize>,
     contacts: Vec<ContactPoint>,
 }
 
@@ -42,8 +45,10 @@ impl EquationsOfMotion {
     }
 
     fn with_rows(model: &Model, rows: Vec<usize>, contacts: Vec<ContactPoint>) -> Self {
+        let consecutive = rows.windows(2).all(|w| w[1] == w[0] + 1);
         Self {
             nv: model.nv(),
+            first_row: rows.first().copied().filter(|_| consecutive),
             rows,
             contacts,
         }
@@ -79,8 +84,13 @@ impl EquationsOfMotion {
         let m = mass_matrix(model, data).as_slice();
         let c_columns = c.as_mut_slice().chunks_exact_mut(nr.max(1));
         for (c_k, m_k) in c_columns.zip(m.chunks_exact(nv.max(1))) {
-            for (c_rk, &vi) in c_k.iter_mut().zip(&self.rows) {
-                *c_rk = m_k[vi];
+            match self.first_row {
+                Some(first) => c_k.copy_from_slice(&m_k[first..first + nr]),
+                None => {
+                    for (c_rk, &vi) in c_k.iter_mut().zip(&self.rows) {
+                        *c_rk = m_k[vi];
+                    }
+                }
             }
         }
         let h = bias_forces(model, data);
