@@ -132,9 +132,18 @@ struct CostScratch {
     wa: DMatrix<f64>,
     /// `W b` (general `W`).
     wb: DVector<f64>,
-    /// Column indices and values of the nonzeros of one row of `A`.
+    /// Diagonal `W`: `2 w_r` and `2 w_r b_r` per row.
+    w2: Vec<f64>,
+    w2b: Vec<f64>,
+    /// Diagonal `W`: the nonzeros of row `r` of `A` found so far, as column indices and
+    /// values at `r n .. r n + count[r]` (increasing columns).
     idx: Vec<usize>,
     val: Vec<f64>,
+    count: Vec<usize>,
+    /// Diagonal `W`: per row, where in its list the last run of consecutive columns starts.
+    run: Vec<usize>,
+    /// Diagonal `W`: the rows with a nonzero in the column being scanned.
+    nonzero: Vec<usize>,
 }
 
 impl CostScratch {
@@ -142,20 +151,33 @@ impl CostScratch {
         Self {
             wa: DMatrix::zeros(rows, n),
             wb: DVector::zeros(rows),
-            idx: Vec::with_capacity(n),
-            val: Vec::with_capacity(n),
+            w2: vec![0.0; rows],
+            w2b: vec![0.0; rows],
+            idx: vec![0; rows * n],
+            val: vec![0.0; rows * n],
+            count: vec![0; rows],
+            run: vec![0; rows],
+            nonzero: Vec::with_capacity(rows),
         }
     }
 }
 
+/// Whether any entry of `values` is nonzero (NaN counts), without early exit so that it
+/// vectorises.
+fn any_nonzero(values: &[f64]) -> bool {
+    values.iter().fold(false, |nz, &v| nz | (v != 0.0))
+}
+
+/// Whether the square matrix `w` is diagonal (a NaN off the diagonal counts as nonzero).
+fn is_diagonal(w: &DMatrix<f64>) -> bool {
+    w.as_slice()
+        .chunks_exact(w.nrows().max(1))
+        .enumerate()
+        .all(|(j, col)| !any_nonzero(&col[..j]) && !any_nonzero(&col[j + 1..]))
+}
+
 /// `H = 2AᵀWA + 2εI` and `g = c − 2AᵀWb` of a level's cost, exactly symmetric, without
 /// allocating (`s` is scratch).
-///
-/// For a diagonal `W` (the usual case: scalar weights of a sum of tasks) `H` is accumulated
-/// row by row, `H += 2 w_r a_rᵀ a_r` over the nonzeros of `a_r` only: the rows of a level are
-/// sparse (a posture row has one nonzero, a CoM row none on the contact forces, a force task
-/// none on `qddot`), so this costs `Σ_r nnz(a_r)²` instead of `rows · n²`. A general `W` takes
-/// plain loops over `Aᵀ (W A)`.
 fn weighted_cost(
     o: &TaskOutput,
     eps: f64,
@@ -163,46 +185,110 @@ fn weighted_cost(
     h: &mut DMatrix<f64>,
     g: &mut DVector<f64>,
 ) {
-    let (a, w) = (&o.a, &o.w);
-    let rows = a.nrows();
-    let n = a.ncols();
-    let diagonal = (0..rows).all(|j| (0..rows).all(|i| i == j || w[(i, j)] == 0.0));
-    if diagonal {
-        h.as_mut_slice().fill(0.0);
-        g.copy_from(&o.c);
-        for r in 0..rows {
-            s.idx.clear();
-            s.val.clear();
-            for j in 0..n {
-                let v = a[(r, j)];
-                if v != 0.0 {
-                    s.idx.push(j);
-                    s.val.push(v);
-                }
-            }
-            let w2 = 2.0 * w[(r, r)];
-            let wb = w2 * o.b[r];
-            // Upper triangle (idx is increasing), mirrored below.
-            for (bb, (&j, &vj)) in s.idx.iter().zip(&s.val).enumerate() {
-                let f = w2 * vj;
-                let mut col = h.column_mut(j);
-                for (&i, &vi) in s.idx[..=bb].iter().zip(&s.val[..=bb]) {
-                    col[i] += f * vi;
-                }
-                g[j] -= wb * vj;
-            }
-        }
-        for j in 0..n {
-            for i in 0..j {
-                h[(j, i)] = h[(i, j)];
-            }
-            h[(j, j)] += 2.0 * eps;
-        }
-        return;
+    if is_diagonal(&o.w) {
+        diagonal_weighted_cost(o, eps, s, h, g);
+    } else {
+        general_weighted_cost(o, eps, s, h, g);
     }
+}
+
+/// [`weighted_cost`] for a diagonal `W` (the usual case: scalar weights of a sum of tasks).
+///
+/// `H = Σ_r 2 w_r a_rᵀ a_r` over the nonzeros of the rows `a_r` of `A` only: the rows of a
+/// level are sparse (a posture row has one nonzero, a CoM row none on the contact forces, a
+/// force task none on `qddot`), so this costs `Σ_r nnz(a_r)²` instead of `rows · n²`.
+///
+/// `A` is scanned once in its storage order, column by column, skipping zeros four at a
+/// time. A nonzero `a_rj` is appended to row `r`'s list and adds its products with the row's
+/// nonzeros so far to column `j` of `H`'s upper triangle, which is then complete; the last
+/// run of consecutive columns of the list (most of a dense row) is one contiguous update.
+/// Each entry of `H` sums its rows in increasing order. A column of `A` without nonzeros
+/// (e.g. a contact force no cost row acts on) leaves `H`'s row and column zero but `2ε` on
+/// the diagonal, so it is not mirrored.
+fn diagonal_weighted_cost(
+    o: &TaskOutput,
+    eps: f64,
+    s: &mut CostScratch,
+    h: &mut DMatrix<f64>,
+    g: &mut DVector<f64>,
+) {
+    const CHUNK: usize = 4;
+    let (rows, n) = o.a.shape();
+    let (w2, w2b) = (&mut s.w2[..], &mut s.w2b[..]);
+    for r in 0..rows {
+        w2[r] = 2.0 * o.w[(r, r)];
+        w2b[r] = w2[r] * o.b[r];
+    }
+    let (idx, val, count, run) = (
+        &mut s.idx[..],
+        &mut s.val[..],
+        &mut s.count[..],
+        &mut s.run[..],
+    );
+    let nonzero = &mut s.nonzero;
+    count.fill(0);
+    let (a, hs) = (o.a.as_slice(), h.as_mut_slice());
+    for j in 0..n {
+        let (done, rest) = hs.split_at_mut(j * n);
+        let hj = &mut rest[..n];
+        hj.fill(0.0);
+        // The rows with a nonzero in column j.
+        nonzero.clear();
+        let aj = &a[j * rows..(j + 1) * rows];
+        let chunks = aj.chunks_exact(CHUNK);
+        let tail = rows - chunks.remainder().len();
+        for (c, chunk) in chunks.enumerate() {
+            if any_nonzero(chunk) {
+                let rows = (c * CHUNK..).zip(chunk);
+                nonzero.extend(rows.filter(|&(_, &v)| v != 0.0).map(|(r, _)| r));
+            }
+        }
+        let rows_tail = (tail..).zip(&aj[tail..]);
+        nonzero.extend(rows_tail.filter(|&(_, &v)| v != 0.0).map(|(r, _)| r));
+        let mut gj = o.c[j];
+        for &r in nonzero.iter() {
+            let v = aj[r];
+            let (base, seen) = (r * n, count[r]);
+            idx[base + seen] = j;
+            val[base + seen] = v;
+            count[r] = seen + 1;
+            if seen == 0 || idx[base + seen - 1] + 1 != j {
+                run[r] = seen;
+            }
+            let (ids, vals) = (&idx[base..=base + seen], &val[base..=base + seen]);
+            let f = w2[r] * v;
+            let start = run[r];
+            for (&i, &x) in ids[..start].iter().zip(&vals[..start]) {
+                hj[i] += f * x;
+            }
+            for (hij, &x) in hj[ids[start]..=j].iter_mut().zip(&vals[start..]) {
+                *hij += f * x;
+            }
+            gj -= w2b[r] * v;
+        }
+        hj[j] += 2.0 * eps;
+        g[j] = gj;
+        if !nonzero.is_empty() {
+            // Column j of the upper triangle is final: it is row j of the lower one.
+            for (col, &v) in done.chunks_exact_mut(n).zip(&hj[..j]) {
+                col[j] = v;
+            }
+        }
+    }
+}
+
+/// [`weighted_cost`] for any `W`: plain loops over `Aᵀ (W A)`.
+fn general_weighted_cost(
+    o: &TaskOutput,
+    eps: f64,
+    s: &mut CostScratch,
+    h: &mut DMatrix<f64>,
+    g: &mut DVector<f64>,
+) {
+    let (a, w) = (&o.a, &o.w);
     s.wa.gemm(1.0, w, a, 0.0);
     s.wb.gemv(1.0, w, &o.b, 0.0);
-    for j in 0..n {
+    for j in 0..a.ncols() {
         let wa_j = s.wa.column(j);
         for i in 0..=j {
             let v = 2.0 * a.column(i).dot(&wa_j);
@@ -460,5 +546,79 @@ impl IHqp {
                 }
             }
         });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A deterministic pseudo-random stream in `[-1, 1)` (no extra dependency).
+    struct Lcg(u64);
+
+    impl Lcg {
+        fn next(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (self.0 >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        }
+    }
+
+    /// The diagonal-`W` path against the general one on random sparse rows: dense rows, rows
+    /// of one nonzero, all-zero columns and rows, zero weights.
+    #[test]
+    fn diagonal_cost_matches_general_cost() {
+        let mut rng = Lcg(7);
+        for case in 0..200 {
+            let rows = case % 9;
+            let n = 1 + case % 13;
+            let mut o = TaskOutput::new(rows, n);
+            let dead_column = case % n;
+            for r in 0..rows {
+                let density = rng.next().abs();
+                for j in 0..n {
+                    if j != dead_column && rng.next().abs() < density {
+                        o.a[(r, j)] = rng.next();
+                    }
+                }
+                o.b[r] = rng.next();
+                o.w[(r, r)] = if case % 5 == r { 0.0 } else { 1.0 + rng.next() };
+            }
+            for j in 0..n {
+                o.c[j] = rng.next();
+            }
+            let eps = 1e-3 * rng.next().abs();
+            let mut s = CostScratch::new(rows, n);
+            let (mut h, mut g) = (DMatrix::from_element(n, n, 9.0), DVector::zeros(n));
+            let (mut h_ref, mut g_ref) = (DMatrix::zeros(n, n), DVector::zeros(n));
+            // Twice, so that the second solve runs on the scratch and H of the first.
+            for _ in 0..2 {
+                diagonal_weighted_cost(&o, eps, &mut s, &mut h, &mut g);
+            }
+            general_weighted_cost(&o, eps, &mut s, &mut h_ref, &mut g_ref);
+            assert_eq!(h, h.transpose(), "case {case}: H not exactly symmetric");
+            let scale = 1.0 + h_ref.amax();
+            assert!((&h - &h_ref).amax() <= 1e-14 * scale, "case {case}: H");
+            assert!(
+                (&g - &g_ref).amax() <= 1e-14 * (1.0 + g_ref.amax()),
+                "case {case}: g"
+            );
+            assert_eq!(h[(dead_column, dead_column)], 2.0 * eps, "case {case}");
+        }
+    }
+
+    /// The dispatch: a diagonal weight takes the sparse path, any other the general one.
+    #[test]
+    fn is_diagonal_sees_off_diagonal_entries() {
+        let mut w = DMatrix::<f64>::identity(3, 3);
+        assert!(is_diagonal(&w));
+        assert!(is_diagonal(&DMatrix::zeros(0, 0)));
+        w[(2, 0)] = 1e-300;
+        assert!(!is_diagonal(&w));
+        w[(2, 0)] = 0.0;
+        w[(0, 1)] = f64::NAN;
+        assert!(!is_diagonal(&w));
     }
 }
