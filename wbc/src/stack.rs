@@ -54,9 +54,8 @@ impl Aggregated {
         let total = self.out.w.nrows();
         let c = self.out.c.as_mut_slice();
         c.fill(0.0);
-        if self.weight_override.is_none() {
-            self.out.w.as_mut_slice().fill(0.0);
-        }
+        // Without an override, `W` is zero off the parts' diagonal blocks from the start (the
+        // identity of `TaskOutput::new`) and only those blocks are written: no zero fill.
         for child in &self.children {
             child.with_output(|o| {
                 let r = o.b.len();

@@ -136,18 +136,20 @@ fn check_shape(
 }
 
 fn check_finite(name: &'static str, values: &[f64]) -> Result<(), QpError> {
-    // Fast path without early exit, so that it vectorises: v · 0 is 0 for finite v and NaN
-    // for NaN or ±inf; four partial sums avoid one long dependency chain. The slow scan below
-    // finds the index.
-    let mut acc = [0.0_f64; 4];
-    let chunks = values.chunks_exact(4);
-    let tail: f64 = chunks.remainder().iter().map(|v| v * 0.0).sum();
+    // Fast path without early exit, so that it vectorises: a sum is finite only if every term
+    // is (an inf or NaN term makes it inf or NaN); eight partial sums avoid one long
+    // dependency chain. A non-finite sum (a NaN, an inf, or an overflow of finite terms)
+    // takes the slow scan below, which finds the index.
+    const LANES: usize = 8;
+    let mut acc = [0.0_f64; LANES];
+    let chunks = values.chunks_exact(LANES);
+    let tail: f64 = chunks.remainder().iter().sum();
     for c in chunks {
         for (a, v) in acc.iter_mut().zip(c) {
-            *a += v * 0.0;
+            *a += v;
         }
     }
-    if acc.iter().sum::<f64>() + tail == 0.0 {
+    if (acc.iter().sum::<f64>() + tail).is_finite() {
         return Ok(());
     }
     match values.iter().position(|v| !v.is_finite()) {
@@ -356,5 +358,28 @@ pub fn create_backend(kind: BackendKind, n: usize, m: usize) -> Box<dyn QpBacken
     match kind {
         BackendKind::ActiveSet => Box::new(super::active_set::ActiveSet::new(n, m)),
         BackendKind::Clarabel => Box::new(super::clarabel_backend::ClarabelBackend::new(n, m)),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The summing fast path: finite values whose sum overflows are still finite, and a
+    /// non-finite entry is found wherever it is (in the lanes or the tail).
+    #[test]
+    fn check_finite_sees_overflow_and_every_position() {
+        assert_eq!(check_finite("H", &[f64::MAX; 11]), Ok(()));
+        assert_eq!(check_finite("H", &[]), Ok(()));
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            for index in 0..11 {
+                let mut values = [1.0; 11];
+                values[index] = bad;
+                match check_finite("H", &values) {
+                    Err(QpError::NotFinite { index: i, .. }) => assert_eq!(i, index),
+                    other => panic!("{bad} at {index}: {other:?}"),
+                }
+            }
+        }
     }
 }
