@@ -35,16 +35,15 @@
 //!   original problem; if that fails it reports [`QpStatus::NumericalFailure`].
 //! * **No allocation in `solve`**: every buffer is sized in [`ActiveSet::new`].
 
+mod cholesky;
 mod dense;
 mod gram;
 
 use nalgebra::{DMatrix, DVector};
 
 use super::backend::{ActiveSide, QpBackend, QpError, QpProblem, QpSolution, QpStatus};
-use dense::{
-    backward_solve_transposed, cholesky_in_place, dot, forward_solve, forward_solve_columns,
-    gram_matrix,
-};
+use cholesky::ProfileCholesky;
+use dense::{dot, gram_matrix};
 use gram::GramLdl;
 
 /// Tuning of the `active_set` back-end (the defaults suit problems scaled around 1).
@@ -137,12 +136,10 @@ pub struct ActiveSet {
     settings: ActiveSetSettings,
     max_iter: usize,
     sol: QpSolution,
-    /// Cholesky factor of `H` (or `H + ρI`) in the lower triangle.
-    chol: DMatrix<f64>,
+    /// Cholesky factor of `H` (or `H + ρI`).
+    chol: ProfileCholesky,
     /// The `H` that `chol` factors (to detect an unchanged Hessian).
     h_key: DMatrix<f64>,
-    /// `1 / L_jj` of `chol`.
-    inv_diag: Vec<f64>,
     /// Whether `h_key` is exactly symmetric.
     h_symmetric: bool,
     factor_ok: bool,
@@ -233,9 +230,8 @@ impl ActiveSet {
             max_iter,
             rho_rel: prox_rho,
             sol: QpSolution::new(n, m),
-            chol: DMatrix::zeros(n, n),
+            chol: ProfileCholesky::new(n),
             h_key: DMatrix::zeros(n, n),
-            inv_diag: vec![0.0; n],
             h_symmetric: false,
             factor_ok: false,
             rho: 0.0,
@@ -289,46 +285,24 @@ impl ActiveSet {
         // A semidefinite H seen before goes straight to the regularised factorisation.
         let plain = self.factor_rho_rel == 0.0 || self.h_key.as_slice() != h.as_slice();
         if plain {
-            self.load_sym(h);
-            if cholesky_in_place(
-                &mut self.chol,
-                0.0,
-                self.settings.chol_tol,
-                &mut self.inv_diag,
-            ) {
+            self.h_symmetric = self.chol.load_symmetric(h);
+            if self.chol.factor(0.0, self.settings.chol_tol) {
                 self.h_key.as_mut_slice().copy_from_slice(h.as_slice());
                 self.factor_rho_rel = 0.0;
                 self.factor_ok = true;
                 return true;
             }
         }
-        self.load_sym(h);
+        self.h_symmetric = self.chol.load_symmetric(h);
         let max_diag = (0..self.n).map(|i| h[(i, i)].abs()).fold(1.0, f64::max);
         self.rho = self.rho_rel * max_diag;
-        if !cholesky_in_place(&mut self.chol, self.rho, 0.0, &mut self.inv_diag) {
+        if !self.chol.factor(self.rho, 0.0) {
             return false;
         }
         self.h_key.as_mut_slice().copy_from_slice(h.as_slice());
         self.factor_rho_rel = self.rho_rel;
         self.factor_ok = true;
         true
-    }
-
-    /// Copy `(H + Hᵀ)/2` into the lower triangle of `chol`.
-    fn load_sym(&mut self, h: &DMatrix<f64>) {
-        let n = self.n;
-        let (hs, ls) = (h.as_slice(), self.chol.as_mut_slice());
-        let mut symmetric = true;
-        for j in 0..n {
-            // Column j below the diagonal, and row j (strided) right of it.
-            let col = &hs[j * n + j..(j + 1) * n];
-            let row = hs[j * n + j..].iter().step_by(n);
-            for ((out, &a), &b) in ls[j * n + j..(j + 1) * n].iter_mut().zip(col).zip(row) {
-                symmetric &= a == b;
-                *out = 0.5 * (a + b);
-            }
-        }
-        self.h_symmetric = symmetric;
     }
 
     /// `work = ½(H + Hᵀ) x` (one product `Hᵀx` when `H` is exactly symmetric, as checked
@@ -381,7 +355,7 @@ impl ActiveSet {
     fn compute_normal(&mut self, p: &QpProblem, k: usize, slot: usize) -> f64 {
         let first = self.load_normal(p, k, slot);
         let mut col = self.normals.column_mut(slot);
-        forward_solve(&self.chol, &self.inv_diag, col.as_mut_slice(), first);
+        self.chol.forward_solve(col.as_mut_slice(), first);
         let s = col.as_slice();
         dot(s, s)
     }
@@ -476,12 +450,18 @@ impl ActiveSet {
             out[k] += alpha;
             1.0
         } else {
-            // Element by element: a transposed view would be an owned (allocated) copy.
-            let row = p.a.row(k - n);
+            // Row k − n of the column-major A: stride m, read straight from the slice (a
+            // row view's iterator costs several times more per entry).
+            let (m, r) = (p.a.nrows(), k - n);
+            let (a, out) = (p.a.as_slice(), &mut out.as_mut_slice()[..n]);
             let mut amax = 0.0_f64;
-            for (o, &a) in out.iter_mut().zip(row.iter()) {
-                *o += alpha * a;
-                amax = amax.max(a.abs());
+            for (j, o) in out.iter_mut().enumerate() {
+                let v = a[j * m + r];
+                *o += alpha * v;
+                // A plain comparison: `f64::max` (NaN-aware) costs a branch chain per entry.
+                if v.abs() > amax {
+                    amax = v.abs();
+                }
             }
             amax
         }
@@ -508,7 +488,7 @@ impl ActiveSet {
             self.dep_residual = self.dres.amax();
             self.dep_scale = scale;
             self.dres_t.copy_from_slice(self.dres.as_slice());
-            forward_solve(&self.chol, &self.inv_diag, &mut self.dres_t, 0);
+            self.chol.forward_solve(&mut self.dres_t, 0);
             self.dep_pivot = dot(&self.dres_t, &self.dres_t);
             if pass == DEPENDENCY_REFINE_PASSES || self.dep_residual <= 4.0 * f64::EPSILON * scale {
                 break;
@@ -613,7 +593,7 @@ impl ActiveSet {
         }
         self.x.copy_from(&self.work);
         self.x -= &self.v;
-        backward_solve_transposed(&self.chol, &self.inv_diag, &mut self.x);
+        self.chol.backward_solve_transposed(&mut self.x);
     }
 
     /// The most violated constraint outside the working set: `(k, sign, is_equality)`.
@@ -678,12 +658,14 @@ impl ActiveSet {
     /// ```
     ///
     /// with `H̃ = H + ρI`, `g̃ = geff` (the problem being solved), `C_s` the signed rows.
-    fn refine(&mut self, p: &QpProblem) {
+    ///
+    /// Returns whether `x` moved (when it did not, `ax` and every violation are unchanged).
+    fn refine(&mut self, p: &QpProblem) -> bool {
         let (n, q) = (self.n, self.ws.len());
         if q == 0 {
-            return;
+            return false;
         }
-        for _pass in 0..4 {
+        for pass in 0..4 {
             let mut worst = 0.0_f64;
             for i in 0..q {
                 let e = self.ws[i];
@@ -694,7 +676,7 @@ impl ActiveSet {
                 self.lam_star[i] = r;
             }
             if worst <= 1e-3 * self.settings.primal_tol && self.held_satisfied(p) {
-                return;
+                return pass > 0;
             }
             // w = L⁻¹ r₁ (the symmetric part of H is the one factored).
             self.sym_h_times_x(&p.h);
@@ -704,7 +686,7 @@ impl ActiveSet {
                 let e = self.ws[i];
                 Self::add_row(n, p, e.con, self.lam[i] * e.sign, &mut self.work);
             }
-            forward_solve(&self.chol, &self.inv_diag, self.work.as_mut_slice(), 0);
+            self.chol.forward_solve(self.work.as_mut_slice(), 0);
             // δλ = G⁻¹(r₂ − (sᵢ tᵢᵀ w)ᵢ)
             for i in 0..q {
                 let e = self.ws[i];
@@ -719,12 +701,13 @@ impl ActiveSet {
                 self.work
                     .axpy(self.lam_star[i] * e.sign, &self.normals.column(e.slot), 1.0);
             }
-            backward_solve_transposed(&self.chol, &self.inv_diag, &mut self.work);
+            self.chol.backward_solve_transposed(&mut self.work);
             self.x -= &self.work;
             if self.m > 0 {
                 self.ax.gemv(1.0, &p.a, &self.x, 0.0);
             }
         }
+        true
     }
 
     /// Add the violated constraint `k` (side `sign`), stepping along the dependency direction
@@ -803,9 +786,8 @@ impl ActiveSet {
             self.lam[..q].copy_from_slice(&self.lam_star[..q]);
             self.primal_from_dual();
             let mut violated = self.most_violated(p);
-            if violated.is_none() {
-                // Polish the multipliers once, then re-check with the polished x.
-                self.refine(p);
+            if violated.is_none() && self.refine(p) {
+                // Polished: re-check with the polished x.
                 violated = self.most_violated(p);
             }
             match violated {
@@ -879,7 +861,7 @@ impl ActiveSet {
             self.load_normal(p, k, i);
         }
         // L⁻¹ c_k of all candidates, four right-hand sides per pass over L.
-        forward_solve_columns(&self.chol, &self.inv_diag, &mut self.normals, c);
+        self.chol.forward_solve_columns(&mut self.normals, c);
         // All Gram entries of the candidates at once: one gemm (matrixmultiply's SIMD kernels)
         // instead of c²/2 separate dot products. Xᵀ is a strided view of the same columns.
         gram_matrix(&self.normals, c, &mut self.gbuf);
@@ -905,7 +887,7 @@ impl ActiveSet {
     /// Recompute `v = L⁻¹ geff` and every working-set member's dual right-hand side.
     fn refresh_linear_term(&mut self, p: &QpProblem) {
         self.v.copy_from(&self.geff);
-        forward_solve(&self.chol, &self.inv_diag, self.v.as_mut_slice(), 0);
+        self.chol.forward_solve(self.v.as_mut_slice(), 0);
         for i in 0..self.ws.len() {
             let e = self.ws[i];
             self.ws[i].d = self.dual_rhs(p, e.con, e.sign, e.slot);
@@ -1053,7 +1035,7 @@ impl ActiveSet {
             self.geff.axpy(-self.rho, &self.xk, 1.0);
         }
         self.v.copy_from(&self.geff);
-        forward_solve(&self.chol, &self.inv_diag, self.v.as_mut_slice(), 0);
+        self.chol.forward_solve(self.v.as_mut_slice(), 0);
         self.seed_working_set(p);
         let mut status = self.iterate(p, &mut iters);
         if status == QpStatus::Optimal && self.rho > 0.0 {
