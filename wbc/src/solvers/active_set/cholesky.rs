@@ -12,6 +12,9 @@ use nalgebra::{DMatrix, DVector};
 
 use super::dense::{axpy_slice, dot};
 
+/// Columns per panel of the factorisation.
+const PANEL: usize = 4;
+
 /// `L` with `sym(H) = L Lᵀ` (lower triangle of `l`), `1 / L_jj`, and the profile of `L`.
 #[derive(Clone, Debug)]
 pub struct ProfileCholesky {
@@ -49,13 +52,15 @@ impl ProfileCholesky {
         symmetric
     }
 
-    /// Factor the loaded matrix plus `shift` on the diagonal in place (right-looking, within
-    /// the profile). Returns `false` (leaving the factor garbage) when a pivot falls below
-    /// `rel_tol · max diag`: the matrix is then treated as semidefinite by the caller.
+    /// Factor the loaded matrix plus `shift` on the diagonal in place. Returns `false`
+    /// (leaving the factor garbage) when a pivot falls below `rel_tol · max diag`: the
+    /// matrix is then treated as semidefinite by the caller.
     ///
-    /// When column `j` is reached it is final (every update from the columns before it is
-    /// in); its last nonzero row, found from the bottom, bounds what it updates, and the
-    /// entries below it stay exact zeros.
+    /// Right-looking by panels of [`PANEL`] columns: a panel's columns are factored one by
+    /// one, then every column after it is updated by the whole panel in one pass (at these
+    /// sizes the loop and memory traffic per column pair, not the arithmetic, is the cost).
+    /// A column is final when its turn comes; its last nonzero row, found from the bottom,
+    /// bounds what it updates, and the entries below it stay exact zeros.
     pub fn factor(&mut self, shift: f64, rel_tol: f64) -> bool {
         let n = self.l.nrows();
         let mut max_diag = 0.0_f64;
@@ -64,36 +69,80 @@ impl ProfileCholesky {
             max_diag = max_diag.max(self.l[(j, j)].abs());
         }
         let floor = rel_tol * max_diag.max(f64::MIN_POSITIVE);
-        let data = self.l.as_mut_slice();
-        for j in 0..n {
-            let d = data[j * n + j];
-            if d <= floor || !d.is_finite() {
-                return false;
-            }
-            let below = &data[j * n + j + 1..(j + 1) * n];
-            let end = j + 1 + below.iter().rposition(|&v| v != 0.0).map_or(0, |i| i + 1);
-            self.last[j] = end - 1;
-            let ljj = d.sqrt();
-            data[j * n + j] = ljj;
-            let inv = 1.0 / ljj;
-            self.inv_diag[j] = inv;
-            for v in &mut data[j * n + j + 1..j * n + end] {
-                *v *= inv;
-            }
-            // Columns k > j lie after column j: split there to borrow both. Only the rows
-            // j + 1..end of column j are nonzero, so only columns and rows before end change.
-            let (left, right) = data.split_at_mut((j + 1) * n);
-            let col_j = &left[j * n..j * n + end];
-            for k in j + 1..end {
-                let lkj = col_j[k];
-                if lkj == 0.0 {
-                    continue;
+        let mut jb = 0;
+        while jb < n {
+            let width = PANEL.min(n - jb);
+            let mut end = jb + width;
+            for j in jb..jb + width {
+                if !self.factor_column(j, jb + width, floor) {
+                    return false;
                 }
+                end = end.max(self.last[j] + 1);
+            }
+            // A narrower panel is the last one: nothing comes after it.
+            if width == PANEL {
+                self.update_by_panel(jb, end);
+            }
+            jb += width;
+        }
+        true
+    }
+
+    /// Finish column `j` (pivot check, profile, scaling) and apply it to the columns of its
+    /// panel after it (those before `panel_end`).
+    fn factor_column(&mut self, j: usize, panel_end: usize, floor: f64) -> bool {
+        let n = self.l.nrows();
+        let data = self.l.as_mut_slice();
+        let d = data[j * n + j];
+        if d <= floor || !d.is_finite() {
+            return false;
+        }
+        let below = &data[j * n + j + 1..(j + 1) * n];
+        let end = j + 1 + below.iter().rposition(|&v| v != 0.0).map_or(0, |i| i + 1);
+        self.last[j] = end - 1;
+        let ljj = d.sqrt();
+        data[j * n + j] = ljj;
+        let inv = 1.0 / ljj;
+        self.inv_diag[j] = inv;
+        for v in &mut data[j * n + j + 1..j * n + end] {
+            *v *= inv;
+        }
+        // Columns k > j lie after column j: split there to borrow both.
+        let (left, right) = data.split_at_mut((j + 1) * n);
+        let col_j = &left[j * n..j * n + end];
+        for k in j + 1..end.min(panel_end) {
+            let lkj = col_j[k];
+            if lkj != 0.0 {
                 let dst = &mut right[(k - j - 1) * n + k..(k - j - 1) * n + end];
                 axpy_slice(-lkj, &col_j[k..], dst);
             }
         }
         true
+    }
+
+    /// Update the columns `jb + PANEL..end` (rows up to `end`, the panel's reach) by the
+    /// factored panel `jb..jb + PANEL`.
+    fn update_by_panel(&mut self, jb: usize, end: usize) {
+        let n = self.l.nrows();
+        let (left, right) = self.l.as_mut_slice().split_at_mut((jb + PANEL) * n);
+        let column = |t: usize| &left[(jb + t) * n..(jb + t) * n + end];
+        let (p0, p1, p2, p3) = (column(0), column(1), column(2), column(3));
+        for k in jb + PANEL..end {
+            let c = [p0[k], p1[k], p2[k], p3[k]];
+            if c == [0.0; PANEL] {
+                continue;
+            }
+            let start = (k - jb - PANEL) * n;
+            let rows = right[start + k..start + end]
+                .iter_mut()
+                .zip(&p0[k..])
+                .zip(&p1[k..])
+                .zip(&p2[k..])
+                .zip(&p3[k..]);
+            for ((((d, &a0), &a1), &a2), &a3) in rows {
+                *d -= (c[0] * a0 + c[1] * a1) + (c[2] * a2 + c[3] * a3);
+            }
+        }
     }
 
     /// Solve `L y = b` in place, starting at row `first` (entries of `b` above `first` must
