@@ -6,7 +6,7 @@ mod qp_common;
 
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
-use qp_common::{clarabel_reference, kkt, objective, Rng};
+use qp_common::{clarabel_reference, kkt, objective, polished, Rng};
 use wbc::solvers::active_set::ActiveSet;
 use wbc::solvers::backend::{QpBackend, QpProblem, QpStatus};
 
@@ -233,7 +233,11 @@ fn check_feasible(kind: Kind, n: usize, seed: u64, unique: bool) -> Result<(), T
     );
     let (fa, fc) = (objective(&p, &sa.x), objective(&p, &sc.x));
     if unique {
-        let d = rel_diff(&sa.x, &sc.x);
+        // Compared with Clarabel's point made exact on its active set where that certifies
+        // itself (Clarabel's own point can be off by ~1e-6 on degenerate problems whose KKT
+        // residuals it meets to 1e-11).
+        let reference = polished(&p, &sc).unwrap_or_else(|| sc.clone());
+        let d = rel_diff(&sa.x, &reference.x);
         prop_assert!(
             d <= 1e-6,
             "x differ by {:e} ({:?} n={} seed={})",
@@ -408,4 +412,11 @@ fn iteration_cap_is_reported() {
         ..ActiveSetSettings::default()
     };
     assert!(ActiveSet::with_settings(3, 1, bad).is_err());
+}
+
+#[test]
+fn degenerate_case_where_clarabel_is_off_by_4e_6() {
+    // Found by `degenerate`: both back-ends meet the KKT conditions to 1e-11, yet Clarabel's x
+    // is 3.8e-6 from active_set's; the polished reference agrees with active_set to 2e-10.
+    check_feasible(Kind::Degenerate, 92, 8873435646054678153, true).unwrap();
 }

@@ -212,3 +212,91 @@ pub fn kkt(p: &QpProblem, s: &QpSolution) -> Kkt {
 pub fn objective(p: &QpProblem, x: &DVector<f64>) -> f64 {
     0.5 * x.dot(&(&p.h * x)) + p.g.dot(x)
 }
+
+/// Clarabel's optimum made exact, for a strictly convex `p`: the equality-constrained QP on
+/// the constraints active at `s` (equalities, and rows or bounds whose multiplier has the sign of
+/// a side within `1e-6` of the point) solved by the null-space method, with least-squares
+/// multipliers. An interior-point optimum is only accurate to about the square root of its
+/// tolerance where the problem is degenerate; the polished point is exact up to the rounding
+/// of that linear system. It is
+/// returned only when it meets the KKT conditions to `1e-10`, so it certifies itself and does
+/// not depend on the back-end under test.
+pub fn polished(p: &QpProblem, s: &QpSolution) -> Option<QpSolution> {
+    let (n, m) = (p.n(), p.m());
+    let hs = 0.5 * (&p.h + p.h.transpose());
+    let ax = &p.a * &s.x;
+    let near = |val: f64, bound: f64| (val - bound).abs() <= 1e-6 * bound.abs().max(1.0);
+    let side = |val: f64, lo: f64, hi: f64, y: f64| -> Option<f64> {
+        if lo == hi {
+            Some(lo)
+        } else if y > 0.0 && hi.is_finite() && near(val, hi) {
+            Some(hi)
+        } else if y < 0.0 && lo.is_finite() && near(val, lo) {
+            Some(lo)
+        } else {
+            None
+        }
+    };
+    // Active constraints as rows c·x = b: general rows first, then unit rows of the bounds.
+    let mut rows: Vec<(Option<usize>, usize, f64)> = Vec::new();
+    for i in 0..m {
+        if let Some(b) = side(ax[i], p.l[i], p.u[i], s.y[i]) {
+            rows.push((Some(i), i, b));
+        }
+    }
+    for j in 0..n {
+        if let Some(b) = side(s.x[j], p.lb[j], p.ub[j], s.z[j]) {
+            rows.push((None, j, b));
+        }
+    }
+    let k = rows.len();
+    let mut c = DMatrix::zeros(k, n);
+    let mut b = DVector::zeros(k);
+    for (r, &(row, j, v)) in rows.iter().enumerate() {
+        match row {
+            Some(i) => c.row_mut(r).copy_from(&p.a.row(i)),
+            None => c[(r, j)] = 1.0,
+        }
+        b[r] = v;
+    }
+    let x = if k == 0 {
+        hs.clone().cholesky()?.solve(&(-&p.g))
+    } else {
+        // x = x_p + N w with C x_p = b (minimum norm) and N a basis of C's null space, read
+        // from the SVD of C padded with zero rows to n×n (so that V is complete).
+        let mut padded = DMatrix::zeros(k.max(n), n);
+        padded.rows_mut(0, k).copy_from(&c);
+        let svd = padded.svd(true, true);
+        let tol = 1e-10 * svd.singular_values.max().max(1.0);
+        let mut b_padded = DVector::zeros(k.max(n));
+        b_padded.rows_mut(0, k).copy_from(&b);
+        let x_p = svd.solve(&b_padded, tol).ok()?;
+        let v_t = svd.v_t.as_ref()?;
+        let null: Vec<usize> = (0..n).filter(|&i| svd.singular_values[i] <= tol).collect();
+        let basis = DMatrix::from_fn(n, null.len(), |r, col| v_t[(null[col], r)]);
+        if basis.ncols() == 0 {
+            x_p
+        } else {
+            let reduced = basis.transpose() * &hs * &basis;
+            let rhs = -(basis.transpose() * (&hs * &x_p + &p.g));
+            let w = reduced.cholesky()?.solve(&rhs);
+            x_p + basis * w
+        }
+    };
+    let mut out = s.clone();
+    out.x = x;
+    out.y.fill(0.0);
+    out.z.fill(0.0);
+    if k > 0 {
+        // Multipliers: Cᵀ λ = -(H x + g) in least squares.
+        let grad = -(&hs * &out.x + &p.g);
+        let lambda = c.transpose().svd(true, true).solve(&grad, 1e-12).ok()?;
+        for (r, &(row, j, _)) in rows.iter().enumerate() {
+            match row {
+                Some(i) => out.y[i] = lambda[r],
+                None => out.z[j] = lambda[r],
+            }
+        }
+    }
+    (kkt(p, &out).max() <= 1e-10).then_some(out)
+}
