@@ -101,6 +101,21 @@ def test_surface_contacts_recover_from_the_push(g1: ModuleType) -> None:
     assert max(log.foot_friction_ratio) <= g1.MU, "MuJoCo's foot forces inside the friction cones"
 
 
+@pytest.mark.parametrize(("contacts", "carriers"), [("points", 8), ("surface", 2)])
+def test_steady_com_offset_is_the_force_regularisation(g1: ModuleType, contacts: str, carriers: int) -> None:
+    """Standing, the CoM settles below its reference by eps m² g / (k w Kp), whatever MuJoCo
+    does: the QP's regularisation eps |x|² on the k force variables that share the weight m g
+    trades a little upward CoM acceleration (weight w = 0.1, Kp = 100) against the force it
+    costs; at rest the two balance (planned and measured accelerations are ~1e-7)."""
+    com_weight, com_kp, gravity = 0.1, 100.0, 9.81
+    mass = g1.build_model().total_mass
+    expected = g1.EPS * mass**2 * gravity / (carriers * com_weight * com_kp)
+    log = g1.simulate(1.5, contacts=contacts)
+    offset = np.asarray(log.tracked[-1]) - np.asarray(log.reference[-1])
+    assert abs(-offset[2] - expected) <= 0.01 * expected, f"{-offset[2] * 1e3:.4f} mm vs {expected * 1e3:.4f} mm"
+    assert np.linalg.norm(offset[:2]) <= 0.1 * expected, "the offset is vertical"
+
+
 def test_unknown_contact_model_is_refused(g1: ModuleType) -> None:
     model = g1.build_model()
     model.set_state(g1.initial_configuration(model), np.zeros(model.nv))
