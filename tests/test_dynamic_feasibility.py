@@ -131,6 +131,8 @@ def test_bad_input_is_refused() -> None:
     qddot, f, w = (variables.get_variable(n) for n in ("qddot", "f", "w"))
     with pytest.raises(wbc.WbcError, match="2 force variables for 1 contacts"):
         DynamicFeasibility("d", model, qddot, [f, w], ["FL_foot"])
+    with pytest.raises(wbc.WbcError, match=r"qddot variable has size 3, expected 18 \(the model's nv\)"):
+        DynamicFeasibility("d", model, f, [f], ["FL_foot"])
     with pytest.raises(wbc.WbcError, match="FL_fot"):
         DynamicFeasibility("d", model, qddot, [f], ["FL_fot"])
     with pytest.raises(wbc.WbcError, match="offset"):

@@ -236,6 +236,20 @@ fn bad_input_is_refused() {
         .err()
         .unwrap();
     assert!(matches!(err, WbcError::Dimension { .. }), "{err}");
+    // A qddot variable that is not of size nv (here the force variable).
+    let f = vars.get_variable("f").unwrap();
+    let points = [(f.clone(), ContactPoint::point(&model, "l2").unwrap())];
+    for err in [
+        DynamicFeasibility::constraint("d", &model, &f, &points)
+            .err()
+            .unwrap(),
+        TorqueLimits::constraint_at("t", &model, &f, &points)
+            .err()
+            .unwrap(),
+    ] {
+        assert!(err.to_string().contains("qddot variable"), "{err}");
+        assert!(err.to_string().contains("the model's nv"), "{err}");
+    }
     // y of the wrong size, and NaN in y.
     let mut k = DynamicFeasibility::new(&model, contacts(&model)).unwrap();
     let mut data = Data::new(&model);

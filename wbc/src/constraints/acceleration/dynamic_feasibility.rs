@@ -45,7 +45,7 @@ impl DynamicFeasibility {
         qddot: &AffineHelper,
         forces: &[(AffineHelper, ContactPoint)],
     ) -> Result<Constraint, WbcError> {
-        let (variable, points) = contact_variable(qddot, forces)?;
+        let (variable, points) = contact_variable(model, qddot, forces)?;
         Constraint::new(name, Box::new(Self::new(model, points)?), variable)
     }
 

@@ -85,7 +85,7 @@ impl TorqueLimits {
         qddot: &AffineHelper,
         forces: &[(AffineHelper, ContactPoint)],
     ) -> Result<Constraint, WbcError> {
-        let (variable, points) = contact_variable(qddot, forces)?;
+        let (variable, points) = contact_variable(model, qddot, forces)?;
         Constraint::new(
             name,
             Box::new(Self::with_contact_points(model, points)),
@@ -106,11 +106,20 @@ impl TorqueLimits {
     }
 }
 
-/// `y = [qddot; w₁; …]` and the contact points, from `(variable, point)` pairs whose sizes agree.
+/// `y = [qddot; w₁; …]` and the contact points, from `qddot` (of size `model.nv`) and
+/// `(variable, point)` pairs whose sizes agree.
 pub(crate) fn contact_variable(
+    model: &Model,
     qddot: &AffineHelper,
     forces: &[(AffineHelper, ContactPoint)],
 ) -> Result<(AffineHelper, Vec<ContactPoint>), WbcError> {
+    if qddot.output_size() != model.nv() {
+        return Err(WbcError::Dimension {
+            what: "qddot variable".into(),
+            got: qddot.output_size().to_string(),
+            expected: format!("{} (the model's nv)", model.nv()),
+        });
+    }
     let mut variable = qddot.clone();
     let mut points = Vec::with_capacity(forces.len());
     for (i, (f, point)) in forces.iter().enumerate() {
