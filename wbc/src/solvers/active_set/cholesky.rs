@@ -15,11 +15,18 @@ use super::dense::{axpy_slice, dot};
 /// Columns per panel of the factorisation.
 const PANEL: usize = 4;
 
+/// Share of the largest diagonal entry added to a column's own diagonal entry in its pivot
+/// test, so that a column whose entries are all negligible next to the rest of the matrix also
+/// counts as dependent.
+const WHOLE_MATRIX_SHARE: f64 = 1e-4;
+
 /// `L` with `sym(H) = L Lᵀ` (lower triangle of `l`), `1 / L_jj`, and the profile of `L`.
 #[derive(Clone, Debug)]
 pub struct ProfileCholesky {
     l: DMatrix<f64>,
     inv_diag: Vec<f64>,
+    /// The diagonal of the matrix being factored (before elimination), for the pivot tests.
+    diag: Vec<f64>,
     /// Last nonzero row of column `j` of `L` (set by `factor`).
     last: Vec<usize>,
 }
@@ -30,6 +37,7 @@ impl ProfileCholesky {
         Self {
             l: DMatrix::zeros(n, n),
             inv_diag: vec![0.0; n],
+            diag: vec![0.0; n],
             last: (0..n).collect(),
         }
     }
@@ -53,8 +61,12 @@ impl ProfileCholesky {
     }
 
     /// Factor the loaded matrix plus `shift` on the diagonal in place. Returns `false`
-    /// (leaving the factor garbage) when a pivot falls below `rel_tol · max diag`: the
-    /// matrix is then treated as semidefinite by the caller.
+    /// (leaving the factor garbage) when a pivot falls below `rel_tol` times its column's
+    /// diagonal entry plus [`WHOLE_MATRIX_SHARE`] of the largest one: the matrix is then
+    /// treated as semidefinite by the caller. Judging a pivot against its own column finds
+    /// columns that depend on the ones before it at any scale, and accepts a column that is
+    /// merely small (force variables held only by a light regularisation next to a heavy task:
+    /// a test against the largest entry alone would call that matrix semidefinite).
     ///
     /// Right-looking by panels of [`PANEL`] columns: a panel's columns are factored one by
     /// one, then every column after it is updated by the whole panel in one pass (at these
@@ -66,14 +78,16 @@ impl ProfileCholesky {
         let mut max_diag = 0.0_f64;
         for j in 0..n {
             self.l[(j, j)] += shift;
-            max_diag = max_diag.max(self.l[(j, j)].abs());
+            self.diag[j] = self.l[(j, j)].abs();
+            max_diag = max_diag.max(self.diag[j]);
         }
-        let floor = rel_tol * max_diag.max(f64::MIN_POSITIVE);
+        let global = WHOLE_MATRIX_SHARE * max_diag.max(f64::MIN_POSITIVE);
         let mut jb = 0;
         while jb < n {
             let width = PANEL.min(n - jb);
             let mut end = jb + width;
             for j in jb..jb + width {
+                let floor = rel_tol * (self.diag[j] + global);
                 if !self.factor_column(j, jb + width, floor) {
                     return false;
                 }
@@ -251,6 +265,49 @@ mod tests {
             f.backward_solve_transposed(&mut x);
             assert!((&h * &x - &b).amax() < 1e-10, "{}", (&h * &x - &b).amax());
         }
+    }
+
+    #[test]
+    fn pivots_are_judged_against_their_own_column() {
+        // A heavy task block next to lightly regularised force variables (diagonal 2e-5, far
+        // below 1e-10 of the largest entry) is positive definite and factors.
+        let mut h = blocky() * 1e7;
+        for j in 6..9 {
+            h[(j, j)] = 2e-5;
+        }
+        let mut f = ProfileCholesky::new(9);
+        f.load_symmetric(&h);
+        assert!(f.factor(0.0, 1e-10));
+        let b = DVector::from_fn(9, |i, _| i as f64 - 2.0);
+        let mut x = b.clone();
+        f.forward_solve(x.as_mut_slice(), 0);
+        f.backward_solve_transposed(&mut x);
+        assert!(
+            (&h * &x - &b).amax() < 1e-9 * b.amax(),
+            "{}",
+            (&h * &x - &b).amax()
+        );
+        // A column that depends on the ones before it is refused, whatever its scale ...
+        let j = DMatrix::from_fn(
+            3,
+            4,
+            |i, k| if k == 3 { 2.0 } else { 0.0 } + ((i + 2 * k) % 3) as f64,
+        );
+        let mut g = j.transpose() * &j;
+        g.column_mut(3).scale_mut(1e-3);
+        g.row_mut(3).scale_mut(1e-3);
+        let mut f = ProfileCholesky::new(4);
+        f.load_symmetric(&g);
+        assert!(!f.factor(0.0, 1e-10));
+        // ... and so is a column negligible next to the whole matrix, or zero.
+        let mut d = DMatrix::identity(3, 3);
+        d[(2, 2)] = 1e-16;
+        f = ProfileCholesky::new(3);
+        f.load_symmetric(&d);
+        assert!(!f.factor(0.0, 1e-10));
+        d[(2, 2)] = 0.0;
+        f.load_symmetric(&d);
+        assert!(!f.factor(0.0, 1e-10));
     }
 
     #[test]

@@ -22,7 +22,7 @@
 //!   (their multipliers start at zero, which is dual feasible, so a wrong guess only costs dual
 //!   steps). The Cholesky factor is reused when `H` did not change (checked exactly, O(n²)).
 //! * **Semidefinite `H`**: when the Cholesky factorisation finds a pivot below
-//!   `chol_tol · max diag`, the back-end factors `H + ρI` (`ρ = ρ_rel · max(1, max diag)`,
+//!   `chol_tol · (H_jj + 1e-4 · max diag)` (its own column's scale), the back-end factors `H + ρI` (`ρ = ρ_rel · max(1, max diag)`,
 //!   `ρ_rel` starting at `prox_rho` = 1e-7) and runs proximal-point iterations
 //!   `xₖ₊₁ = argmin f(x) + ρ/2‖x − cₖ‖²` on that one factorisation, each warm-started from the
 //!   previous working set, with FISTA momentum on the centre `cₖ` (restarted when the working
@@ -64,7 +64,8 @@ pub struct ActiveSetSettings {
     pub dependency_tol: f64,
     /// Relative stationarity tolerance of the final check (and of the proximal iterations).
     pub kkt_tol: f64,
-    /// A Cholesky pivot below `chol_tol · max diag(H)` means `H` is treated as semidefinite.
+    /// A Cholesky pivot below `chol_tol · (H_jj + 1e-4 · max diag(H))` means `H` is treated
+    /// as semidefinite.
     pub chol_tol: f64,
     /// Relative proximal weight used when `H` is semidefinite.
     pub prox_rho: f64,
