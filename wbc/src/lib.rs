@@ -8,6 +8,7 @@
 pub mod constraints;
 pub mod contact;
 pub mod error;
+mod matrix;
 pub mod model;
 pub mod solvers;
 pub mod stack;

@@ -22,6 +22,7 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::constraints::{ConstraintNode, ConstraintRef};
 use crate::error::WbcError;
+use crate::matrix::{any_nonzero, is_diagonal};
 use crate::solvers::backend::{QpBackend, QpError, QpProblem, QpStatus};
 use crate::solvers::relaxation::Relaxation;
 use crate::stack::AutoStack;
@@ -160,20 +161,6 @@ impl CostScratch {
             nonzero: Vec::with_capacity(rows),
         }
     }
-}
-
-/// Whether any entry of `values` is nonzero (NaN counts), without early exit so that it
-/// vectorises.
-fn any_nonzero(values: &[f64]) -> bool {
-    values.iter().fold(false, |nz, &v| nz | (v != 0.0))
-}
-
-/// Whether the square matrix `w` is diagonal (a NaN off the diagonal counts as nonzero).
-fn is_diagonal(w: &DMatrix<f64>) -> bool {
-    w.as_slice()
-        .chunks_exact(w.nrows().max(1))
-        .enumerate()
-        .all(|(j, col)| !any_nonzero(&col[..j]) && !any_nonzero(&col[j + 1..]))
 }
 
 /// `H = 2AᵀWA + 2εI` and `g = c − 2AᵀWb` of a level's cost, exactly symmetric, without
@@ -607,18 +594,5 @@ mod tests {
             );
             assert_eq!(h[(dead_column, dead_column)], 2.0 * eps, "case {case}");
         }
-    }
-
-    /// The dispatch: a diagonal weight takes the sparse path, any other the general one.
-    #[test]
-    fn is_diagonal_sees_off_diagonal_entries() {
-        let mut w = DMatrix::<f64>::identity(3, 3);
-        assert!(is_diagonal(&w));
-        assert!(is_diagonal(&DMatrix::zeros(0, 0)));
-        w[(2, 0)] = 1e-300;
-        assert!(!is_diagonal(&w));
-        w[(2, 0)] = 0.0;
-        w[(0, 1)] = f64::NAN;
-        assert!(!is_diagonal(&w));
     }
 }

@@ -3,6 +3,7 @@
 use nalgebra::DMatrix;
 
 use crate::error::WbcError;
+use crate::matrix::is_diagonal;
 use crate::variables::check_finite;
 
 /// Default stiffness `Kp` of the acceleration tasks (`s⁻²`): a natural frequency of 10 rad/s.
@@ -78,7 +79,7 @@ impl Gains {
         if self.kd_follows_kp {
             self.kd.copy_from(&(sqrt * 2.0));
         }
-        self.diagonal = is_diagonal(&self.kp) && is_diagonal(&self.kd);
+        self.note_whether_diagonal();
         Ok(())
     }
 
@@ -100,7 +101,7 @@ impl Gains {
         self.check_psd("Kd", kd)?;
         self.kd.copy_from(kd);
         self.kd_follows_kp = false;
-        self.diagonal = is_diagonal(&self.kp) && is_diagonal(&self.kd);
+        self.note_whether_diagonal();
         Ok(())
     }
 
@@ -112,6 +113,11 @@ impl Gains {
         if let Ok(sqrt) = self.check_psd("Kp", &kp) {
             self.kd = sqrt * 2.0;
         }
+        self.note_whether_diagonal();
+    }
+
+    /// Record whether both gains are diagonal (after either changed).
+    fn note_whether_diagonal(&mut self) {
         self.diagonal = is_diagonal(&self.kp) && is_diagonal(&self.kd);
     }
 
@@ -200,12 +206,6 @@ impl Gains {
         let v = &eig.eigenvectors;
         Ok(v * DMatrix::from_diagonal(&roots) * v.transpose())
     }
-}
-
-/// Whether the square matrix `k` is zero off its diagonal.
-fn is_diagonal(k: &DMatrix<f64>) -> bool {
-    let n = k.nrows();
-    (0..n).all(|i| (0..n).all(|j| i == j || k[(i, j)] == 0.0))
 }
 
 #[cfg(test)]
