@@ -8,7 +8,7 @@
 use nalgebra::DMatrix;
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
-use pyo3::types::PyList;
+use pyo3::types::{PyDict, PyList};
 
 use wbc::constraints::generic::{Bounds, GenericConstraint};
 use wbc::constraints::task_to_constraint::TaskToConstraint;
@@ -16,7 +16,7 @@ use wbc::constraints::{Constraint, ConstraintRef};
 use wbc::model::{Data, Model, ModelOptions};
 use wbc::solvers::backend::{create_backend, BackendKind};
 use wbc::solvers::ehqp::EHqp;
-use wbc::solvers::ihqp::{BackendFactory, IHqp, DEFAULT_EPS_REGULARISATION};
+use wbc::solvers::ihqp::{BackendFactory, IHqp, OnFailure, DEFAULT_EPS_REGULARISATION};
 use wbc::stack::{sub_task, sum, AutoStack};
 use wbc::tasks::generic::GenericTask;
 use wbc::tasks::{Task, TaskRef};
@@ -812,7 +812,8 @@ fn as_stack(py: Python<'_>, stack: &Bound<'_, PyAny>) -> PyResult<PyAutoStack> {
     Err(WbcError::new_err("expected a wbc.AutoStack or a wbc.Task"))
 }
 
-/// `iHQP(stack, backend="active_set", eps_regularisation=1e-9)`: one QP per priority level.
+/// `iHQP(stack, backend="active_set", eps_regularisation=1e-9, on_failure="degrade",
+/// fallback="clarabel")`: one QP per priority level.
 #[pyclass(name = "iHQP", module = "wbc", unsendable)]
 pub struct PyIHqp {
     inner: IHqp,
@@ -823,18 +824,33 @@ pub struct PyIHqp {
 #[pymethods]
 impl PyIHqp {
     #[new]
-    #[pyo3(signature = (stack, backend = "active_set", eps_regularisation = DEFAULT_EPS_REGULARISATION))]
+    #[pyo3(signature = (stack, backend = "active_set", eps_regularisation = DEFAULT_EPS_REGULARISATION, on_failure = "degrade", fallback = Some("clarabel")))]
     fn new(
         py: Python<'_>,
         stack: &Bound<'_, PyAny>,
         backend: &str,
         eps_regularisation: f64,
+        on_failure: &str,
+        fallback: Option<&str>,
     ) -> PyResult<Self> {
+        let policy = match on_failure {
+            "degrade" => OnFailure::Degrade,
+            "raise" => OnFailure::Raise,
+            other => {
+                return Err(WbcError::new_err(format!(
+                    "on_failure must be 'degrade' or 'raise', got '{other}'"
+                )))
+            }
+        };
         let stack = as_stack(py, stack)?;
         stack.update(py)?;
         let factory = backend_factory(backend)?;
-        let inner =
+        let mut inner =
             IHqp::new(stack.inner.clone(), eps_regularisation, &*factory).map_err(to_py_err)?;
+        inner.set_on_failure(policy);
+        if let Some(name) = fallback.filter(|&f| f != backend) {
+            inner.set_fallback(&*backend_factory(name)?);
+        }
         Ok(Self {
             inner,
             stack,
@@ -842,15 +858,25 @@ impl PyIHqp {
         })
     }
 
-    /// Solve at the stack's last update; returns x. Raises wbc.SolverError (with the level
-    /// and status) when a level cannot be solved; `last_solution` then holds the levels above.
+    /// Solve at the stack's last update; returns x. Levels are numbered from 0 (the highest
+    /// priority). When a level below the first cannot be solved and `on_failure="degrade"`
+    /// (the default), returns the solution of the levels above it (every global constraint
+    /// holds) and `status` / `degraded_level` say so; level 0 failing, or any level with
+    /// `on_failure="raise"`, raises wbc.SolverError (with the level and status), and
+    /// `last_solution` then holds the solution of the levels above.
     fn solve<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        match self.inner.solve() {
-            Ok(x) => {
-                if self.status != "optimal" {
-                    self.status = "optimal".into();
+        match self.inner.solve().map(|_| ()) {
+            Ok(()) => {
+                match self.inner.degraded_level() {
+                    None if self.status != "optimal" => self.status = "optimal".into(),
+                    None => {}
+                    Some(level) => {
+                        let failed = self.inner.statuses()[level]
+                            .map_or("not solved", crate::qp::status_name);
+                        self.status = format!("degraded: level {level} {failed}");
+                    }
                 }
-                Ok(vec_to_py(py, x))
+                Ok(vec_to_py(py, self.inner.last_solution()))
             }
             Err(e) => {
                 self.status = e.to_string();
@@ -859,10 +885,55 @@ impl PyIHqp {
         }
     }
 
-    /// "optimal", or what went wrong at which level in the last solve.
+    /// "optimal", "degraded: level <i> <status>" (the solution of the levels above level i
+    /// was returned), or the error of the last solve.
     #[getter]
     fn status(&self) -> String {
         self.status.clone()
+    }
+
+    /// The QP level `i` was last handed, as a dict of arrays `H, g, A, l, u, lb, ub`
+    /// (`wbc.QP(...).solve(**qp)` solves it again): to reproduce or report a failing level.
+    fn level_problem<'py>(&self, py: Python<'py>, i: usize) -> PyResult<Bound<'py, PyDict>> {
+        let levels = self.inner.statuses().len();
+        let p = self.inner.level_problem(i).ok_or_else(|| {
+            WbcError::new_err(format!(
+                "level {i} does not exist; the stack has {levels} levels"
+            ))
+        })?;
+        let d = PyDict::new(py);
+        d.set_item("h", mat_to_py(py, &p.h))?;
+        d.set_item("g", vec_to_py(py, &p.g))?;
+        d.set_item("a", mat_to_py(py, &p.a))?;
+        d.set_item("l", vec_to_py(py, &p.l))?;
+        d.set_item("u", vec_to_py(py, &p.u))?;
+        d.set_item("lb", vec_to_py(py, &p.lb))?;
+        d.set_item("ub", vec_to_py(py, &p.ub))?;
+        Ok(d)
+    }
+
+    /// Per level: whether the last solve could not solve it with the optimum of the levels
+    /// above kept exactly and retried it with that optimum kept to within 1e-6 (relative),
+    /// on the back-end, then on the `fallback=` back-end (by default Clarabel behind
+    /// `active_set`).
+    #[getter]
+    fn level_fallback(&self) -> Vec<bool> {
+        self.inner.fallbacks()
+    }
+
+    /// The level whose failure the last solve degraded past (`on_failure="degrade"`), or None.
+    #[getter]
+    fn degraded_level(&self) -> Option<usize> {
+        self.inner.degraded_level()
+    }
+
+    /// "degrade" or "raise": what a failure of a level below the first does.
+    #[getter]
+    fn on_failure(&self) -> &'static str {
+        match self.inner.on_failure() {
+            OnFailure::Degrade => "degrade",
+            OnFailure::Raise => "raise",
+        }
     }
 
     /// Per level: "optimal", "infeasible", "iteration_limit", "numerical_failure" or None.

@@ -14,9 +14,10 @@
 //!
 //! The kept rows `A_j` of all levels above are usually linearly dependent (a level may have
 //! more rows than `x` has entries, and levels share directions). They are handed to the
-//! back-end as an orthonormal basis of their row space instead (Gram–Schmidt with
-//! re-orthogonalisation; a row whose remainder is below `1e-9` of its norm adds nothing):
-//! the same set of `x`, at most `n` independent, well-conditioned equality rows.
+//! back-end as an orthonormal basis of their row space instead (Gram–Schmidt with pivoting on
+//! the largest relative remainder and re-orthogonalisation; rows whose remainders are below
+//! `1e-9` of their norms add nothing): the same set of `x`, at most `n` independent,
+//! well-conditioned equality rows.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -46,6 +47,24 @@ struct Level {
     relaxation: Option<Relaxation>,
     /// How far the last solve widened the relaxable rows (0: not at all).
     relaxed: f64,
+    /// The back-end that solves the level when `backend` fails (`None`: none).
+    fallback: Option<Box<dyn QpBackend + Send>>,
+    /// Whether the last solve needed the band or the fallback (see [`IHqp::fallbacks`]).
+    used_fallback: bool,
+    /// The rows of `problem` that keep the optimum of the levels above.
+    kept: std::ops::Range<usize>,
+}
+
+/// What [`IHqp::solve`] does when a level below the first cannot be solved.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum OnFailure {
+    /// Return the solution of the levels above the failed one (it meets every global
+    /// constraint and the local constraints of those levels); [`IHqp::degraded_level`] names
+    /// the level. A failure of level 0 is still an error: no solution is known then.
+    #[default]
+    Degrade,
+    /// Return [`WbcError::SolverFailed`] for a failure at any level.
+    Raise,
 }
 
 /// A row adds a direction to the kept row space when its remainder exceeds this fraction of
@@ -59,10 +78,15 @@ pub struct IHqp {
     levels: Vec<Level>,
     x: DVector<f64>,
     solved_levels: usize,
+    on_failure: OnFailure,
+    /// The level the last solve degraded past.
+    degraded: Option<usize>,
     /// Orthonormal basis (columns `0..rank`) of the rows of the levels solved so far.
     basis: DMatrix<f64>,
     rank: usize,
-    remainder: DVector<f64>,
+    /// Scratch of [`IHqp::absorb_rows`]: a level's rows (row-major) and their norms.
+    pending: Vec<f64>,
+    pending_norms: Vec<f64>,
 }
 
 /// `[lo, hi]` widened to contain `value` (an equality `lo = hi`, or a NaN, is left as it is).
@@ -115,7 +139,58 @@ fn relaxable_rows(leaves: &[ConstraintRef]) -> Vec<usize> {
 /// Solve `level`'s QP, copying an optimal solution into `x`; crossed bounds (e.g. two bound
 /// constraints that exclude each other) mean the level is infeasible, not malformed input.
 fn solve_level(level: &mut Level, x: &mut DVector<f64>) -> Result<QpStatus, WbcError> {
-    match level.backend.solve(&level.problem) {
+    solve_with(&mut *level.backend, &level.problem, x)
+}
+
+/// The half width, relative to `max(1, |value|)`, of the band a failed level keeps the
+/// optimum of the levels above in ([`solve_level_with_fallback`]).
+pub const OPTIMALITY_BAND: f64 = 1e-6;
+
+/// [`solve_level`], and if its back-end does not find the optimum, the same level with the
+/// kept rows of the levels above widened from equalities to a band of [`OPTIMALITY_BAND`],
+/// first on the back-end, then on the fallback back-end (if any), whose status then counts.
+///
+/// Why the band: under a saturating push, the levels above leave a level a feasible set of
+/// almost no width (the G1's posture level: the kept rows, the floating-base dynamics and
+/// the friction pyramids of unloaded sole points, 68 constraints active at the optimum in 59
+/// variables, multipliers of 1.5e8, forces whose only curvature is `ε`). The active-set
+/// method then loses the accuracy of its working set, and an interior-point method finds no
+/// interior; a band of 1e-6 gives both room at a cost to the levels above of at most that.
+fn solve_level_with_fallback(
+    level: &mut Level,
+    x: &mut DVector<f64>,
+) -> Result<QpStatus, WbcError> {
+    let status = solve_level(level, x)?;
+    if status == QpStatus::Optimal {
+        return Ok(status);
+    }
+    level.used_fallback = true;
+    let p = &mut level.problem;
+    for r in level.kept.clone() {
+        let band = OPTIMALITY_BAND * p.l[r].abs().max(1.0);
+        p.l[r] -= band;
+        p.u[r] += band;
+    }
+    let status = if level.kept.is_empty() {
+        status // nothing widened: the same QP again would fail the same way
+    } else {
+        solve_with(&mut *level.backend, &level.problem, x)?
+    };
+    match level.fallback.as_mut() {
+        Some(fallback) if status != QpStatus::Optimal => {
+            solve_with(&mut **fallback, &level.problem, x)
+        }
+        _ => Ok(status),
+    }
+}
+
+/// Solve `problem` with `backend`, copying an optimal solution into `x`.
+fn solve_with(
+    backend: &mut dyn QpBackend,
+    problem: &QpProblem,
+    x: &mut DVector<f64>,
+) -> Result<QpStatus, WbcError> {
+    match backend.solve(problem) {
         Ok(sol) => {
             if sol.status == QpStatus::Optimal {
                 x.copy_from(&sol.x);
@@ -301,6 +376,7 @@ impl IHqp {
         let n = stack.x_size();
         let mut levels = Vec::with_capacity(stack.levels().len());
         let mut rows_above = 0;
+        let mut max_rows = 0;
         for (i, task) in stack.levels().iter().enumerate() {
             let constraints = stack.level_constraints(i);
             let m = general_rows(&constraints) + rows_above.min(n);
@@ -316,8 +392,12 @@ impl IHqp {
                 status: None,
                 relaxation,
                 relaxed: 0.0,
+                fallback: None,
+                used_fallback: false,
+                kept: 0..0,
             });
             rows_above += rows;
+            max_rows = max_rows.max(rows);
         }
         Ok(Self {
             stack,
@@ -325,10 +405,40 @@ impl IHqp {
             levels,
             x: DVector::zeros(n),
             solved_levels: 0,
+            on_failure: OnFailure::default(),
+            degraded: None,
             basis: DMatrix::zeros(n, n),
             rank: 0,
-            remainder: DVector::zeros(n),
+            pending: vec![0.0; max_rows * n],
+            pending_norms: vec![0.0; max_rows],
         })
+    }
+
+    /// What a failure of a level below the first does (default [`OnFailure::Degrade`]).
+    pub fn set_on_failure(&mut self, policy: OnFailure) {
+        self.on_failure = policy;
+    }
+
+    /// Give every level a second back-end, made by `factory`, that solves the level's QP
+    /// whenever the first one does not return its optimum (e.g. Clarabel behind
+    /// `active_set`: robust where the active-set method loses accuracy, 20-40x slower, and
+    /// called only then). [`IHqp::fallbacks`] reports where it was used.
+    pub fn set_fallback(&mut self, factory: &BackendFactory) {
+        for level in &mut self.levels {
+            level.fallback = Some(factory(level.problem.n(), level.problem.m()));
+        }
+    }
+
+    /// Per level, whether the last solve could not solve it with the optimum of the levels
+    /// above kept exactly, and solved it (or tried) with that optimum kept to within
+    /// [`OPTIMALITY_BAND`], on the back-end and then on the fallback back-end.
+    pub fn fallbacks(&self) -> Vec<bool> {
+        self.levels.iter().map(|l| l.used_fallback).collect()
+    }
+
+    /// The failure policy in use.
+    pub fn on_failure(&self) -> OnFailure {
+        self.on_failure
     }
 
     /// The stack being solved.
@@ -338,9 +448,14 @@ impl IHqp {
 
     /// Solve every level at the stack's current (updated) state.
     ///
-    /// On success returns `x`. If level `i` fails (infeasible constraints, iteration limit,
-    /// numerical failure) the error names the level and status; [`IHqp::last_solution`] then
-    /// holds the solution of the levels above `i`, which satisfies every constraint.
+    /// Levels are numbered from 0, the highest priority. On success returns `x`. If level
+    /// `i` fails (infeasible constraints, iteration limit, numerical failure):
+    /// * `i > 0` with [`OnFailure::Degrade`] (the default): returns the solution of levels
+    ///   `0..i`, which meets every global constraint; [`IHqp::degraded_level`] is `Some(i)`
+    ///   and [`IHqp::statuses`] gives the level's status (the levels below are not solved);
+    /// * `i = 0`, or [`OnFailure::Raise`]: [`WbcError::SolverFailed`] names the level and
+    ///   status; [`IHqp::last_solution`] then holds the solution of the levels above `i`
+    ///   (for `i = 0`, the last successful solve's, or zeros before the first).
     ///
     /// A level found infeasible that has relaxable rows
     /// ([`Constraint::set_relaxable`](crate::constraints::Constraint::set_relaxable)) is
@@ -349,15 +464,17 @@ impl IHqp {
     /// [`IHqp::relaxations`] reports the widening.
     pub fn solve(&mut self) -> Result<&DVector<f64>, WbcError> {
         self.solved_levels = 0;
+        self.degraded = None;
         self.rank = 0;
         for l in &mut self.levels {
             l.status = None;
             l.relaxed = 0.0;
+            l.used_fallback = false;
         }
         for i in 0..self.levels.len() {
             self.fill_level(i);
             let level = &mut self.levels[i];
-            let mut status = solve_level(level, &mut self.x)?;
+            let mut status = solve_level_with_fallback(level, &mut self.x)?;
             if status == QpStatus::Infeasible {
                 if let Some(widened) = level
                     .relaxation
@@ -365,11 +482,15 @@ impl IHqp {
                     .and_then(|r| r.relax(&mut level.problem))
                 {
                     level.relaxed = widened;
-                    status = solve_level(level, &mut self.x)?;
+                    status = solve_level_with_fallback(level, &mut self.x)?;
                 }
             }
             level.status = Some(status);
             if status != QpStatus::Optimal {
+                if i > 0 && self.on_failure == OnFailure::Degrade {
+                    self.degraded = Some(i);
+                    return Ok(&self.x);
+                }
                 return Err(WbcError::SolverFailed {
                     level: i,
                     status: format!("{status:?}"),
@@ -387,6 +508,17 @@ impl IHqp {
     /// The solution of the levels solved by the last call to [`IHqp::solve`].
     pub fn last_solution(&self) -> &DVector<f64> {
         &self.x
+    }
+
+    /// The level whose failure the last solve degraded past ([`OnFailure::Degrade`]), if any.
+    pub fn degraded_level(&self) -> Option<usize> {
+        self.degraded
+    }
+
+    /// The QP that level `i` was last handed (`None` past the last level): what a failing
+    /// level's back-end saw, to reproduce it with any back-end.
+    pub fn level_problem(&self, i: usize) -> Option<&QpProblem> {
+        self.levels.get(i).map(|l| &l.problem)
     }
 
     /// How many levels the last solve completed.
@@ -487,6 +619,7 @@ impl IHqp {
         }
         p.cones.truncate(cones);
         // The optimum of every level above, as orthonormal rows q_k: q_kᵀ x = q_kᵀ x*_{i-1}.
+        level.kept = row..row + self.rank;
         for k in 0..self.rank {
             let q = self.basis.column(k);
             p.a.row_mut(row).tr_copy_from(&q);
@@ -504,35 +637,92 @@ impl IHqp {
     }
 
     /// Add the rows of level `i` to the orthonormal basis of the kept row space.
+    ///
+    /// Gram–Schmidt with pivoting: the rows are first cleared of the directions the basis
+    /// already holds, then the row with the largest remainder relative to its own norm
+    /// becomes the next direction, and every other row loses its component along it. Taken
+    /// in their stored order instead, a row nearly in the span of the rows before it (a
+    /// remainder of 1e-7 of its norm: the G1's CoM and contact rows) would define a direction
+    /// from its small remainder, accurate only to round-off over 1e-7, and the kept
+    /// equalities then pin `x` slightly off the true row space: the level below failed its
+    /// final check by 1.3e-9 on a dynamics row where a well-conditioned basis solves.
     fn absorb_rows(&mut self, i: usize) {
         let n = self.basis.nrows();
-        let (basis, rank, v) = (&mut self.basis, &mut self.rank, &mut self.remainder);
+        let (basis, rank) = (&mut self.basis, &mut self.rank);
+        let (pending, norms) = (&mut self.pending, &mut self.pending_norms);
         self.stack.levels()[i].with_output(|o| {
-            for r in 0..o.a.nrows() {
-                if *rank == n {
-                    return;
+            let rows = o.a.nrows();
+            // Row-major copies of the rows, cleared of the basis (twice: the second pass
+            // removes what round-off left).
+            for r in 0..rows {
+                let v = &mut pending[r * n..(r + 1) * n];
+                for (j, vj) in v.iter_mut().enumerate() {
+                    *vj = o.a[(r, j)];
                 }
-                v.tr_copy_from(&o.a.row(r));
-                let norm = v.norm();
-                if norm == 0.0 {
-                    continue;
-                }
-                // Two passes of Gram–Schmidt: the second removes what round-off left.
+                norms[r] = dot(v, v).sqrt();
                 for _ in 0..2 {
                     for k in 0..*rank {
-                        let c = basis.column(k).dot(v);
-                        v.axpy(-c, &basis.column(k), 1.0);
+                        let q = basis.column(k);
+                        let c = dot(q.as_slice(), v);
+                        axpy(-c, q.as_slice(), v);
                     }
                 }
-                let rest = v.norm();
-                if rest > DEPENDENCY_TOL * norm {
-                    let mut q = basis.column_mut(*rank);
-                    q.copy_from(v);
-                    q /= rest;
-                    *rank += 1;
+            }
+            while *rank < n {
+                let Some(r) = best_remainder(pending, norms, n) else {
+                    return;
+                };
+                norms[r] = 0.0;
+                let (head, tail) = pending.split_at_mut(r * n);
+                let (v, tail) = tail.split_at_mut(n);
+                // Re-orthogonalised once more: the deflations by this level's earlier
+                // directions leave round-off along them.
+                for k in 0..*rank {
+                    let q = basis.column(k);
+                    let c = dot(q.as_slice(), v);
+                    axpy(-c, q.as_slice(), v);
+                }
+                let rest = dot(v, v).sqrt();
+                let mut q = basis.column_mut(*rank);
+                for (qj, vj) in q.iter_mut().zip(v.iter()) {
+                    *qj = vj / rest;
+                }
+                *rank += 1;
+                for other in head.chunks_exact_mut(n).chain(tail.chunks_exact_mut(n)) {
+                    let c = dot(q.as_slice(), other);
+                    axpy(-c, q.as_slice(), other);
                 }
             }
         });
+    }
+}
+
+/// The pending row with the largest remainder relative to its norm (`norms[r] = 0`: done
+/// or zero), if that ratio exceeds [`DEPENDENCY_TOL`].
+fn best_remainder(pending: &[f64], norms: &[f64], n: usize) -> Option<usize> {
+    let mut best = None;
+    let mut best_ratio = DEPENDENCY_TOL;
+    for (r, (v, &norm)) in pending.chunks_exact(n).zip(norms).enumerate() {
+        if norm > 0.0 {
+            let rest = dot(v, v).sqrt();
+            if rest > best_ratio * norm {
+                best_ratio = rest / norm;
+                best = Some(r);
+            }
+        }
+    }
+    best
+}
+
+/// `Σ aᵢ bᵢ`.
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// `y += alpha · x`.
+fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
+    for (yi, xi) in y.iter_mut().zip(x) {
+        *yi += alpha * xi;
     }
 }
 

@@ -1007,11 +1007,19 @@ impl ActiveSet {
     /// The solve proper, after validation.
     fn run(&mut self, p: &QpProblem) -> QpStatus {
         loop {
+            let warm = !self.warm.is_empty();
             let (status, iters) = self.attempt(p);
             // A proximal solve that lost accuracy is retried with a 100x larger (better
             // conditioned, slower converging) ρ; the larger ρ is kept for the next solves.
             if status == QpStatus::NumericalFailure && self.rho > 0.0 && self.rho_rel < 1e-2 {
                 self.rho_rel *= 100.0;
+                continue;
+            }
+            // A failure from the previous solution's working set is retried cold once: after
+            // a saturation that working set can lead the dual iterations astray where the
+            // unconstrained start does not (measured on the G1's posture level under pushes).
+            if status != QpStatus::Optimal && warm {
+                self.warm.clear();
                 continue;
             }
             self.finish(status, iters);
