@@ -1,31 +1,32 @@
 //! Python bindings of the `wbc` crate: the extension module `wbc._wbc`.
+//!
+//! The modules mirror the crate: `model`, `variables`, `tasks::{generic, velocity,
+//! acceleration}`, `constraints::{generic, task_to_constraint, velocity, acceleration,
+//! force}`, `stack`, `solvers`, `contact`; `convert` is the one numpy <-> nalgebra converter,
+//! `errors` the exception classes, `signature` the constructor signature rule.
 
 use pyo3::prelude::*;
 
-mod constraints_acceleration;
-mod constraints_force;
-mod constraints_velocity;
-mod contacts;
+mod constraints;
+mod contact;
 mod convert;
 mod errors;
-mod kernels;
 mod model;
-mod qp;
+mod signature;
+mod solvers;
 mod stack;
-mod tasks_acceleration;
-mod tasks_velocity;
+mod tasks;
+mod variables;
 
 /// The compiled core of the `wbc` package.
 #[pymodule]
 fn _wbc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     model::register(m)?;
-    qp::register(m)?;
+    variables::register(m)?;
+    tasks::register(m)?;
+    constraints::register(m)?;
     stack::register(m)?;
-    tasks_velocity::register(m)?;
-    constraints_velocity::register(m)?;
-    tasks_acceleration::register(m)?;
-    constraints_acceleration::register(m)?;
-    constraints_force::register(m)?;
+    solvers::register(m)?;
     Ok(())
 }

@@ -3,19 +3,14 @@
 use std::collections::HashMap;
 use std::path::PathBuf;
 
-use nalgebra::{Dyn, MatrixViewMut};
-use numpy::ndarray::ArrayView2;
-use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArrayLike1, PyArrayMethods as _};
+use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 
-use crate::errors::{to_py_err, WbcError};
+use crate::convert::{
+    filled_matrix as matrix, pose_to_py, py_to_vec, row_major_to_py, slice_to_py as vector, Pose,
+};
+use crate::errors::to_py_err;
 use wbc::model as m;
-
-/// A pose for Python: (position [3], rotation matrix [3, 3]).
-type Pose<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
-
-/// A row-major (C-order) view of a buffer, as an nalgebra matrix.
-type RowMajorView<'a> = MatrixViewMut<'a, f64, Dyn, Dyn, Dyn, Dyn>;
 
 /// A rigid-body model read from URDF, with its state (MuJoCo's conventions).
 ///
@@ -23,7 +18,7 @@ type RowMajorView<'a> = MatrixViewMut<'a, f64, Dyn, Dyn, Dyn, Dyn>;
 /// `q = [p(3), quat(w, x, y, z), joints]` and `v = [linear velocity of the base origin (world
 /// axes), angular velocity (base axes), joint rates]`, so MuJoCo's `qpos`/`qvel` pass
 /// straight in. Jacobians are `[linear; angular]` in world axes, of the frame origin.
-#[pyclass(name = "Model", module = "wbc")]
+#[pyclass(name = "Model", module = "wbc", subclass)]
 pub struct PyModel {
     /// The kinematic tree.
     pub model: m::Model,
@@ -53,59 +48,9 @@ fn options(floating_base: bool, locked_joints: Option<HashMap<String, f64>>) -> 
     }
 }
 
-/// A new C-order `rows x cols` array filled by `fill`.
-fn matrix<'py>(
-    py: Python<'py>,
-    rows: usize,
-    cols: usize,
-    fill: impl FnOnce(&mut RowMajorView<'_>),
-) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let mut buffer = vec![0.0; rows * cols];
-    fill(&mut RowMajorView::from_slice_with_strides_mut(
-        &mut buffer,
-        rows,
-        cols,
-        cols,
-        1,
-    ));
-    row_major(py, rows, cols, &buffer)
-}
-
-/// A new C-order `rows x cols` array with the contents of a row-major buffer.
-///
-/// A plain copy into a fresh array: cheaper than rust-numpy's borrow-tracked write access or
-/// an array owning a Rust buffer, and this runs at every control step.
-fn row_major<'py>(
-    py: Python<'py>,
-    rows: usize,
-    cols: usize,
-    buffer: &[f64],
-) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let view = ArrayView2::from_shape((rows, cols), buffer)
-        .map_err(|e| WbcError::new_err(e.to_string()))?;
-    Ok(PyArray2::from_array(py, &view))
-}
-
-/// The contents of a 1-D float64 sequence.
-///
-/// A NumPy float64 array is copied out directly (cheaper than rust-numpy's borrow-tracked
-/// read access); anything else (lists, other dtypes, strided arrays) is converted as
-/// `numpy.asarray(x, float)` would.
+/// The contents of a 1-D float64 sequence (see `convert::py_to_vec`).
 fn read_vector(what: &str, x: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
-    if let Ok(array) = x.cast::<PyArray1<f64>>() {
-        if let Ok(values) = array.to_vec() {
-            return Ok(values);
-        }
-    }
-    let array: PyArrayLike1<'_, f64, AllowTypeChange> = x
-        .extract()
-        .map_err(|e| WbcError::new_err(format!("{what} must be a 1-D array of floats ({e})")))?;
-    Ok(array.as_array().to_vec())
-}
-
-/// A new 1-D array with a copy of `x`.
-fn vector<'py>(py: Python<'py>, x: &[f64]) -> Bound<'py, PyArray1<f64>> {
-    PyArray1::from_slice(py, x)
+    Ok(py_to_vec(x, what)?.data.into())
 }
 
 #[pymethods]
@@ -254,10 +199,7 @@ impl PyModel {
 
     /// World pose of a frame: (position [3], rotation matrix [3, 3]).
     fn frame_pose<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Pose<'py>> {
-        let pose = self.data.frame_pose(self.frame(name)?);
-        let rotation = pose.rotation.to_rotation_matrix();
-        let rot = matrix(py, 3, 3, |out| out.copy_from(rotation.matrix()))?;
-        Ok((vector(py, pose.translation.vector.as_slice()), rot))
+        pose_to_py(py, self.data.frame_pose(self.frame(name)?))
     }
 
     /// Jacobian [6, nv] (`[linear; angular]`, world axes) of a frame's origin.
@@ -322,7 +264,7 @@ impl PyModel {
         let nv = self.model.nv();
         let mass = m::mass_matrix(&self.model, &mut self.data);
         // M is symmetric: its column-major buffer is also its row-major buffer.
-        row_major(py, nv, nv, mass.as_slice())
+        row_major_to_py(py, nv, nv, mass.as_slice())
     }
 
     /// Bias forces [nv] `C(q, v) v + g(q)`, as MuJoCo's `qfrc_bias`.

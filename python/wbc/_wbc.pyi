@@ -1,9 +1,15 @@
-"""Type stub of the compiled extension ``wbc._wbc``."""
+"""Type stub of the compiled extension ``wbc._wbc``.
+
+The signature rule of every task and constraint: ``Class(model, required..., optional...,
+variable=None, ..., name=None)``; the name is optional, last, and defaults to the class name
+(``"<Class>_<frame>"`` for classes bound to one frame); OpenSoT's positional order with the
+name first is accepted too (the second overload of each such constructor).
+"""
 
 from collections.abc import Mapping, Sequence
 from os import PathLike
 from types import ModuleType
-from typing import Self, TypeAlias
+from typing import Self, TypeAlias, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -14,6 +20,36 @@ _ArrayLike: TypeAlias = npt.ArrayLike
 
 class WbcError(ValueError):
     """Base class of every error raised by wbc (a ValueError)."""
+
+class ModelError(WbcError):
+    """The robot model rejected a URDF, an option or a state."""
+
+class UnknownNameError(WbcError):
+    """A frame, joint, task, variable or back-end name that does not exist."""
+
+class DimensionError(WbcError):
+    """A vector or matrix of the wrong size."""
+
+class NotFiniteError(WbcError):
+    """NaN or inf where only finite numbers are allowed."""
+
+class InvalidParameterError(WbcError):
+    """A parameter outside its admissible range."""
+
+class InvalidWeightError(InvalidParameterError):
+    """A task weight that is not symmetric positive definite (or a non-positive scalar)."""
+
+class InvertedBoundsError(InvalidParameterError):
+    """A lower bound above its upper bound."""
+
+class FloatingBaseRequiredError(WbcError):
+    """Something that exists only on a floating-base model was asked of a fixed-base one."""
+
+class UnsupportedError(WbcError):
+    """A QP back-end cannot handle this kind of constraint."""
+
+class InvalidArgumentError(WbcError):
+    """Any other invalid argument, with its explanation."""
 
 class Model:
     """A rigid-body model read from URDF, with its state (MuJoCo's conventions).
@@ -154,7 +190,21 @@ class QP:
         """Forget the warm start."""
 
 class SolverError(WbcError):
-    """A priority level of a hierarchical solver could not be solved."""
+    """A priority level of a hierarchical solver could not be solved. Raised by
+    ``iHQP.solve`` as one of the subclasses below, with the failed ``level`` (0: highest
+    priority) and its ``status`` as attributes."""
+
+    level: int
+    status: str
+
+class InfeasibleError(SolverError):
+    """A priority level's constraints admit no point."""
+
+class IterationLimitError(SolverError):
+    """A priority level's QP reached the iteration limit."""
+
+class NumericalFailureError(SolverError):
+    """A priority level's QP failed numerically."""
 
 class AffineHelper:
     """``y = M x + p``, an affine map of the QP variable (OpenSoT's AffineHelper)."""
@@ -228,8 +278,18 @@ class Task:
     def __lshift__(self, c: Constraint) -> Self: ...
 
 class GenericTask(Task):
-    """``GenericTask(name, A, b, variable=None)``: the constant cost ``||A y - b||²``."""
+    """``GenericTask(A, b, variable=None, name=None)``: the constant cost ``||A y - b||²``."""
 
+    @overload
+    def __init__(
+        self,
+        a: _ArrayLike,
+        b: _ArrayLike,
+        variable: AffineHelper | None = None,
+        name: str | None = None,
+    ) -> None:
+        """The name defaults to ``"GenericTask"``; OpenSoT's order (name first) is accepted."""
+    @overload
     def __init__(
         self,
         name: str,
@@ -261,8 +321,19 @@ class Constraint:
         """Both constraints together."""
 
 class GenericConstraint(Constraint):
-    """``GenericConstraint(name, C, l, u, variable=None)``: constant rows ``l <= C y <= u``."""
+    """``GenericConstraint(C, l, u, variable=None, name=None)``: constant rows ``l <= C y <= u``."""
 
+    @overload
+    def __init__(
+        self,
+        c: _ArrayLike,
+        l: _ArrayLike,
+        u: _ArrayLike,
+        variable: AffineHelper | None = None,
+        name: str | None = None,
+    ) -> None:
+        """The name defaults to ``"GenericConstraint"``; OpenSoT's order (name first) is accepted."""
+    @overload
     def __init__(
         self,
         name: str,
@@ -273,8 +344,18 @@ class GenericConstraint(Constraint):
     ) -> None: ...
 
 class Bounds(Constraint):
-    """``Bounds(name, l, u, variable=None)``: ``l <= y <= u``."""
+    """``Bounds(l, u, variable=None, name=None)``: ``l <= y <= u``."""
 
+    @overload
+    def __init__(
+        self,
+        l: _ArrayLike,
+        u: _ArrayLike,
+        variable: AffineHelper | None = None,
+        name: str | None = None,
+    ) -> None:
+        """The name defaults to ``"Bounds"``; OpenSoT's order (name first) is accepted."""
+    @overload
     def __init__(
         self,
         name: str,
@@ -300,6 +381,8 @@ class TaskToConstraint(Constraint):
 class AutoStack:
     """Priority levels and global constraints (OpenSoT's AutoStack)."""
 
+    def __init__(self, task: Task) -> None:
+        """A stack of one level; further levels come with ``/``, constraints with ``<<``."""
     def __truediv__(self, other: Task | AutoStack) -> AutoStack: ...
     def __lshift__(self, c: Constraint) -> Self:
         """A constraint global to every level."""
@@ -350,6 +433,8 @@ constraints_velocity: ModuleType
 tasks_acceleration: ModuleType
 #: The compiled acceleration-level constraints (typed by ``wbc.constraints.acceleration``).
 constraints_acceleration: ModuleType
+#: The compiled force constraints (typed by ``wbc.constraints.force``).
+constraints_force: ModuleType
 
 def computed_torque(model: Model, qddot: _ArrayLike) -> _Vector:
     """Joint torques (movable joints) realising ``qddot``: the joint rows of ``M qddot + h``.

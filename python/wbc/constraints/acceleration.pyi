@@ -1,7 +1,7 @@
 """Type stub of ``wbc.constraints.acceleration`` (acceleration-level constraints, ``x = qddot``)."""
 
 from collections.abc import Sequence
-from typing import TypeAlias
+from typing import TypeAlias, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -24,10 +24,10 @@ class JointLimits(Constraint):
         model: Model,
         dt: float,
         variable: AffineHelper | None = None,
-        name: str = "JointLimits",
         q_min: _ArrayLike | None = None,
         q_max: _ArrayLike | None = None,
         a_max: _ArrayLike | None = None,
+        name: str | None = None,
     ) -> None: ...
     def set_limits(self, q_min: _ArrayLike, q_max: _ArrayLike) -> None: ...
     def set_velocity_limits(self, v_max: _ArrayLike) -> None: ...
@@ -48,8 +48,8 @@ class VelocityLimits(Constraint):
         model: Model,
         dt: float,
         variable: AffineHelper | None = None,
-        name: str = "VelocityLimits",
         v_max: _ArrayLike | None = None,
+        name: str | None = None,
     ) -> None: ...
     def set_limits(self, v_max: _ArrayLike) -> None: ...
     @property
@@ -62,10 +62,10 @@ class TorqueLimits(Constraint):
         self,
         model: Model,
         variable: AffineHelper | None = None,
-        name: str = "TorqueLimits",
         tau_max: _ArrayLike | None = None,
         contacts: Sequence[tuple[str, int]] | Sequence[_Contact] | None = None,
         forces: Sequence[AffineHelper] | None = None,
+        name: str | None = None,
     ) -> None:
         """With ``forces``, ``variable`` is qddot and ``contacts`` one frame or
         ``(frame, offset)`` per force; else ``contacts`` are ``(frame, dim)`` pairs and
@@ -81,6 +81,17 @@ class DynamicFeasibility(Constraint):
     ``[f; tau]`` about it (world axes). Use as ``stack << dynamics``.
     """
 
+    @overload
+    def __init__(
+        self,
+        model: Model,
+        qddot: AffineHelper,
+        forces: Sequence[AffineHelper],
+        contacts: Sequence[_Contact],
+        name: str | None = None,
+    ) -> None:
+        """The name defaults to ``"DynamicFeasibility"``; OpenSoT's order (name first) is accepted."""
+    @overload
     def __init__(
         self,
         name: str,
@@ -109,7 +120,7 @@ class CollisionAvoidance(Constraint):
         kp: float = 100.0,
         kd: float | None = None,
         variable: AffineHelper | None = None,
-        name: str = "CollisionAvoidance",
+        name: str | None = None,
     ) -> None: ...
     def set_obstacle(self, name: str, obstacle: _Obstacle) -> None: ...
     def distances(self) -> _Vector: ...

@@ -1,6 +1,6 @@
 """Type stub of ``wbc.constraints.force`` (constraints on contact forces and wrenches)."""
 
-from typing import TypeAlias
+from typing import TypeAlias, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -13,6 +13,19 @@ _Vector: TypeAlias = npt.NDArray[np.float64]
 class FrictionCone(Constraint):
     """``|f_t| <= mu f_n`` about ``normal`` (world, +z default): inscribed pyramid or exact SOC."""
 
+    @overload
+    def __init__(
+        self,
+        model: Model,
+        variable: AffineHelper,
+        mu: float,
+        normal: _ArrayLike | None = None,
+        faces: int = 4,
+        exact: bool = False,
+        name: str | None = None,
+    ) -> None:
+        """The name defaults to ``"FrictionCone"``; OpenSoT's order ``(name, variable, model, ...)`` is accepted."""
+    @overload
     def __init__(
         self,
         name: str,
@@ -33,6 +46,21 @@ class FrictionCone(Constraint):
 class CoP(Constraint):
     """Centre of pressure of a surface contact's wrench inside a rectangle of ``frame``."""
 
+    @overload
+    def __init__(
+        self,
+        model: Model,
+        variable: AffineHelper,
+        frame: str,
+        x_min: float,
+        x_max: float,
+        y_min: float,
+        y_max: float,
+        offset: _ArrayLike | None = None,
+        name: str | None = None,
+    ) -> None:
+        """The name defaults to ``"CoP"``; OpenSoT's order ``(name, variable, model, ...)`` is accepted."""
+    @overload
     def __init__(
         self,
         name: str,
@@ -50,6 +78,20 @@ class CoP(Constraint):
 class NormalTorque(Constraint):
     """Moment about the normal of a rectangular surface contact (Caron et al. 2015), 8 rows."""
 
+    @overload
+    def __init__(
+        self,
+        model: Model,
+        variable: AffineHelper,
+        frame: str,
+        x: float,
+        y: float,
+        mu: float,
+        offset: _ArrayLike | None = None,
+        name: str | None = None,
+    ) -> None:
+        """The name defaults to ``"NormalTorque"``; OpenSoT's order ``(name, variable, model, ...)`` is accepted."""
+    @overload
     def __init__(
         self,
         name: str,
@@ -66,13 +108,26 @@ class NormalTorque(Constraint):
 class WrenchLimits(Constraint):
     """``f_min <= n.f <= f_max``; ``set_released(True)``: zero force."""
 
+    @overload
+    def __init__(
+        self,
+        model: Model,
+        variable: AffineHelper,
+        f_min: float = 0.0,
+        f_max: float | None = None,
+        normal: _ArrayLike | None = None,
+        name: str | None = None,
+    ) -> None:
+        """``f_max=None``: no upper limit. The name defaults to ``"WrenchLimits"``; OpenSoT's
+        order ``(name, variable, model, ...)`` is accepted."""
+    @overload
     def __init__(
         self,
         name: str,
         variable: AffineHelper,
         model: Model,
         f_min: float = 0.0,
-        f_max: float = ...,
+        f_max: float | None = None,
         normal: _ArrayLike | None = None,
     ) -> None: ...
     def set_limits(self, f_min: float, f_max: float) -> None: ...

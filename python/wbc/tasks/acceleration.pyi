@@ -1,6 +1,6 @@
 """Type stub of ``wbc.tasks.acceleration`` (acceleration-level tasks, ``x = qddot``)."""
 
-from typing import TypeAlias
+from typing import TypeAlias, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -30,6 +30,17 @@ class AccelerationTask(Task):
 class Cartesian(AccelerationTask):
     """6D pose of ``distal_link`` relative to ``base_link``: ``b = a_ref + Kd (v_ref - v) + lambda Kp e - J̇v``."""
 
+    @overload
+    def __init__(
+        self,
+        model: Model,
+        distal_link: str,
+        base_link: str = "world",
+        variable: AffineHelper | None = None,
+        name: str | None = None,
+    ) -> None:
+        """The name defaults to ``"Cartesian_<distal_link>"``; OpenSoT's order (name first) is accepted."""
+    @overload
     def __init__(
         self,
         name: str,
@@ -57,7 +68,12 @@ class Cartesian(AccelerationTask):
 class Postural(AccelerationTask):
     """Every movable joint: ``qddot ≈ qdd_ref + Kd (qd_ref - qd) + lambda Kp (q_ref - q)``."""
 
-    def __init__(self, model: Model, variable: AffineHelper | None = None, name: str = "Postural") -> None: ...
+    def __init__(
+        self,
+        model: Model,
+        variable: AffineHelper | None = None,
+        name: str | None = None,
+    ) -> None: ...
     def set_reference(self, q: _ArrayLike, qd: _ArrayLike | None = None, qdd: _ArrayLike | None = None) -> None: ...
     def get_reference(self) -> _Vector: ...
     def get_error(self) -> _Vector: ...
@@ -65,7 +81,12 @@ class Postural(AccelerationTask):
 class CoM(AccelerationTask):
     """Centre of mass (world): ``J qddot ≈ a_ref + Kd (v_ref - v) + lambda Kp (c_ref - c) - J̇v``."""
 
-    def __init__(self, model: Model, variable: AffineHelper | None = None, name: str = "CoM") -> None: ...
+    def __init__(
+        self,
+        model: Model,
+        variable: AffineHelper | None = None,
+        name: str | None = None,
+    ) -> None: ...
     def set_reference(
         self, position: _ArrayLike, velocity: _ArrayLike | None = None, acceleration: _ArrayLike | None = None
     ) -> None: ...
@@ -75,7 +96,12 @@ class CoM(AccelerationTask):
 class AngularMomentum(AccelerationTask):
     """Centroidal angular momentum: ``A_ang qddot ≈ L̇_ref + Kd (L_ref - L) - Ȧ_ang v`` (only ``Kd``, default 10)."""
 
-    def __init__(self, model: Model, variable: AffineHelper | None = None, name: str = "AngularMomentum") -> None: ...
+    def __init__(
+        self,
+        model: Model,
+        variable: AffineHelper | None = None,
+        name: str | None = None,
+    ) -> None: ...
     def set_reference(self, momentum: _ArrayLike, rate: _ArrayLike | None = None) -> None: ...
     def get_reference(self) -> _Vector: ...
     def get_momentum(self) -> _Vector: ...
@@ -83,6 +109,18 @@ class AngularMomentum(AccelerationTask):
 class Contact(AccelerationTask):
     """A contact that does not accelerate: ``J_c qddot + J̇_c v = 0`` (3 rows, or 6 with ``surface=True``)."""
 
+    @overload
+    def __init__(
+        self,
+        model: Model,
+        frame: str,
+        variable: AffineHelper | None = None,
+        offset: _ArrayLike | None = None,
+        surface: bool = False,
+        name: str | None = None,
+    ) -> None:
+        """The name defaults to ``"Contact_<frame>"``; OpenSoT's order (name first) is accepted."""
+    @overload
     def __init__(
         self,
         name: str,

@@ -1,6 +1,6 @@
 """Type stub of ``wbc.tasks.velocity`` (velocity-level tasks, ``x = qdot``)."""
 
-from typing import TypeAlias
+from typing import TypeAlias, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -24,6 +24,17 @@ class Cartesian(Task):
     error ``[p_ref - p; rotation vector of R_ref Rᵀ]``. A new task holds the current pose.
     """
 
+    @overload
+    def __init__(
+        self,
+        model: Model,
+        distal_link: str,
+        base_link: str = "world",
+        variable: AffineHelper | None = None,
+        name: str | None = None,
+    ) -> None:
+        """The name defaults to ``"Cartesian_<distal_link>"``; OpenSoT's order (name first) is accepted."""
+    @overload
     def __init__(
         self,
         name: str,
@@ -54,7 +65,12 @@ class Cartesian(Task):
 class Postural(Task):
     """Every movable joint towards a reference: ``qdot_j ≈ lambda (q_ref_j - q_j) + qdot_ref_j``."""
 
-    def __init__(self, model: Model, variable: AffineHelper | None = None, name: str = "Postural") -> None: ...
+    def __init__(
+        self,
+        model: Model,
+        variable: AffineHelper | None = None,
+        name: str | None = None,
+    ) -> None: ...
     def set_reference(self, q_ref: _ArrayLike, qdot_ref: _ArrayLike | None = None) -> None:
         """Joint positions (one per movable joint) or a whole ``q`` (nq; base part ignored)."""
     def get_reference(self) -> _Vector: ...
@@ -64,7 +80,12 @@ class Postural(Task):
 class CoM(Task):
     """The centre of mass: ``J_com qdot ≈ lambda (c_ref - c) + ċ_ref`` (3, world)."""
 
-    def __init__(self, model: Model, variable: AffineHelper | None = None, name: str = "CoM") -> None: ...
+    def __init__(
+        self,
+        model: Model,
+        variable: AffineHelper | None = None,
+        name: str | None = None,
+    ) -> None: ...
     def set_reference(self, position: _ArrayLike, velocity: _ArrayLike | None = None) -> None: ...
     def get_reference(self) -> _Vector: ...
     def get_actual_position(self) -> _Vector:
@@ -75,6 +96,17 @@ class CoM(Task):
 class Gaze(Task):
     """Point ``axis`` (frame axes, default x) of ``frame`` at a target point (2 rows)."""
 
+    @overload
+    def __init__(
+        self,
+        model: Model,
+        frame: str,
+        axis: _ArrayLike | None = None,
+        variable: AffineHelper | None = None,
+        name: str | None = None,
+    ) -> None:
+        """The name defaults to ``"Gaze_<frame>"``; OpenSoT's order (name first) is accepted."""
+    @overload
     def __init__(
         self,
         name: str,
@@ -102,7 +134,7 @@ class AngularMomentum(Task):
         self,
         model: Model,
         variable: AffineHelper | None = None,
-        name: str = "AngularMomentum",
+        name: str | None = None,
     ) -> None: ...
     def set_reference(self, momentum: _ArrayLike) -> None: ...
     def get_reference(self) -> _Vector: ...
@@ -114,7 +146,7 @@ class MinimumEffort(Task):
         self,
         model: Model,
         variable: AffineHelper | None = None,
-        name: str = "MinimumEffort",
+        name: str | None = None,
     ) -> None: ...
     def get_effort(self) -> float:
         """``E`` at the last update."""
@@ -129,7 +161,7 @@ class Manipulability(Task):
         model: Model,
         frame: str,
         variable: AffineHelper | None = None,
-        name: str = "Manipulability",
+        name: str | None = None,
     ) -> None: ...
     def get_manipulability(self) -> float:
         """``w`` at the last update."""

@@ -10,8 +10,8 @@ use wbc::model::Model;
 use wbc::variables::AffineHelper;
 
 use crate::convert::py_to_vector3;
-use crate::errors::{to_py_err, WbcError};
-use crate::stack::PyAffineHelper;
+use crate::errors::{to_py_err, DimensionError, InvalidArgumentError};
+use crate::variables::PyAffineHelper;
 
 /// The contact at `offset` (3, frame axes; the origin if omitted) of `frame`: a point contact
 /// (a force) or, with `surface`, a surface contact (a wrench).
@@ -50,10 +50,10 @@ fn contact_of(model: &Model, spec: &Bound<'_, PyAny>, dim: usize) -> PyResult<Co
         return contact_point(model, &frame, None, surface);
     }
     let items = spec.cast::<PyTuple>().map_err(|_| {
-        WbcError::new_err("a contact is a frame name or a tuple (frame, offset[3])")
+        InvalidArgumentError::new_err("a contact is a frame name or a tuple (frame, offset[3])")
     })?;
     if items.len() != 2 {
-        return Err(WbcError::new_err(format!(
+        return Err(InvalidArgumentError::new_err(format!(
             "a contact tuple is (frame, offset[3]), got {} items",
             items.len()
         )));
@@ -69,7 +69,7 @@ pub(crate) fn contact_forces(
     contacts: &[Bound<'_, PyAny>],
 ) -> PyResult<Vec<(AffineHelper, ContactPoint)>> {
     if forces.len() != contacts.len() {
-        return Err(WbcError::new_err(format!(
+        return Err(DimensionError::new_err(format!(
             "{} force variables for {} contacts: give one variable per contact",
             forces.len(),
             contacts.len()

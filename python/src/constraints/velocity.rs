@@ -9,6 +9,7 @@ use std::collections::HashMap;
 use nalgebra::{DMatrix, DVector, Isometry3};
 use numpy::PyArray1;
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
 
 use wbc::constraints::velocity::{
     Capsule, CartesianPosition, CollisionAvoidance, DamperParameters, JointLimits, Obstacle,
@@ -18,61 +19,51 @@ use wbc::constraints::Constraint;
 use wbc::model::{Data, Model};
 use wbc::variables::AffineHelper;
 
-use crate::convert::{py_to_mat, py_to_pose, py_to_vec, py_to_vector3, vec_to_py};
-use crate::errors::{to_py_err, WbcError};
-use crate::kernels::{
-    constraint_kernel as with_kernel, new_constraint, try_constraint_kernel as try_with_kernel,
+use crate::constraints::{
+    constraint_kernel as with_kernel, model_of, new_constraint,
+    try_constraint_kernel as try_with_kernel, PyConstraint,
 };
+use crate::convert::{optional_vec, py_to_mat, py_to_pose, py_to_vec, py_to_vector3, vec_to_py};
+use crate::errors::{to_py_err, InvalidArgumentError, InvalidParameterError};
 use crate::model::PyModel;
-use crate::stack::{variable_or_identity, PyAffineHelper, PyConstraint};
+use crate::signature::bind;
+use crate::variables::{variable_or_identity, PyAffineHelper};
 
-/// The model object of a constraint built here (always set).
-fn model_of<'py>(py: Python<'py>, c: &PyConstraint) -> PyResult<Bound<'py, PyModel>> {
-    c.model
-        .as_ref()
-        .map(|m| m.bind(py).clone())
-        .ok_or_else(|| WbcError::new_err("internal error: constraint without a model"))
-}
-
-/// `JointLimits(model, dt, variable=None, q_min=None, q_max=None, name="JointLimits")`: joint
+/// `JointLimits(model, dt, variable=None, q_min=None, q_max=None, name=None)`: joint
 /// position limits as bounds on the joint velocities.
 ///
 /// `gain (q_min − q) / dt ≤ qdot ≤ gain (q_max − q) / dt` on every movable joint (gain 1 by
 /// default: one step `q + dt qdot` lands at most on the limit). `q_min` / `q_max` (one per
 /// movable joint, ±inf for none) default to the URDF limits.
-#[pyclass(name = "JointLimits", module = "wbc.constraints.velocity", extends = PyConstraint)]
+#[pyclass(name = "JointLimits", module = "wbc.constraints.velocity", extends = PyConstraint, subclass)]
 pub struct PyJointLimits;
 
 #[pymethods]
 impl PyJointLimits {
     #[new]
-    #[pyo3(signature = (model, dt, variable = None, q_min = None, q_max = None, name = "JointLimits"))]
+    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, dt, variable=None, q_min=None, q_max=None, name=None)")]
     fn new(
-        model: &Bound<'_, PyModel>,
-        dt: f64,
-        variable: Option<PyAffineHelper>,
-        q_min: Option<&Bound<'_, PyAny>>,
-        q_max: Option<&Bound<'_, PyAny>>,
-        name: &str,
+        args: &Bound<'_, PyTuple>,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyClassInitializer<Self>> {
+        let args = bind::<Self>(args, kwargs, None)?;
+        let model = args.model()?;
+        let dt: f64 = args.get("dt")?;
+        let (q_min, q_max) = (args.any("q_min"), args.any("q_max"));
         let kernel = {
             let m = &model.borrow().model;
             let mut k = JointLimits::new(m, dt).map_err(to_py_err)?;
             if q_min.is_some() || q_max.is_some() {
-                let lo = match q_min {
-                    Some(v) => py_to_vec(v, "JointLimits q_min")?,
-                    None => m.q_min().clone(),
-                };
-                let hi = match q_max {
-                    Some(v) => py_to_vec(v, "JointLimits q_max")?,
-                    None => m.q_max().clone(),
-                };
+                let lo =
+                    optional_vec(q_min, "JointLimits q_min")?.unwrap_or_else(|| m.q_min().clone());
+                let hi =
+                    optional_vec(q_max, "JointLimits q_max")?.unwrap_or_else(|| m.q_max().clone());
                 k.set_limits(lo.as_slice(), hi.as_slice())
                     .map_err(to_py_err)?;
             }
             k
         };
-        let base = new_constraint(model, name, kernel, variable)?;
+        let base = new_constraint(&model, args.name()?, kernel, args.opt("variable")?)?;
         Ok(PyClassInitializer::from(base).add_subclass(Self))
     }
 
@@ -116,14 +107,14 @@ impl PyJointLimits {
     }
 }
 
-/// `VelocityLimits(model, dt=None, variable=None, v_max=None, name="VelocityLimits")`:
+/// `VelocityLimits(model, dt=None, variable=None, v_max=None, name=None)`:
 /// `−v_max ≤ qdot ≤ v_max` on every movable joint.
 ///
 /// `v_max` is a scalar (every joint) or one value per movable joint (`≥ 0`, inf for none) and
 /// defaults to the URDF limits. Here `x = qdot` (not OpenSoT's `dq = qdot dt`), so the bounds
 /// do not depend on `dt`: it is accepted for OpenSoT's signature, checked (`> 0`) and kept as
 /// the attribute `dt`.
-#[pyclass(name = "VelocityLimits", module = "wbc.constraints.velocity", extends = PyConstraint)]
+#[pyclass(name = "VelocityLimits", module = "wbc.constraints.velocity", extends = PyConstraint, subclass)]
 pub struct PyVelocityLimits {
     dt: Option<f64>,
 }
@@ -139,17 +130,17 @@ fn v_max_values(v_max: &Bound<'_, PyAny>, joints: usize) -> PyResult<DVector<f64
 #[pymethods]
 impl PyVelocityLimits {
     #[new]
-    #[pyo3(signature = (model, dt = None, variable = None, v_max = None, name = "VelocityLimits"))]
+    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, dt=None, variable=None, v_max=None, name=None)")]
     fn new(
-        model: &Bound<'_, PyModel>,
-        dt: Option<f64>,
-        variable: Option<PyAffineHelper>,
-        v_max: Option<&Bound<'_, PyAny>>,
-        name: &str,
+        args: &Bound<'_, PyTuple>,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyClassInitializer<Self>> {
+        let args = bind::<Self>(args, kwargs, None)?;
+        let model = args.model()?;
+        let dt: Option<f64> = args.opt("dt")?;
         if let Some(dt) = dt {
             if !(dt.is_finite() && dt > 0.0) {
-                return Err(WbcError::new_err(format!(
+                return Err(InvalidParameterError::new_err(format!(
                     "VelocityLimits dt must be finite and > 0, got {dt}"
                 )));
             }
@@ -157,13 +148,13 @@ impl PyVelocityLimits {
         let kernel = {
             let m = &model.borrow().model;
             let mut k = VelocityLimits::new(m);
-            if let Some(v) = v_max {
+            if let Some(v) = args.any("v_max") {
                 let v = v_max_values(v, m.joint_names().len())?;
                 k.set_limits(v.as_slice()).map_err(to_py_err)?;
             }
             k
         };
-        let base = new_constraint(model, name, kernel, variable)?;
+        let base = new_constraint(&model, args.name()?, kernel, args.opt("variable")?)?;
         Ok(PyClassInitializer::from(base).add_subclass(Self { dt }))
     }
 
@@ -198,7 +189,7 @@ impl PyVelocityLimits {
     }
 }
 
-/// `CartesianPosition(model, frame, A, b, dt, variable=None, name="CartesianPosition")`: keep
+/// `CartesianPosition(model, frame, A, b, dt, variable=None, name=None)`: keep
 /// the origin of `frame` inside the convex polytope `{p : A p ≤ b}` (world, `A` is k x 3).
 ///
 /// One row per half-space: `A_i J_p qdot ≤ gain (b_i − A_i p) / dt` (the velocity damper of the
@@ -206,7 +197,8 @@ impl PyVelocityLimits {
 #[pyclass(
     name = "CartesianPosition",
     module = "wbc.constraints.velocity",
-    extends = PyConstraint
+    extends = PyConstraint,
+    subclass
 )]
 pub struct PyCartesianPosition {
     frame: String,
@@ -215,27 +207,23 @@ pub struct PyCartesianPosition {
 #[pymethods]
 impl PyCartesianPosition {
     #[new]
-    #[pyo3(signature = (model, frame, a, b, dt, variable = None, name = "CartesianPosition"))]
-    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, frame, a, b, dt, variable=None, name=None)")]
     fn new(
-        model: &Bound<'_, PyModel>,
-        frame: &str,
-        a: &Bound<'_, PyAny>,
-        b: &Bound<'_, PyAny>,
-        dt: f64,
-        variable: Option<PyAffineHelper>,
-        name: &str,
+        args: &Bound<'_, PyTuple>,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyClassInitializer<Self>> {
+        let args = bind::<Self>(args, kwargs, None)?;
+        let model = args.model()?;
+        let frame: String = args.get("frame")?;
         let (a, b) = (
-            py_to_mat(a, "CartesianPosition A")?,
-            py_to_vec(b, "CartesianPosition b")?,
+            py_to_mat(&args.get::<Bound<'_, PyAny>>("a")?, "CartesianPosition A")?,
+            py_to_vec(&args.get::<Bound<'_, PyAny>>("b")?, "CartesianPosition b")?,
         );
+        let dt: f64 = args.get("dt")?;
         let kernel =
-            CartesianPosition::new(&model.borrow().model, frame, &a, &b, dt).map_err(to_py_err)?;
-        let base = new_constraint(model, name, kernel, variable)?;
-        Ok(PyClassInitializer::from(base).add_subclass(Self {
-            frame: frame.into(),
-        }))
+            CartesianPosition::new(&model.borrow().model, &frame, &a, &b, dt).map_err(to_py_err)?;
+        let base = new_constraint(&model, args.name()?, kernel, args.opt("variable")?)?;
+        Ok(PyClassInitializer::from(base).add_subclass(Self { frame }))
     }
 
     /// Constrain the point at `offset` (3, frame axes) of the frame instead of its origin.
@@ -289,7 +277,7 @@ impl PyCartesianPosition {
 }
 
 /// `CollisionAvoidance(model, influence_distance=0.1, safety_distance=0.01, gain=1.0,
-/// variable=None, name="CollisionAvoidance")`: link capsules kept apart from each other and
+/// variable=None, name=None)`: link capsules kept apart from each other and
 /// from environment obstacles by the velocity damper of Faverjon and Tournassoud.
 ///
 /// One row per pair, `ḋ ≥ −gain (d − d_s) / (d_i − d_s)` while the pair's distance `d` is below
@@ -302,7 +290,8 @@ impl PyCartesianPosition {
 #[pyclass(
     name = "CollisionAvoidance",
     module = "wbc.constraints.velocity",
-    extends = PyConstraint
+    extends = PyConstraint,
+    subclass
 )]
 pub struct PyCollisionAvoidance {
     name: String,
@@ -362,33 +351,32 @@ fn capsule(
 #[pymethods]
 impl PyCollisionAvoidance {
     #[new]
-    #[pyo3(signature = (model, influence_distance = 0.1, safety_distance = 0.01, gain = 1.0, variable = None, name = "CollisionAvoidance"))]
+    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, influence_distance=0.1, safety_distance=0.01, gain=1.0, variable=None, name=None)")]
     fn new(
-        model: &Bound<'_, PyModel>,
-        influence_distance: f64,
-        safety_distance: f64,
-        gain: f64,
-        variable: Option<PyAffineHelper>,
-        name: &str,
+        args: &Bound<'_, PyTuple>,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyClassInitializer<Self>> {
+        let args = bind::<Self>(args, kwargs, None)?;
+        let model = args.model()?;
         let params = DamperParameters {
-            influence_distance,
-            safety_distance,
-            gain,
+            influence_distance: args.or("influence_distance", 0.1)?,
+            safety_distance: args.or("safety_distance", 0.01)?,
+            gain: args.or("gain", 1.0)?,
         };
+        let name = args.name()?;
         let nv = model.borrow().model.nv();
-        let variable = variable_or_identity(variable, nv);
+        let variable = variable_or_identity(args.opt("variable")?, nv);
         let kernel = CollisionAvoidance::new(&model.borrow().model, params).map_err(to_py_err)?;
         let base = new_constraint(
-            model,
-            name,
+            &model,
+            name.clone(),
             kernel,
             Some(PyAffineHelper {
                 inner: variable.clone(),
             }),
         )?;
         Ok(PyClassInitializer::from(base).add_subclass(Self {
-            name: name.into(),
+            name,
             variable,
             params,
             links: Vec::new(),
@@ -461,7 +449,7 @@ impl PyCollisionAvoidance {
     /// Raises `WbcError` once the constraint is in a task, a stack or an aggregate.
     fn add_pair(mut slf: PyRefMut<'_, Self>, py: Python<'_>, a: &str, b: &str) -> PyResult<()> {
         if slf.as_super().used {
-            return Err(WbcError::new_err(format!(
+            return Err(InvalidArgumentError::new_err(format!(
                 "CollisionAvoidance '{}': pairs cannot be added once the constraint is in a \
                  task, a stack or an aggregate (its number of rows is fixed); add every pair \
                  first",

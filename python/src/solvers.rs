@@ -1,13 +1,18 @@
-//! `wbc.QP`: one QP back-end of fixed sizes, solved repeatedly from numpy arrays.
+//! `wbc.QP` (one back-end on its own), `wbc.iHQP` and `wbc.eHQP` (`wbc::solvers`).
 
 use nalgebra::{DMatrix, DMatrixView, DVector};
 use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use wbc::solvers::active_set::ActiveSet;
-use wbc::solvers::backend::{BackendKind, QpBackend, QpError, QpProblem, QpStatus};
+use wbc::solvers::backend::{create_backend, BackendKind, QpBackend, QpError, QpProblem, QpStatus};
 use wbc::solvers::clarabel_backend::ClarabelBackend;
+use wbc::solvers::ehqp::EHqp;
+use wbc::solvers::ihqp::{BackendFactory, IHqp, DEFAULT_EPS_REGULARISATION};
 
-use crate::errors::to_py_err;
+use crate::convert::vec_to_py;
+use crate::errors::{solver_error, to_py_err, InvalidArgumentError, UnknownNameError};
+use crate::stack::PyAutoStack;
+use crate::tasks::PyTask;
 
 /// The concrete back-ends (an enum rather than a trait object keeps the class `Send + Sync`).
 enum Backend {
@@ -45,6 +50,7 @@ pub struct Qp {
     z: DVector<f64>,
 }
 
+/// The Python name of a QP status.
 pub fn status_name(s: QpStatus) -> &'static str {
     match s {
         QpStatus::Optimal => "optimal",
@@ -132,7 +138,7 @@ impl Qp {
     #[new]
     #[pyo3(signature = (n, m, backend = "active_set"))]
     fn new(n: usize, m: usize, backend: &str) -> PyResult<Self> {
-        let kind = BackendKind::from_name(backend).map_err(to_py_err)?;
+        let kind = backend_kind(backend)?;
         let b = match kind {
             BackendKind::ActiveSet => Backend::ActiveSet(Box::new(ActiveSet::new(n, m))),
             BackendKind::Clarabel => Backend::Clarabel(Box::new(ClarabelBackend::new(n, m))),
@@ -246,7 +252,159 @@ impl Qp {
     }
 }
 
-/// Add `QP` to the module.
+/// The back-end of a name (`UnknownNameError` listing the known names otherwise).
+fn backend_kind(name: &str) -> PyResult<BackendKind> {
+    BackendKind::from_name(name).map_err(|e| UnknownNameError::new_err(e.to_string()))
+}
+
+/// The back-end factory for a back-end name.
+fn backend_factory(name: &str) -> PyResult<Box<BackendFactory>> {
+    let kind = backend_kind(name)?;
+    Ok(Box::new(move |n, m| create_backend(kind, n, m)))
+}
+
+/// The stack of a solver's argument: a stack, or a single task as a one-level stack.
+fn as_stack(py: Python<'_>, stack: &Bound<'_, PyAny>) -> PyResult<PyAutoStack> {
+    if let Ok(s) = stack.cast::<PyAutoStack>() {
+        return Ok(s.borrow().clone_ref(py));
+    }
+    if let Ok(t) = stack.cast::<PyTask>() {
+        return PyAutoStack::from_task(t);
+    }
+    Err(InvalidArgumentError::new_err(format!(
+        "expected a wbc.AutoStack or a wbc.Task, got a {}",
+        stack.get_type().fully_qualified_name()?
+    )))
+}
+
+/// `iHQP(stack, backend="active_set", eps_regularisation=1e-9)`: one QP per priority level.
+#[pyclass(name = "iHQP", module = "wbc", unsendable)]
+pub struct PyIHqp {
+    inner: IHqp,
+    stack: PyAutoStack,
+    status: String,
+}
+
+#[pymethods]
+impl PyIHqp {
+    #[new]
+    #[pyo3(signature = (stack, backend = "active_set", eps_regularisation = DEFAULT_EPS_REGULARISATION))]
+    fn new(
+        py: Python<'_>,
+        stack: &Bound<'_, PyAny>,
+        backend: &str,
+        eps_regularisation: f64,
+    ) -> PyResult<Self> {
+        let stack = as_stack(py, stack)?;
+        stack.update(py)?;
+        let factory = backend_factory(backend)?;
+        let inner =
+            IHqp::new(stack.inner.clone(), eps_regularisation, &*factory).map_err(to_py_err)?;
+        Ok(Self {
+            inner,
+            stack,
+            status: "not solved".into(),
+        })
+    }
+
+    /// Solve at the stack's last update; returns x. Raises wbc.SolverError (with the level
+    /// and status) when a level cannot be solved; `last_solution` then holds the levels above.
+    fn solve<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        match self.inner.solve() {
+            Ok(x) => {
+                if self.status != "optimal" {
+                    self.status = "optimal".into();
+                }
+                Ok(vec_to_py(py, x))
+            }
+            Err(e) => {
+                self.status = e.to_string();
+                Err(self.failure(py, e))
+            }
+        }
+    }
+
+    /// "optimal", or what went wrong at which level in the last solve.
+    #[getter]
+    fn status(&self) -> String {
+        self.status.clone()
+    }
+
+    /// Per level: "optimal", "infeasible", "iteration_limit", "numerical_failure" or None.
+    #[getter]
+    fn level_status(&self) -> Vec<Option<&'static str>> {
+        self.inner
+            .statuses()
+            .into_iter()
+            .map(|s| s.map(status_name))
+            .collect()
+    }
+
+    /// The solution of the levels the last solve completed.
+    #[getter]
+    fn last_solution<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vec_to_py(py, self.inner.last_solution())
+    }
+
+    /// Per level, how far the last solve widened the bounds of its relaxable rows
+    /// (`Constraint.set_relaxable`; 0.0: not at all).
+    #[getter]
+    fn relaxation(&self) -> Vec<f64> {
+        self.inner.relaxations()
+    }
+
+    /// The stack being solved.
+    #[getter]
+    fn stack(&self, py: Python<'_>) -> PyAutoStack {
+        self.stack.clone_ref(py)
+    }
+}
+
+impl PyIHqp {
+    /// The exception of a failed solve: the `SolverError` subclass of the failed level's
+    /// status, or the error's own class for bad input.
+    fn failure(&self, py: Python<'_>, e: wbc::WbcError) -> PyErr {
+        let failed = self
+            .inner
+            .statuses()
+            .into_iter()
+            .enumerate()
+            .find_map(|(level, s)| s.filter(|s| *s != QpStatus::Optimal).map(|s| (level, s)));
+        match (&e, failed) {
+            (wbc::WbcError::SolverFailed { .. }, Some((level, status))) => {
+                solver_error(py, e.to_string(), level, status)
+            }
+            _ => to_py_err(e),
+        }
+    }
+}
+
+/// `eHQP(stack, damping=0.0)`: equality-only hierarchy by null-space projections.
+#[pyclass(name = "eHQP", module = "wbc")]
+pub struct PyEHqp {
+    inner: EHqp,
+}
+
+#[pymethods]
+impl PyEHqp {
+    #[new]
+    #[pyo3(signature = (stack, damping = 0.0))]
+    fn new(py: Python<'_>, stack: &Bound<'_, PyAny>, damping: f64) -> PyResult<Self> {
+        let stack = as_stack(py, stack)?;
+        Ok(Self {
+            inner: EHqp::new(stack.inner.clone(), damping).map_err(to_py_err)?,
+        })
+    }
+
+    /// Solve at the stack's last update; returns x.
+    fn solve<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        Ok(vec_to_py(py, self.inner.solve().map_err(to_py_err)?))
+    }
+}
+
+/// Add `QP`, `iHQP` and `eHQP` to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_class::<Qp>()
+    m.add_class::<Qp>()?;
+    m.add_class::<PyIHqp>()?;
+    m.add_class::<PyEHqp>()
 }

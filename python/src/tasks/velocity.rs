@@ -9,28 +9,24 @@
 use nalgebra::{DVector, Vector3, Vector6};
 use numpy::PyArray1;
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
 
+use wbc::tasks::velocity::cartesian::WORLD;
 use wbc::tasks::velocity::{
     AngularMomentum, Cartesian, CoM, Gaze, Manipulability, MinimumEffort, Postural,
 };
 
 use crate::convert::{
-    check_finite, pose_to_py, py_to_pose, py_to_vec, py_to_vector3, vec_to_py, Pose,
+    optional_vec, pose_to_py, py_to_pose, py_to_vec, py_to_vector3, vec_to_py, vector_or_zeros,
+    Pose,
 };
-use crate::errors::{to_py_err, WbcError};
-use crate::kernels::{new_task, task_kernel as with_kernel, try_task_kernel as try_with_kernel};
-use crate::model::PyModel;
-use crate::stack::{PyAffineHelper, PyTask};
+use crate::errors::to_py_err;
+use crate::signature::bind;
+use crate::tasks::{
+    new_task, task_kernel as with_kernel, try_task_kernel as try_with_kernel, PyTask,
+};
 
-/// An optional 1-D array of `n` entries (zeros when absent).
-fn vec_or_zeros(obj: Option<&Bound<'_, PyAny>>, what: &str, n: usize) -> PyResult<DVector<f64>> {
-    match obj {
-        Some(o) => py_to_vec(o, what),
-        None => Ok(DVector::zeros(n)),
-    }
-}
-
-/// `Cartesian(name, model, distal_link, base_link="world", variable=None)`: the 6D pose of
+/// `Cartesian(model, distal_link, base_link="world", variable=None, name=None)`: the 6D pose of
 /// `distal_link` relative to `base_link` (or the world).
 ///
 /// Rows `A qdot ≈ b` with `A` the 6 x nv relative Jacobian (`[linear; angular]`, in the base
@@ -38,7 +34,7 @@ fn vec_or_zeros(obj: Option<&Bound<'_, PyAny>>, what: &str, n: usize) -> PyResul
 /// the orientation error being the rotation vector of `R_ref Rᵀ`. A new task holds the current
 /// pose. Poses are `(position[3], rotation[3, 3])` tuples (as `Model.frame_pose` returns) or
 /// 4x4 homogeneous matrices; getters return tuples.
-#[pyclass(name = "Cartesian", module = "wbc.tasks.velocity", extends = PyTask)]
+#[pyclass(subclass, name = "Cartesian", module = "wbc.tasks.velocity", extends = PyTask)]
 pub struct PyCartesian {
     distal: String,
     base: String,
@@ -47,22 +43,24 @@ pub struct PyCartesian {
 #[pymethods]
 impl PyCartesian {
     #[new]
-    #[pyo3(signature = (name, model, distal_link, base_link = "world", variable = None))]
+    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, distal_link, base_link='world', variable=None, name=None)")]
     fn new(
-        name: &str,
-        model: &Bound<'_, PyModel>,
-        distal_link: &str,
-        base_link: &str,
-        variable: Option<PyAffineHelper>,
+        args: &Bound<'_, PyTuple>,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyClassInitializer<Self>> {
+        let args = bind::<Self>(args, kwargs, None)?;
+        let model = args.model()?;
+        let distal: String = args.get("distal_link")?;
+        let base_link: String = args.or("base_link", WORLD.to_string())?;
         let kernel = {
             let m = model.borrow();
-            Cartesian::new(&m.model, &m.data, distal_link, base_link).map_err(to_py_err)?
+            Cartesian::new(&m.model, &m.data, &distal, &base_link).map_err(to_py_err)?
         };
-        let base = new_task(model, name, kernel, variable)?;
+        let name = args.name_or(|| format!("Cartesian_{distal}"))?;
+        let base = new_task(&model, name, kernel, args.opt("variable")?)?;
         Ok(PyClassInitializer::from(base).add_subclass(Self {
-            distal: distal_link.into(),
-            base: base_link.into(),
+            distal,
+            base: base_link,
         }))
     }
 
@@ -75,14 +73,7 @@ impl PyCartesian {
         twist: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         let pose = py_to_pose(pose, "Cartesian reference")?;
-        let twist = vec_or_zeros(twist, "Cartesian reference twist", 6)?;
-        if twist.len() != 6 {
-            return Err(WbcError::new_err(format!(
-                "Cartesian reference twist must have 6 entries, got {}",
-                twist.len()
-            )));
-        }
-        check_finite("Cartesian reference twist", twist.as_slice())?;
+        let twist = vector_or_zeros(twist, "Cartesian reference twist", 6)?;
         let twist = Vector6::from_column_slice(twist.as_slice());
         try_with_kernel(slf.as_super(), |k: &mut Cartesian| {
             k.set_reference_with_twist(&pose, &twist)
@@ -93,7 +84,7 @@ impl PyCartesian {
     fn get_reference<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Pose<'py>> {
         with_kernel(slf.as_super(), |k: &mut Cartesian| {
             pose_to_py(py, k.reference())
-        })
+        })?
     }
 
     /// The feed-forward twist `[v; ω]` (6).
@@ -110,7 +101,7 @@ impl PyCartesian {
     fn get_actual_pose<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Pose<'py>> {
         with_kernel(slf.as_super(), |k: &mut Cartesian| {
             pose_to_py(py, k.actual_pose())
-        })
+        })?
     }
 
     /// `[p_ref − p; orientation error]` (6) at the last update.
@@ -156,27 +147,29 @@ impl PyCartesian {
     }
 }
 
-/// `Postural(model, variable=None, name="Postural")`: every movable joint towards a reference.
+/// `Postural(model, variable=None, name=None)`: every movable joint towards a reference.
 ///
 /// One row per movable joint: `qdot_j ≈ lambda (q_ref,j − q_j) + qdot_ref,j` (`A = I` on a fixed
 /// base; on a floating base the base stays free). A new task holds the current joint positions.
-#[pyclass(name = "Postural", module = "wbc.tasks.velocity", extends = PyTask)]
+#[pyclass(subclass, name = "Postural", module = "wbc.tasks.velocity", extends = PyTask)]
 pub struct PyPostural;
 
 #[pymethods]
 impl PyPostural {
     #[new]
-    #[pyo3(signature = (model, variable = None, name = "Postural"))]
+    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, variable=None, name=None)")]
     fn new(
-        model: &Bound<'_, PyModel>,
-        variable: Option<PyAffineHelper>,
-        name: &str,
+        args: &Bound<'_, PyTuple>,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyClassInitializer<Self>> {
+        let args = bind::<Self>(args, kwargs, None)?;
+        let model = args.model()?;
         let kernel = {
             let m = model.borrow();
             Postural::new(&m.model, &m.data)
         };
-        Ok(PyClassInitializer::from(new_task(model, name, kernel, variable)?).add_subclass(Self))
+        let base = new_task(&model, args.name()?, kernel, args.opt("variable")?)?;
+        Ok(PyClassInitializer::from(base).add_subclass(Self))
     }
 
     /// Set the reference: the movable joints' positions (in `Model.joint_names` order) or a
@@ -190,7 +183,8 @@ impl PyPostural {
     ) -> PyResult<()> {
         let q_ref = py_to_vec(q_ref, "Postural reference")?;
         let joints = with_kernel(slf.as_super(), |k: &mut Postural| k.reference().len())?;
-        let qdot_ref = vec_or_zeros(qdot_ref, "Postural reference velocity", joints)?;
+        let qdot_ref = optional_vec(qdot_ref, "Postural reference velocity")?
+            .unwrap_or_else(|| DVector::zeros(joints));
         try_with_kernel(slf.as_super(), |k: &mut Postural| {
             k.set_reference_with_velocity(q_ref.as_slice(), qdot_ref.as_slice())
         })
@@ -215,27 +209,29 @@ impl PyPostural {
     }
 }
 
-/// `CoM(model, variable=None, name="CoM")`: the centre of mass towards a reference (world).
+/// `CoM(model, variable=None, name=None)`: the centre of mass towards a reference (world).
 ///
 /// Rows `J_com qdot ≈ lambda (c_ref − c) + ċ_ref` (3). The CoM is that of every body (MuJoCo's
 /// `subtree_com[0]`). A new task holds the current CoM.
-#[pyclass(name = "CoM", module = "wbc.tasks.velocity", extends = PyTask)]
+#[pyclass(subclass, name = "CoM", module = "wbc.tasks.velocity", extends = PyTask)]
 pub struct PyCoM;
 
 #[pymethods]
 impl PyCoM {
     #[new]
-    #[pyo3(signature = (model, variable = None, name = "CoM"))]
+    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, variable=None, name=None)")]
     fn new(
-        model: &Bound<'_, PyModel>,
-        variable: Option<PyAffineHelper>,
-        name: &str,
+        args: &Bound<'_, PyTuple>,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyClassInitializer<Self>> {
+        let args = bind::<Self>(args, kwargs, None)?;
+        let model = args.model()?;
         let kernel = {
             let m = model.borrow();
             CoM::new(&m.model, &m.data)
         };
-        Ok(PyClassInitializer::from(new_task(model, name, kernel, variable)?).add_subclass(Self))
+        let base = new_task(&model, args.name()?, kernel, args.opt("variable")?)?;
+        Ok(PyClassInitializer::from(base).add_subclass(Self))
     }
 
     /// Set the reference position (3, world) and optionally the feed-forward velocity (3).
@@ -286,13 +282,13 @@ impl PyCoM {
     }
 }
 
-/// `Gaze(name, model, frame, axis=(1, 0, 0), variable=None)`: point `axis` (frame axes) of
+/// `Gaze(model, frame, axis=(1, 0, 0), variable=None, name=None)`: point `axis` (frame axes) of
 /// `frame` at a target point (world).
 ///
 /// Two rows: the sines of the pointing error about two axes perpendicular to `axis` and their
 /// Jacobian (`b = −lambda s`); the roll about the axis and the distance stay free. A new task
 /// targets the point 1 m along the axis, so it holds the current line of sight.
-#[pyclass(name = "Gaze", module = "wbc.tasks.velocity", extends = PyTask)]
+#[pyclass(subclass, name = "Gaze", module = "wbc.tasks.velocity", extends = PyTask)]
 pub struct PyGaze {
     frame: String,
 }
@@ -300,26 +296,25 @@ pub struct PyGaze {
 #[pymethods]
 impl PyGaze {
     #[new]
-    #[pyo3(signature = (name, model, frame, axis = None, variable = None))]
+    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, frame, axis=None, variable=None, name=None)")]
     fn new(
-        name: &str,
-        model: &Bound<'_, PyModel>,
-        frame: &str,
-        axis: Option<&Bound<'_, PyAny>>,
-        variable: Option<PyAffineHelper>,
+        args: &Bound<'_, PyTuple>,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyClassInitializer<Self>> {
-        let axis = match axis {
+        let args = bind::<Self>(args, kwargs, None)?;
+        let model = args.model()?;
+        let frame: String = args.get("frame")?;
+        let axis = match args.any("axis") {
             Some(a) => py_to_vector3(a, "Gaze axis")?,
             None => Vector3::x(),
         };
         let kernel = {
             let m = model.borrow();
-            Gaze::new(&m.model, &m.data, frame, &axis).map_err(to_py_err)?
+            Gaze::new(&m.model, &m.data, &frame, &axis).map_err(to_py_err)?
         };
-        let base = new_task(model, name, kernel, variable)?;
-        Ok(PyClassInitializer::from(base).add_subclass(Self {
-            frame: frame.into(),
-        }))
+        let name = args.name_or(|| format!("Gaze_{frame}"))?;
+        let base = new_task(&model, name, kernel, args.opt("variable")?)?;
+        Ok(PyClassInitializer::from(base).add_subclass(Self { frame }))
     }
 
     /// Set the target point (3, world).
@@ -368,25 +363,27 @@ impl PyGaze {
     }
 }
 
-/// `AngularMomentum(model, variable=None, name="AngularMomentum")`: the centroidal angular
+/// `AngularMomentum(model, variable=None, name=None)`: the centroidal angular
 /// momentum (about the CoM, world axes) towards a reference (zero by default).
 ///
 /// Rows: the angular rows of the centroidal momentum matrix, `b = L_ref` (3). The momentum is
 /// linear in `qdot`, so `lambda` is not used.
-#[pyclass(name = "AngularMomentum", module = "wbc.tasks.velocity", extends = PyTask)]
+#[pyclass(subclass, name = "AngularMomentum", module = "wbc.tasks.velocity", extends = PyTask)]
 pub struct PyAngularMomentum;
 
 #[pymethods]
 impl PyAngularMomentum {
     #[new]
-    #[pyo3(signature = (model, variable = None, name = "AngularMomentum"))]
+    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, variable=None, name=None)")]
     fn new(
-        model: &Bound<'_, PyModel>,
-        variable: Option<PyAffineHelper>,
-        name: &str,
+        args: &Bound<'_, PyTuple>,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyClassInitializer<Self>> {
+        let args = bind::<Self>(args, kwargs, None)?;
+        let model = args.model()?;
         let kernel = AngularMomentum::new(&model.borrow().model);
-        Ok(PyClassInitializer::from(new_task(model, name, kernel, variable)?).add_subclass(Self))
+        let base = new_task(&model, args.name()?, kernel, args.opt("variable")?)?;
+        Ok(PyClassInitializer::from(base).add_subclass(Self))
     }
 
     /// Set the reference angular momentum (3, world axes, about the CoM).
@@ -408,25 +405,27 @@ impl PyAngularMomentum {
     }
 }
 
-/// `MinimumEffort(model, variable=None, name="MinimumEffort")`: the joints down the gradient of
+/// `MinimumEffort(model, variable=None, name=None)`: the joints down the gradient of
 /// the gravity effort `E(q) = Σ_j (g_j(q) / τmax_j)²`.
 ///
 /// One row per movable joint, `qdot_j ≈ −lambda ∂E/∂q_j` (gradient by central differences,
 /// `2 nj` gravity evaluations per update).
-#[pyclass(name = "MinimumEffort", module = "wbc.tasks.velocity", extends = PyTask)]
+#[pyclass(subclass, name = "MinimumEffort", module = "wbc.tasks.velocity", extends = PyTask)]
 pub struct PyMinimumEffort;
 
 #[pymethods]
 impl PyMinimumEffort {
     #[new]
-    #[pyo3(signature = (model, variable = None, name = "MinimumEffort"))]
+    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, variable=None, name=None)")]
     fn new(
-        model: &Bound<'_, PyModel>,
-        variable: Option<PyAffineHelper>,
-        name: &str,
+        args: &Bound<'_, PyTuple>,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyClassInitializer<Self>> {
+        let args = bind::<Self>(args, kwargs, None)?;
+        let model = args.model()?;
         let kernel = MinimumEffort::new(&model.borrow().model).map_err(to_py_err)?;
-        Ok(PyClassInitializer::from(new_task(model, name, kernel, variable)?).add_subclass(Self))
+        let base = new_task(&model, args.name()?, kernel, args.opt("variable")?)?;
+        Ok(PyClassInitializer::from(base).add_subclass(Self))
     }
 
     /// The effort `E` at the last update.
@@ -445,11 +444,11 @@ impl PyMinimumEffort {
     }
 }
 
-/// `Manipulability(model, frame, variable=None, name="Manipulability")`: the joints up the
+/// `Manipulability(model, frame, variable=None, name=None)`: the joints up the
 /// gradient of Yoshikawa's manipulability `w = sqrt(det(J Jᵀ))` of `frame`.
 ///
 /// One row per movable joint, `qdot_j ≈ lambda ∂w/∂q_j` (gradient by central differences).
-#[pyclass(name = "Manipulability", module = "wbc.tasks.velocity", extends = PyTask)]
+#[pyclass(subclass, name = "Manipulability", module = "wbc.tasks.velocity", extends = PyTask)]
 pub struct PyManipulability {
     frame: String,
 }
@@ -457,18 +456,17 @@ pub struct PyManipulability {
 #[pymethods]
 impl PyManipulability {
     #[new]
-    #[pyo3(signature = (model, frame, variable = None, name = "Manipulability"))]
+    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, frame, variable=None, name=None)")]
     fn new(
-        model: &Bound<'_, PyModel>,
-        frame: &str,
-        variable: Option<PyAffineHelper>,
-        name: &str,
+        args: &Bound<'_, PyTuple>,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyClassInitializer<Self>> {
-        let kernel = Manipulability::new(&model.borrow().model, frame).map_err(to_py_err)?;
-        let base = new_task(model, name, kernel, variable)?;
-        Ok(PyClassInitializer::from(base).add_subclass(Self {
-            frame: frame.into(),
-        }))
+        let args = bind::<Self>(args, kwargs, None)?;
+        let model = args.model()?;
+        let frame: String = args.get("frame")?;
+        let kernel = Manipulability::new(&model.borrow().model, &frame).map_err(to_py_err)?;
+        let base = new_task(&model, args.name()?, kernel, args.opt("variable")?)?;
+        Ok(PyClassInitializer::from(base).add_subclass(Self { frame }))
     }
 
     /// The manipulability `w` at the last update.

@@ -9,63 +9,64 @@ use std::collections::HashMap;
 
 use numpy::PyArray1;
 use pyo3::prelude::*;
-use pyo3::types::PyTuple;
+use pyo3::types::{PyDict, PyTuple};
 
 use wbc::constraints::acceleration::{
     dynamic_feasibility, AccelerationDamper, Capsule, CollisionAvoidance, DynamicFeasibility,
     JointLimits, Obstacle, TorqueLimits, VelocityLimits,
 };
 
-use crate::contacts::contact_forces;
-use crate::convert::{py_to_pose, py_to_vec, py_to_vector3, vec_to_py};
-use crate::errors::{to_py_err, WbcError};
-use crate::kernels::{
-    constraint_kernel as with_kernel, new_constraint, optional_vec,
-    try_constraint_kernel as try_with_kernel, updated_leaf,
+use crate::constraints::{
+    constraint_kernel as with_kernel, model_of, new_constraint,
+    try_constraint_kernel as try_with_kernel, updated_leaf, PyConstraint,
 };
+use crate::contact::contact_forces;
+use crate::convert::{optional_vec, py_to_pose, py_to_vec, py_to_vector3, vec_to_py};
+use crate::errors::{to_py_err, DimensionError, InvalidArgumentError};
 use crate::model::PyModel;
-use crate::stack::{PyAffineHelper, PyConstraint};
+use crate::signature::bind;
+use crate::variables::PyAffineHelper;
 
-/// `JointLimits(model, dt, variable=None, name="JointLimits", q_min=None, q_max=None,
-/// a_max=None)`: joint position limits as viability bounds on the joint accelerations (Del
+/// `JointLimits(model, dt, variable=None, q_min=None, q_max=None, a_max=None,
+/// name=None)`: joint position limits as viability bounds on the joint accelerations (Del
 /// Prete, RA-L 2018), for MuJoCo's semi-implicit Euler with step `dt`.
 ///
 /// The bounds keep the next position within the limits, the next velocity within the URDF
 /// velocity limits, and the joint able to stop before either limit with the deceleration
 /// `a_max`; they never cross for a viable state. `a_max` defaults to `0.5 τ_max / M_jj` at the
 /// model's current state; `q_min` / `q_max` default to the URDF limits.
-#[pyclass(name = "JointLimits", module = "wbc.constraints.acceleration", extends = PyConstraint)]
+#[pyclass(name = "JointLimits", module = "wbc.constraints.acceleration", extends = PyConstraint, subclass)]
 pub struct PyJointLimits;
 
 #[pymethods]
 impl PyJointLimits {
     #[new]
-    #[pyo3(signature = (model, dt, variable = None, name = "JointLimits", q_min = None, q_max = None, a_max = None))]
+    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, dt, variable=None, q_min=None, q_max=None, a_max=None, name=None)")]
     fn new(
-        model: &Bound<'_, PyModel>,
-        dt: f64,
-        variable: Option<PyAffineHelper>,
-        name: &str,
-        q_min: Option<&Bound<'_, PyAny>>,
-        q_max: Option<&Bound<'_, PyAny>>,
-        a_max: Option<&Bound<'_, PyAny>>,
+        args: &Bound<'_, PyTuple>,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyClassInitializer<Self>> {
+        let args = bind::<Self>(args, kwargs, None)?;
+        let model = args.model()?;
+        let dt: f64 = args.get("dt")?;
         let mut kernel = {
             let mut guard = model.borrow_mut();
             let PyModel { model, data } = &mut *guard;
             JointLimits::new(model, data, dt).map_err(to_py_err)?
         };
-        let lo = optional_vec(q_min, "q_min")?.unwrap_or_else(|| kernel.q_min().clone());
-        let hi = optional_vec(q_max, "q_max")?.unwrap_or_else(|| kernel.q_max().clone());
+        let lo =
+            optional_vec(args.any("q_min"), "q_min")?.unwrap_or_else(|| kernel.q_min().clone());
+        let hi =
+            optional_vec(args.any("q_max"), "q_max")?.unwrap_or_else(|| kernel.q_max().clone());
         kernel
             .set_limits(lo.as_slice(), hi.as_slice())
             .map_err(to_py_err)?;
-        if let Some(a) = optional_vec(a_max, "a_max")? {
+        if let Some(a) = optional_vec(args.any("a_max"), "a_max")? {
             kernel
                 .set_acceleration_limits(a.as_slice())
                 .map_err(to_py_err)?;
         }
-        let base = new_constraint(model, name, kernel, variable)?;
+        let base = new_constraint(&model, args.name()?, kernel, args.opt("variable")?)?;
         Ok(PyClassInitializer::from(base).add_subclass(Self))
     }
 
@@ -127,31 +128,31 @@ impl PyJointLimits {
         with_kernel(slf.as_super(), |k: &mut JointLimits| {
             (j < k.q_min().len()).then(|| k.is_viable(j, q, v))
         })?
-        .ok_or_else(|| WbcError::new_err(format!("joint index {j} out of range")))
+        .ok_or_else(|| DimensionError::new_err(format!("joint index {j} out of range")))
     }
 }
 
-/// `VelocityLimits(model, dt, variable=None, name="VelocityLimits", v_max=None)`:
+/// `VelocityLimits(model, dt, variable=None, v_max=None, name=None)`:
 /// `−v_max ≤ v + dt qddot ≤ v_max` on every movable joint (URDF limits by default).
-#[pyclass(name = "VelocityLimits", module = "wbc.constraints.acceleration", extends = PyConstraint)]
+#[pyclass(name = "VelocityLimits", module = "wbc.constraints.acceleration", extends = PyConstraint, subclass)]
 pub struct PyVelocityLimits;
 
 #[pymethods]
 impl PyVelocityLimits {
     #[new]
-    #[pyo3(signature = (model, dt, variable = None, name = "VelocityLimits", v_max = None))]
+    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, dt, variable=None, v_max=None, name=None)")]
     fn new(
-        model: &Bound<'_, PyModel>,
-        dt: f64,
-        variable: Option<PyAffineHelper>,
-        name: &str,
-        v_max: Option<&Bound<'_, PyAny>>,
+        args: &Bound<'_, PyTuple>,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyClassInitializer<Self>> {
+        let args = bind::<Self>(args, kwargs, None)?;
+        let model = args.model()?;
+        let dt: f64 = args.get("dt")?;
         let mut kernel = VelocityLimits::new(&model.borrow().model, dt).map_err(to_py_err)?;
-        if let Some(v) = optional_vec(v_max, "v_max")? {
+        if let Some(v) = optional_vec(args.any("v_max"), "v_max")? {
             kernel.set_limits(v.as_slice()).map_err(to_py_err)?;
         }
-        let base = new_constraint(model, name, kernel, variable)?;
+        let base = new_constraint(&model, args.name()?, kernel, args.opt("variable")?)?;
         Ok(PyClassInitializer::from(base).add_subclass(Self))
     }
 
@@ -172,8 +173,8 @@ impl PyVelocityLimits {
     }
 }
 
-/// `TorqueLimits(model, variable=None, name="TorqueLimits", tau_max=None, contacts=None,
-/// forces=None)`: `|M qddot + h − Σ Jᵢᵀ fᵢ| ≤ τ_max` on the movable joints (URDF effort limits
+/// `TorqueLimits(model, variable=None, tau_max=None, contacts=None, forces=None,
+/// name=None)`: `|M qddot + h − Σ Jᵢᵀ fᵢ| ≤ τ_max` on the movable joints (URDF effort limits
 /// by default; on a floating base the six base rows are left to `DynamicFeasibility`).
 ///
 /// Without contacts the variable is `qddot` (nv). With `forces` (a list of force variables,
@@ -181,29 +182,30 @@ impl PyVelocityLimits {
 /// frame or `(frame, offset[3])` (a 3-entry variable is a point force at that point, a
 /// 6-entry one a wrench about it; world axes). Without `forces`, `contacts` lists `(frame,
 /// dim)` pairs at the frames' origins and `variable` is the whole `[qddot; f₁; …]`.
-#[pyclass(name = "TorqueLimits", module = "wbc.constraints.acceleration", extends = PyConstraint)]
+#[pyclass(name = "TorqueLimits", module = "wbc.constraints.acceleration", extends = PyConstraint, subclass)]
 pub struct PyTorqueLimits;
 
 #[pymethods]
 impl PyTorqueLimits {
     #[new]
-    #[pyo3(signature = (model, variable = None, name = "TorqueLimits", tau_max = None, contacts = None, forces = None))]
+    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, variable=None, tau_max=None, contacts=None, forces=None, name=None)")]
     fn new(
-        model: &Bound<'_, PyModel>,
-        variable: Option<PyAffineHelper>,
-        name: &str,
-        tau_max: Option<&Bound<'_, PyAny>>,
-        contacts: Option<Vec<Bound<'_, PyAny>>>,
-        forces: Option<Vec<PyAffineHelper>>,
+        args: &Bound<'_, PyTuple>,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyClassInitializer<Self>> {
-        let contacts = contacts.unwrap_or_default();
+        let args = bind::<Self>(args, kwargs, None)?;
+        let model = args.model()?;
+        let name = args.name()?;
+        let variable: Option<PyAffineHelper> = args.opt("variable")?;
+        let contacts: Vec<Bound<'_, PyAny>> = args.opt("contacts")?.unwrap_or_default();
+        let forces: Option<Vec<PyAffineHelper>> = args.opt("forces")?;
         if !contacts.is_empty() && variable.is_none() {
-            return Err(WbcError::new_err(
+            return Err(InvalidArgumentError::new_err(
                 "TorqueLimits with contacts needs the variable (qddot with forces=..., else \
                  [qddot; forces...])",
             ));
         }
-        let tau_max = optional_vec(tau_max, "tau_max")?;
+        let tau_max = optional_vec(args.any("tau_max"), "tau_max")?;
         let set = |k: &mut TorqueLimits| match &tau_max {
             Some(t) => k.set_limits(t.as_slice()),
             None => Ok(()),
@@ -213,13 +215,13 @@ impl PyTorqueLimits {
                 let mut c = {
                     let m = model.borrow();
                     let pairs = contact_forces(&m.model, &forces, &contacts)?;
-                    TorqueLimits::constraint_at(name, &m.model, &qddot.inner, &pairs)
+                    TorqueLimits::constraint_at(&name, &m.model, &qddot.inner, &pairs)
                         .map_err(to_py_err)?
                 };
                 if let Some(k) = c.kernel_as::<TorqueLimits>() {
                     set(k).map_err(to_py_err)?;
                 }
-                updated_leaf(model, c)?
+                updated_leaf(&model, c)?
             }
             (_, variable) => {
                 let pairs: Vec<(String, usize)> = contacts
@@ -227,14 +229,16 @@ impl PyTorqueLimits {
                     .map(|c| c.extract::<(String, usize)>())
                     .collect::<PyResult<_>>()
                     .map_err(|_| {
-                        WbcError::new_err("without forces=..., contacts are (frame, dim) pairs")
+                        InvalidArgumentError::new_err(
+                            "without forces=..., contacts are (frame, dim) pairs",
+                        )
                     })?;
                 let refs: Vec<(&str, usize)> =
                     pairs.iter().map(|(f, d)| (f.as_str(), *d)).collect();
                 let mut kernel =
                     TorqueLimits::with_contacts(&model.borrow().model, &refs).map_err(to_py_err)?;
                 set(&mut kernel).map_err(to_py_err)?;
-                new_constraint(model, name, kernel, variable)?
+                new_constraint(&model, name, kernel, variable)?
             }
         };
         Ok(PyClassInitializer::from(base).add_subclass(Self))
@@ -257,7 +261,7 @@ impl PyTorqueLimits {
     }
 }
 
-/// `DynamicFeasibility(name, model, qddot, forces, contacts)`: the six floating-base rows of
+/// `DynamicFeasibility(model, qddot, forces, contacts, name=None)`: the six floating-base rows of
 /// `M qddot + h = Sᵀτ + Σ Jᵢᵀ fᵢ` as equalities (no motor acts on the base: only the contact
 /// forces can accelerate it). Use it as a constraint: `stack << dynamics`.
 ///
@@ -265,26 +269,29 @@ impl PyTorqueLimits {
 /// gives, per force, its frame or `(frame, offset[3])` (offset in the frame's axes): a 3-entry
 /// variable is a point force at that point, a 6-entry one a wrench `[f; τ]` about it, world
 /// axes. `computed_torque(x)` returns the joint torques that realise a solution `x`.
-#[pyclass(name = "DynamicFeasibility", module = "wbc.constraints.acceleration", extends = PyConstraint)]
+#[pyclass(name = "DynamicFeasibility", module = "wbc.constraints.acceleration", extends = PyConstraint, subclass)]
 pub struct PyDynamicFeasibility;
 
 #[pymethods]
 impl PyDynamicFeasibility {
     #[new]
+    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, qddot, forces, contacts, name=None)")]
     fn new(
-        name: &str,
-        model: &Bound<'_, PyModel>,
-        qddot: PyAffineHelper,
-        forces: Vec<PyAffineHelper>,
-        contacts: Vec<Bound<'_, PyAny>>,
+        args: &Bound<'_, PyTuple>,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyClassInitializer<Self>> {
+        let args = bind::<Self>(args, kwargs, None)?;
+        let model = args.model()?;
+        let qddot: PyAffineHelper = args.get("qddot")?;
+        let forces: Vec<PyAffineHelper> = args.get("forces")?;
+        let contacts: Vec<Bound<'_, PyAny>> = args.get("contacts")?;
         let c = {
             let m = model.borrow();
             let pairs = contact_forces(&m.model, &forces, &contacts)?;
-            DynamicFeasibility::constraint(name, &m.model, &qddot.inner, &pairs)
+            DynamicFeasibility::constraint(&args.name()?, &m.model, &qddot.inner, &pairs)
                 .map_err(to_py_err)?
         };
-        Ok(PyClassInitializer::from(updated_leaf(model, c)?).add_subclass(Self))
+        Ok(PyClassInitializer::from(updated_leaf(&model, c)?).add_subclass(Self))
     }
 
     /// The joint torques (`joint_names` order) realising the solution `x` at the model's
@@ -333,11 +340,8 @@ impl PyDynamicFeasibility {
         ) -> Result<R, wbc::WbcError>,
     ) -> PyResult<R> {
         let base = slf.as_super();
-        let model = base
-            .model
-            .as_ref()
-            .ok_or_else(|| WbcError::new_err("the constraint has no model"))?;
-        let mut guard = model.bind(py).borrow_mut();
+        let model = model_of(py, base)?;
+        let mut guard = model.borrow_mut();
         let PyModel { model, data } = &mut *guard;
         base.inner
             .with_leaf(|c| f(c, model, data))
@@ -350,7 +354,7 @@ impl PyDynamicFeasibility {
 /// `("capsule", p0, p1, radius)` or `("box", position, rotation[3, 3], half_extents)` (world).
 fn obstacle_from_py(spec: &Bound<'_, PyAny>, what: &str) -> PyResult<Obstacle> {
     let items = spec.cast::<PyTuple>().map_err(|_| {
-        WbcError::new_err(format!(
+        InvalidArgumentError::new_err(format!(
             "{what} must be a tuple ('sphere', center, radius), ('capsule', p0, p1, radius) or \
              ('box', position, rotation, half_extents)"
         ))
@@ -361,7 +365,7 @@ fn obstacle_from_py(spec: &Bound<'_, PyAny>, what: &str) -> PyResult<Obstacle> {
         if n == expected {
             Ok(())
         } else {
-            Err(WbcError::new_err(format!(
+            Err(InvalidArgumentError::new_err(format!(
                 "{what}: a {kind} takes {} values, got {}",
                 expected - 1,
                 n - 1
@@ -393,7 +397,7 @@ fn obstacle_from_py(spec: &Bound<'_, PyAny>, what: &str) -> PyResult<Obstacle> {
                 py_to_vector3(&items.get_item(3)?, &format!("{what} half extents"))?,
             ))
         }
-        other => Err(WbcError::new_err(format!(
+        other => Err(InvalidArgumentError::new_err(format!(
             "{what}: unknown obstacle kind {other:?} (expected 'sphere', 'capsule' or 'box')"
         ))),
     }
@@ -403,7 +407,7 @@ fn obstacle_from_py(spec: &Bound<'_, PyAny>, what: &str) -> PyResult<Obstacle> {
 type LinkCapsule<'py> = (String, String, Bound<'py, PyAny>, Bound<'py, PyAny>, f64);
 
 /// `CollisionAvoidance(model, dt, link_capsules, obstacles, pairs, influence_distance=0.1,
-/// safety_distance=0.01, kp=100.0, kd=None, variable=None, name="CollisionAvoidance")`: link
+/// safety_distance=0.01, kp=100.0, kd=None, variable=None, name=None)`: link
 /// capsules kept apart from each other and from obstacles by a second-order damper.
 ///
 /// One row per pair, `d̈ ≥ max(−Kd ḋ − Kp (d − d_s), (d_s − d − dt ḋ) / dt²)` while the pair's
@@ -413,33 +417,29 @@ type LinkCapsule<'py> = (String, String, Bound<'py, PyAny>, Bound<'py, PyAny>, f
 /// axes), `obstacles` a dict `name -> ("sphere", center, radius) | ("capsule", p0, p1, radius)
 /// | ("box", position, rotation, half_extents)` (world), `pairs` a list of `(capsule, capsule
 /// or obstacle)` names. Obstacles can be moved or re-shaped afterwards with `set_obstacle`.
-#[pyclass(name = "CollisionAvoidance", module = "wbc.constraints.acceleration", extends = PyConstraint)]
+#[pyclass(name = "CollisionAvoidance", module = "wbc.constraints.acceleration", extends = PyConstraint, subclass)]
 pub struct PyCollisionAvoidance;
 
 #[pymethods]
 impl PyCollisionAvoidance {
     #[new]
-    #[pyo3(signature = (model, dt, link_capsules, obstacles, pairs, influence_distance = 0.1, safety_distance = 0.01, kp = 100.0, kd = None, variable = None, name = "CollisionAvoidance"))]
-    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, dt, link_capsules, obstacles, pairs, influence_distance=0.1, safety_distance=0.01, kp=100.0, kd=None, variable=None, name=None)")]
     fn new(
-        model: &Bound<'_, PyModel>,
-        dt: f64,
-        link_capsules: Vec<LinkCapsule<'_>>,
-        obstacles: Vec<(String, Bound<'_, PyAny>)>,
-        pairs: Vec<(String, String)>,
-        influence_distance: f64,
-        safety_distance: f64,
-        kp: f64,
-        kd: Option<f64>,
-        variable: Option<PyAffineHelper>,
-        name: &str,
+        args: &Bound<'_, PyTuple>,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyClassInitializer<Self>> {
+        let args = bind::<Self>(args, kwargs, None)?;
+        let model = args.model()?;
+        let link_capsules: Vec<LinkCapsule<'_>> = args.get("link_capsules")?;
+        let obstacles: Vec<(String, Bound<'_, PyAny>)> = args.get("obstacles")?;
+        let pairs: Vec<(String, String)> = args.get("pairs")?;
+        let kp: f64 = args.or("kp", 100.0)?;
         let params = AccelerationDamper {
-            influence_distance,
-            safety_distance,
+            influence_distance: args.or("influence_distance", 0.1)?,
+            safety_distance: args.or("safety_distance", 0.01)?,
             kp,
-            kd: kd.unwrap_or_else(|| 2.0 * kp.max(0.0).sqrt()),
-            dt,
+            kd: args.or("kd", 2.0 * kp.max(0.0).sqrt())?,
+            dt: args.get("dt")?,
         };
         let kernel = {
             let m = model.borrow();
@@ -463,7 +463,7 @@ impl PyCollisionAvoidance {
             }
             k
         };
-        let base = new_constraint(model, name, kernel, variable)?;
+        let base = new_constraint(&model, args.name()?, kernel, args.opt("variable")?)?;
         Ok(PyClassInitializer::from(base).add_subclass(Self))
     }
 

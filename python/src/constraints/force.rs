@@ -7,57 +7,64 @@
 
 use nalgebra::Vector3;
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
 
 use wbc::constraints::force::{
     CoP, ConeApproximation, FrictionCone, LocalWrenchRows, NormalTorque, Rectangle, WrenchLimits,
 };
 
-use crate::contacts::contact_point;
+use crate::constraints::{
+    constraint_kernel as with_kernel, new_constraint, try_constraint_kernel as try_with_kernel,
+    PyConstraint,
+};
+use crate::contact::contact_point;
 use crate::convert::py_to_vector3;
 use crate::errors::to_py_err;
-use crate::kernels::{
-    constraint_kernel as with_kernel, new_constraint, try_constraint_kernel as try_with_kernel,
-};
-use crate::model::PyModel;
-use crate::stack::{PyAffineHelper, PyConstraint};
+use crate::signature::bind;
+use crate::variables::PyAffineHelper;
 
 /// A normal from Python (`+z` when omitted).
 fn normal_or_z(normal: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Vector3<f64>> {
     normal.map_or(Ok(Vector3::z()), |n| py_to_vector3(n, what))
 }
 
-/// `FrictionCone(name, variable, model, mu, normal=None, faces=4, exact=False)`: Coulomb
+/// `FrictionCone(model, variable, mu, normal=None, faces=4, exact=False, name=None)`: Coulomb
 /// friction `‖f_t‖ ≤ mu f_n` about the unit `normal` (world axes, `+z` by default) on the force
 /// part (first 3 entries) of a contact variable.
 ///
 /// By default a pyramid of `faces` planes inscribed in the cone (rows; every admitted force is
 /// inside the exact cone). `exact=True` gives the exact second-order cone instead, which only
 /// the `"clarabel"` back-end accepts (`active_set` refuses it with a clear error).
-#[pyclass(name = "FrictionCone", module = "wbc.constraints.force", extends = PyConstraint)]
+#[pyclass(name = "FrictionCone", module = "wbc.constraints.force", extends = PyConstraint, subclass)]
 pub struct PyFrictionCone;
 
 #[pymethods]
 impl PyFrictionCone {
     #[new]
-    #[pyo3(signature = (name, variable, model, mu, normal = None, faces = 4, exact = false))]
+    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, variable, mu, normal=None, faces=4, exact=False, name=None)")]
     fn new(
-        name: &str,
-        variable: PyAffineHelper,
-        model: &Bound<'_, PyModel>,
-        mu: f64,
-        normal: Option<&Bound<'_, PyAny>>,
-        faces: usize,
-        exact: bool,
+        args: &Bound<'_, PyTuple>,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyClassInitializer<Self>> {
-        let approximation = if exact {
+        let args = bind::<Self>(
+            args,
+            kwargs,
+            Some("(name, variable, model, mu, normal, faces, exact)"),
+        )?;
+        let model = args.model()?;
+        let variable: PyAffineHelper = args.get("variable")?;
+        let mu: f64 = args.get("mu")?;
+        let approximation = if args.or("exact", false)? {
             ConeApproximation::Exact
         } else {
-            ConeApproximation::Pyramid { faces }
+            ConeApproximation::Pyramid {
+                faces: args.or("faces", 4)?,
+            }
         };
-        let n = normal_or_z(normal, "FrictionCone normal")?;
+        let n = normal_or_z(args.any("normal"), "FrictionCone normal")?;
         let dim = variable.inner.output_size();
         let kernel = FrictionCone::new(dim, mu, &n, approximation).map_err(to_py_err)?;
-        let base = new_constraint(model, name, kernel, Some(variable))?;
+        let base = new_constraint(&model, args.name()?, kernel, Some(variable))?;
         Ok(PyClassInitializer::from(base).add_subclass(Self))
     }
 
@@ -87,38 +94,38 @@ impl PyFrictionCone {
     }
 }
 
-/// `CoP(name, variable, model, frame, x_min, x_max, y_min, y_max, offset=None)`: the centre of
+/// `CoP(model, variable, frame, x_min, x_max, y_min, y_max, offset=None, name=None)`: the centre of
 /// pressure of a surface contact's wrench (6-entry variable, world axes, about the point at
 /// `offset` from `frame`) inside the rectangle `[x_min, x_max] x [y_min, y_max]` of the frame's
 /// x and y axes (its z axis is the sole's normal), re-read from the model at every update.
-#[pyclass(name = "CoP", module = "wbc.constraints.force", extends = PyConstraint)]
+#[pyclass(name = "CoP", module = "wbc.constraints.force", extends = PyConstraint, subclass)]
 pub struct PyCoP;
 
 #[pymethods]
 impl PyCoP {
     #[new]
-    #[pyo3(signature = (name, variable, model, frame, x_min, x_max, y_min, y_max, offset = None))]
-    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, variable, frame, x_min, x_max, y_min, y_max, offset=None, name=None)")]
     fn new(
-        name: &str,
-        variable: PyAffineHelper,
-        model: &Bound<'_, PyModel>,
-        frame: &str,
-        x_min: f64,
-        x_max: f64,
-        y_min: f64,
-        y_max: f64,
-        offset: Option<&Bound<'_, PyAny>>,
+        args: &Bound<'_, PyTuple>,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyClassInitializer<Self>> {
-        let point = contact_point(&model.borrow().model, frame, offset, true)?;
+        let args = bind::<Self>(
+            args,
+            kwargs,
+            Some("(name, variable, model, frame, x_min, x_max, y_min, y_max, offset)"),
+        )?;
+        let model = args.model()?;
+        let variable: PyAffineHelper = args.get("variable")?;
+        let frame: String = args.get("frame")?;
+        let point = contact_point(&model.borrow().model, &frame, args.any("offset"), true)?;
         let rectangle = Rectangle {
-            x_min,
-            x_max,
-            y_min,
-            y_max,
+            x_min: args.get("x_min")?,
+            x_max: args.get("x_max")?,
+            y_min: args.get("y_min")?,
+            y_max: args.get("y_max")?,
         };
         let kernel = CoP::kernel(point, rectangle).map_err(to_py_err)?;
-        let base = new_constraint(model, name, kernel, Some(variable))?;
+        let base = new_constraint(&model, args.name()?, kernel, Some(variable))?;
         Ok(PyClassInitializer::from(base).add_subclass(Self))
     }
 
@@ -142,31 +149,33 @@ impl PyCoP {
     }
 }
 
-/// `NormalTorque(name, variable, model, frame, x, y, mu, offset=None)`: the moment about the
+/// `NormalTorque(model, variable, frame, x, y, mu, offset=None, name=None)`: the moment about the
 /// normal of a rectangular surface contact (half-sizes `x`, `y` in the frame's axes, centred on
 /// the contact point) within what friction `mu` at its corners can hold (Caron, Pham, Nakamura,
 /// ICRA 2015; `mu` of a square pyramid `|f_x|, |f_y| <= mu f_z` at each corner): 8 rows.
-#[pyclass(name = "NormalTorque", module = "wbc.constraints.force", extends = PyConstraint)]
+#[pyclass(name = "NormalTorque", module = "wbc.constraints.force", extends = PyConstraint, subclass)]
 pub struct PyNormalTorque;
 
 #[pymethods]
 impl PyNormalTorque {
     #[new]
-    #[pyo3(signature = (name, variable, model, frame, x, y, mu, offset = None))]
-    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, variable, frame, x, y, mu, offset=None, name=None)")]
     fn new(
-        name: &str,
-        variable: PyAffineHelper,
-        model: &Bound<'_, PyModel>,
-        frame: &str,
-        x: f64,
-        y: f64,
-        mu: f64,
-        offset: Option<&Bound<'_, PyAny>>,
+        args: &Bound<'_, PyTuple>,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyClassInitializer<Self>> {
-        let point = contact_point(&model.borrow().model, frame, offset, true)?;
+        let args = bind::<Self>(
+            args,
+            kwargs,
+            Some("(name, variable, model, frame, x, y, mu, offset)"),
+        )?;
+        let model = args.model()?;
+        let variable: PyAffineHelper = args.get("variable")?;
+        let frame: String = args.get("frame")?;
+        let point = contact_point(&model.borrow().model, &frame, args.any("offset"), true)?;
+        let (x, y, mu): (f64, f64, f64) = (args.get("x")?, args.get("y")?, args.get("mu")?);
         let kernel = NormalTorque::kernel(point, x, y, mu).map_err(to_py_err)?;
-        let base = new_constraint(model, name, kernel, Some(variable))?;
+        let base = new_constraint(&model, args.name()?, kernel, Some(variable))?;
         Ok(PyClassInitializer::from(base).add_subclass(Self))
     }
 
@@ -178,29 +187,33 @@ impl PyNormalTorque {
     }
 }
 
-/// `WrenchLimits(name, variable, model, f_min=0.0, f_max=inf, normal=None)`:
+/// `WrenchLimits(model, variable, f_min=0.0, f_max=None, normal=None, name=None)`:
 /// `f_min <= n·f <= f_max` on the force part of a contact variable (`n` world axes, `+z` by
 /// default); `set_released(True)` switches the contact off (zero force/wrench) without
 /// changing the number of rows.
-#[pyclass(name = "WrenchLimits", module = "wbc.constraints.force", extends = PyConstraint)]
+#[pyclass(name = "WrenchLimits", module = "wbc.constraints.force", extends = PyConstraint, subclass)]
 pub struct PyWrenchLimits;
 
 #[pymethods]
 impl PyWrenchLimits {
     #[new]
-    #[pyo3(signature = (name, variable, model, f_min = 0.0, f_max = f64::INFINITY, normal = None))]
+    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, variable, f_min=0.0, f_max=None, normal=None, name=None)")]
     fn new(
-        name: &str,
-        variable: PyAffineHelper,
-        model: &Bound<'_, PyModel>,
-        f_min: f64,
-        f_max: f64,
-        normal: Option<&Bound<'_, PyAny>>,
+        args: &Bound<'_, PyTuple>,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyClassInitializer<Self>> {
-        let n = normal_or_z(normal, "WrenchLimits normal")?;
+        let args = bind::<Self>(
+            args,
+            kwargs,
+            Some("(name, variable, model, f_min, f_max, normal)"),
+        )?;
+        let model = args.model()?;
+        let variable: PyAffineHelper = args.get("variable")?;
+        let n = normal_or_z(args.any("normal"), "WrenchLimits normal")?;
         let dim = variable.inner.output_size();
+        let (f_min, f_max) = (args.or("f_min", 0.0)?, args.or("f_max", f64::INFINITY)?);
         let kernel = WrenchLimits::new(dim, &n, f_min, f_max).map_err(to_py_err)?;
-        let base = new_constraint(model, name, kernel, Some(variable))?;
+        let base = new_constraint(&model, args.name()?, kernel, Some(variable))?;
         Ok(PyClassInitializer::from(base).add_subclass(Self))
     }
 

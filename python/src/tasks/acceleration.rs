@@ -10,21 +10,25 @@
 use nalgebra::{DVector, Vector3, Vector6};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
 
 use wbc::tasks::acceleration::{
     computed_torque as torque_of, AngularMomentum, Cartesian, CoM, Contact, Gains, Postural,
 };
 
-use crate::contacts::contact_point;
+use wbc::tasks::velocity::cartesian::WORLD;
+
+use crate::contact::contact_point;
 use crate::convert::{
-    check_finite, mat_to_py, pose_to_py, py_to_mat, py_to_pose, py_to_vec, vec_to_py, Pose,
+    check_finite, mat_to_py, pose_to_py, py_to_mat, py_to_pose, py_to_vec, vec_to_py,
+    vector_or_zeros, Pose,
 };
-use crate::errors::to_py_err;
-use crate::kernels::{
-    new_task, task_kernel as with_kernel, try_task_kernel as try_with_kernel, vector_or_zeros,
-};
+use crate::errors::{internal_error, to_py_err};
 use crate::model::PyModel;
-use crate::stack::{PyAffineHelper, PyTask};
+use crate::signature::bind;
+use crate::tasks::{
+    new_task, task_kernel as with_kernel, try_task_kernel as try_with_kernel, PyTask,
+};
 
 /// Set `Kp` from a scalar, a diagonal (1-D) or a full matrix (2-D).
 fn set_gain(gains: &mut Gains, value: &Bound<'_, PyAny>, kp: bool, what: &str) -> PyResult<()> {
@@ -117,14 +121,14 @@ impl PyAccelerationTask {
     }
 }
 
-/// `Cartesian(name, model, distal_link, base_link="world", variable=None)`: the 6D pose of
+/// `Cartesian(model, distal_link, base_link="world", variable=None, name=None)`: the 6D pose of
 /// `distal_link` relative to `base_link` (or the world) at acceleration level.
 ///
 /// Rows `A qddot ≈ b` with `A` the 6 x nv relative Jacobian (`[linear; angular]`, base-link
 /// axes) and `b = a_ref + Kd (v_ref − v) + lambda Kp e − J̇ v`, `e = [p_ref − p; rotation
 /// vector of R_ref Rᵀ]`. Use `task % [0, 1, 2]` and `task % [3, 4, 5]` for the position and
 /// orientation parts. Poses are `(position[3], rotation[3, 3])` tuples or 4x4 matrices.
-#[pyclass(name = "Cartesian", module = "wbc.tasks.acceleration", extends = PyAccelerationTask)]
+#[pyclass(name = "Cartesian", module = "wbc.tasks.acceleration", extends = PyAccelerationTask, subclass)]
 pub struct PyCartesian {
     distal: String,
     base: String,
@@ -133,23 +137,25 @@ pub struct PyCartesian {
 #[pymethods]
 impl PyCartesian {
     #[new]
-    #[pyo3(signature = (name, model, distal_link, base_link = "world", variable = None))]
+    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, distal_link, base_link='world', variable=None, name=None)")]
     fn new(
-        name: &str,
-        model: &Bound<'_, PyModel>,
-        distal_link: &str,
-        base_link: &str,
-        variable: Option<PyAffineHelper>,
+        args: &Bound<'_, PyTuple>,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyClassInitializer<Self>> {
+        let args = bind::<Self>(args, kwargs, None)?;
+        let model = args.model()?;
+        let distal: String = args.get("distal_link")?;
+        let base_link: String = args.or("base_link", WORLD.to_string())?;
         let kernel = {
             let m = model.borrow();
-            Cartesian::new(&m.model, &m.data, distal_link, base_link).map_err(to_py_err)?
+            Cartesian::new(&m.model, &m.data, &distal, &base_link).map_err(to_py_err)?
         };
-        let base = new_task(model, name, kernel, variable)?;
+        let name = args.name_or(|| format!("Cartesian_{distal}"))?;
+        let base = new_task(&model, name, kernel, args.opt("variable")?)?;
         Ok(
             PyAccelerationTask::init(base, GainsOf::Cartesian).add_subclass(Self {
-                distal: distal_link.into(),
-                base: base_link.into(),
+                distal,
+                base: base_link,
             }),
         )
     }
@@ -190,14 +196,14 @@ impl PyCartesian {
     fn get_reference<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Pose<'py>> {
         with_kernel(slf.as_super().as_super(), |k: &mut Cartesian| {
             pose_to_py(py, k.reference())
-        })
+        })?
     }
 
     /// The pose of the distal link in the base link at the last update.
     fn get_actual_pose<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Pose<'py>> {
         with_kernel(slf.as_super().as_super(), |k: &mut Cartesian| {
             pose_to_py(py, k.actual_pose())
-        })
+        })?
     }
 
     /// The twist `[v; ω]` (6) of the distal link relative to the base at the last update.
@@ -233,9 +239,9 @@ impl PyCartesian {
     }
 }
 
-/// `Postural(model, variable=None, name="Postural")`: every movable joint towards a reference
+/// `Postural(model, variable=None, name=None)`: every movable joint towards a reference
 /// at acceleration level, `qddot_j ≈ qdd_ref + Kd (qd_ref − qd) + lambda Kp (q_ref − q)`.
-#[pyclass(name = "Postural", module = "wbc.tasks.acceleration", extends = PyAccelerationTask)]
+#[pyclass(name = "Postural", module = "wbc.tasks.acceleration", extends = PyAccelerationTask, subclass)]
 pub struct PyPostural {
     joints: usize,
 }
@@ -243,12 +249,13 @@ pub struct PyPostural {
 #[pymethods]
 impl PyPostural {
     #[new]
-    #[pyo3(signature = (model, variable = None, name = "Postural"))]
+    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, variable=None, name=None)")]
     fn new(
-        model: &Bound<'_, PyModel>,
-        variable: Option<PyAffineHelper>,
-        name: &str,
+        args: &Bound<'_, PyTuple>,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyClassInitializer<Self>> {
+        let args = bind::<Self>(args, kwargs, None)?;
+        let model = args.model()?;
         let (kernel, joints) = {
             let m = model.borrow();
             (
@@ -256,7 +263,7 @@ impl PyPostural {
                 m.model.joint_names().len(),
             )
         };
-        let base = new_task(model, name, kernel, variable)?;
+        let base = new_task(&model, args.name()?, kernel, args.opt("variable")?)?;
         Ok(PyAccelerationTask::init(base, GainsOf::Postural).add_subclass(Self { joints }))
     }
 
@@ -298,25 +305,26 @@ impl PyPostural {
     }
 }
 
-/// `CoM(model, variable=None, name="CoM")`: the centre of mass (world) at acceleration level,
+/// `CoM(model, variable=None, name=None)`: the centre of mass (world) at acceleration level,
 /// `J_com qddot ≈ a_ref + Kd (v_ref − v) + lambda Kp (c_ref − c) − J̇ v`.
-#[pyclass(name = "CoM", module = "wbc.tasks.acceleration", extends = PyAccelerationTask)]
+#[pyclass(name = "CoM", module = "wbc.tasks.acceleration", extends = PyAccelerationTask, subclass)]
 pub struct PyCoM;
 
 #[pymethods]
 impl PyCoM {
     #[new]
-    #[pyo3(signature = (model, variable = None, name = "CoM"))]
+    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, variable=None, name=None)")]
     fn new(
-        model: &Bound<'_, PyModel>,
-        variable: Option<PyAffineHelper>,
-        name: &str,
+        args: &Bound<'_, PyTuple>,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyClassInitializer<Self>> {
+        let args = bind::<Self>(args, kwargs, None)?;
+        let model = args.model()?;
         let kernel = {
             let m = model.borrow();
             CoM::new(&m.model, &m.data).map_err(to_py_err)?
         };
-        let base = new_task(model, name, kernel, variable)?;
+        let base = new_task(&model, args.name()?, kernel, args.opt("variable")?)?;
         Ok(PyAccelerationTask::init(base, GainsOf::CoM).add_subclass(Self))
     }
 
@@ -362,26 +370,27 @@ impl PyCoM {
     }
 }
 
-/// `AngularMomentum(model, variable=None, name="AngularMomentum")`: the centroidal angular
+/// `AngularMomentum(model, variable=None, name=None)`: the centroidal angular
 /// momentum `L` (world axes, about the CoM) at acceleration level,
 /// `A_ang qddot ≈ L̇_ref + Kd (L_ref − L) − Ȧ_ang v`.
 ///
 /// The momentum is a velocity-level quantity: only the damping `Kd` is used (default 10 1/s;
 /// set it with `set_kd`); a new task tracks zero angular momentum.
-#[pyclass(name = "AngularMomentum", module = "wbc.tasks.acceleration", extends = PyAccelerationTask)]
+#[pyclass(name = "AngularMomentum", module = "wbc.tasks.acceleration", extends = PyAccelerationTask, subclass)]
 pub struct PyAngularMomentum;
 
 #[pymethods]
 impl PyAngularMomentum {
     #[new]
-    #[pyo3(signature = (model, variable = None, name = "AngularMomentum"))]
+    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, variable=None, name=None)")]
     fn new(
-        model: &Bound<'_, PyModel>,
-        variable: Option<PyAffineHelper>,
-        name: &str,
+        args: &Bound<'_, PyTuple>,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyClassInitializer<Self>> {
+        let args = bind::<Self>(args, kwargs, None)?;
+        let model = args.model()?;
         let kernel = AngularMomentum::new(&model.borrow().model).map_err(to_py_err)?;
-        let base = new_task(model, name, kernel, variable)?;
+        let base = new_task(&model, args.name()?, kernel, args.opt("variable")?)?;
         Ok(PyAccelerationTask::init(base, GainsOf::AngularMomentum).add_subclass(Self))
     }
 
@@ -425,14 +434,14 @@ impl PyAngularMomentum {
     }
 }
 
-/// `Contact(name, model, frame, variable=None, offset=None, surface=False)`: a contact that
+/// `Contact(model, frame, variable=None, offset=None, surface=False, name=None)`: a contact that
 /// does not accelerate, `J_c qddot + J̇_c v = 0` (world axes).
 ///
 /// A point contact (default) has 3 rows, the linear acceleration of the point at `offset`
 /// (frame axes) from the frame's origin; `surface=True` gives 6 rows `[linear; angular]` (a
 /// foot sole held flat). Gains are zero by default; `Kd` damps a contact velocity and `Kp`
 /// pulls the contact back to the pose it had at construction (or at `reset_reference()`).
-#[pyclass(name = "Contact", module = "wbc.tasks.acceleration", extends = PyAccelerationTask)]
+#[pyclass(name = "Contact", module = "wbc.tasks.acceleration", extends = PyAccelerationTask, subclass)]
 pub struct PyContact {
     frame: String,
 }
@@ -440,26 +449,23 @@ pub struct PyContact {
 #[pymethods]
 impl PyContact {
     #[new]
-    #[pyo3(signature = (name, model, frame, variable = None, offset = None, surface = false))]
+    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, frame, variable=None, offset=None, surface=False, name=None)")]
     fn new(
-        name: &str,
-        model: &Bound<'_, PyModel>,
-        frame: &str,
-        variable: Option<PyAffineHelper>,
-        offset: Option<&Bound<'_, PyAny>>,
-        surface: bool,
+        args: &Bound<'_, PyTuple>,
+        kwargs: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<PyClassInitializer<Self>> {
+        let args = bind::<Self>(args, kwargs, None)?;
+        let model = args.model()?;
+        let frame: String = args.get("frame")?;
         let kernel = {
             let m = model.borrow();
-            let point = contact_point(&m.model, frame, offset, surface)?;
+            let surface = args.or("surface", false)?;
+            let point = contact_point(&m.model, &frame, args.any("offset"), surface)?;
             Contact::new(&m.model, &m.data, point).map_err(to_py_err)?
         };
-        let base = new_task(model, name, kernel, variable)?;
-        Ok(
-            PyAccelerationTask::init(base, GainsOf::Contact).add_subclass(Self {
-                frame: frame.into(),
-            }),
-        )
+        let name = args.name_or(|| format!("Contact_{frame}"))?;
+        let base = new_task(&model, name, kernel, args.opt("variable")?)?;
+        Ok(PyAccelerationTask::init(base, GainsOf::Contact).add_subclass(Self { frame }))
     }
 
     /// Hold the contact's pose at the model's current state (the reference of `Kp`).
@@ -468,7 +474,7 @@ impl PyContact {
         let model = task
             .model
             .as_ref()
-            .ok_or_else(|| crate::errors::WbcError::new_err("the task has no model"))?
+            .ok_or_else(|| internal_error("the task has no model"))?
             .clone_ref(py);
         let guard = model.bind(py).borrow();
         with_kernel(task, |k: &mut Contact| k.reset_reference(&guard.data))

@@ -13,7 +13,7 @@ import pytest
 
 import wbc
 
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SHARED = os.environ.get("WBC_SHARED", os.path.join(REPO, "..", "shared"))
 DATA = os.path.join(SHARED, "bench", "mpc_qpbenchmark")
 FILES = sorted(glob.glob(os.path.join(DATA, "*.npz")))

@@ -13,7 +13,7 @@ import wbc
 from wbc.constraints import Bounds, GenericConstraint
 from wbc.tasks import GenericTask
 
-DATA = Path(__file__).parent / "data"
+DATA = Path(__file__).parents[1] / "data"
 CONSTRAINTS = ["JointLimits", "VelocityLimits", "TorqueLimits", "CollisionAvoidance"]
 CASES = [
     ("ihqp_active_set_failure.npz", 1e-9),
