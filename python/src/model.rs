@@ -18,7 +18,7 @@ use wbc::model as m;
 /// `q = [p(3), quat(w, x, y, z), joints]` and `v = [linear velocity of the base origin (world
 /// axes), angular velocity (base axes), joint rates]`, so MuJoCo's `qpos`/`qvel` pass
 /// straight in. Jacobians are `[linear; angular]` in world axes, of the frame origin.
-#[pyclass(name = "Model", module = "wbc", subclass)]
+#[pyclass(name = "Model", module = "wbc")]
 pub struct PyModel {
     /// The kinematic tree.
     pub model: m::Model,

@@ -10,7 +10,7 @@ use crate::convert::{mat_to_py, py_to_mat, py_to_vec, vec_to_py};
 use crate::errors::to_py_err;
 
 /// `y = M x + p`, an affine map of the QP variable (OpenSoT's AffineHelper).
-#[pyclass(name = "AffineHelper", module = "wbc", from_py_object)]
+#[pyclass(name = "AffineHelper", module = "wbc", from_py_object, subclass)]
 #[derive(Clone)]
 pub struct PyAffineHelper {
     pub inner: AffineHelper,
@@ -133,7 +133,7 @@ impl PyAffineHelper {
 }
 
 /// Named slices of the QP variable (OpenSoT's OptvarHelper).
-#[pyclass(name = "OptvarHelper", module = "wbc")]
+#[pyclass(name = "OptvarHelper", module = "wbc", subclass)]
 pub struct PyOptvarHelper {
     inner: OptvarHelper,
 }

@@ -1,0 +1,5 @@
+"""pyopensot's ``tasks``: the acceleration level (``tasks.acceleration``)."""
+
+from wbc.opensot.tasks import acceleration
+
+__all__ = ["acceleration"]
