@@ -7,12 +7,14 @@
 
 use pyo3::prelude::*;
 
+#[macro_use]
+mod signature;
+
 mod constraints;
 mod contact;
 mod convert;
 mod errors;
 mod model;
-mod signature;
 mod solvers;
 mod stack;
 mod tasks;

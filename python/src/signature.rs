@@ -12,6 +12,41 @@
 //! `text_signature` of their `#[new]` (what `inspect.signature` and the stubs show); the binder
 //! reads that text back from the class, so that the parameter list exists in one place, and
 //! names the parameter and both accepted orders when an argument has the wrong type.
+//!
+//! [`py_methods!`] writes that constructor: a class's binding entry is
+//! `py_methods! { impl PyClass; new(args: "(model, …, name=None)") { body } methods… }`.
+
+/// The `#[pymethods]` block of a task or constraint class: its constructor, taking
+/// `(*args, **kwargs)` bound by [`bind`] to the parameters of the text signature (`args`
+/// names the bound arguments in `body`, which returns the class's initializer), with
+/// OpenSoT's order given by `opensot` when it is not `name` followed by the others; then the
+/// class's other methods, as in any `#[pymethods]` block.
+macro_rules! py_methods {
+    (
+        impl $class:ident;
+
+        new($args:ident: $signature:tt $(, opensot: $opensot:tt)?) $body:block
+        $($methods:tt)*
+    ) => {
+        #[::pyo3::pymethods]
+        impl $class {
+            #[new]
+            #[pyo3(signature = (*args, **kwargs), text_signature = $signature)]
+            fn new(
+                args: &::pyo3::Bound<'_, ::pyo3::types::PyTuple>,
+                kwargs: ::std::option::Option<&::pyo3::Bound<'_, ::pyo3::types::PyDict>>,
+            ) -> ::pyo3::PyResult<::pyo3::PyClassInitializer<Self>> {
+                let opensot: ::std::option::Option<&str> = py_methods!(@opensot $($opensot)?);
+                let $args = $crate::signature::bind::<Self>(args, kwargs, opensot)?;
+                $body
+            }
+
+            $($methods)*
+        }
+    };
+    (@opensot) => { None };
+    (@opensot $opensot:tt) => { Some($opensot) };
+}
 
 use pyo3::conversion::FromPyObjectOwned;
 use pyo3::exceptions::PyTypeError;

@@ -9,7 +9,7 @@ use std::collections::HashMap;
 
 use numpy::PyArray1;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyTuple};
+use pyo3::types::PyTuple;
 
 use wbc::constraints::acceleration::{
     dynamic_feasibility, AccelerationDamper, Capsule, CollisionAvoidance, DynamicFeasibility,
@@ -24,7 +24,6 @@ use crate::contact::contact_forces;
 use crate::convert::{optional_vec, py_to_pose, py_to_vec, py_to_vector3, vec_to_py};
 use crate::errors::{to_py_err, DimensionError, InvalidArgumentError};
 use crate::model::PyModel;
-use crate::signature::bind;
 use crate::variables::PyAffineHelper;
 
 /// `JointLimits(model, dt, variable=None, q_min=None, q_max=None, a_max=None,
@@ -38,15 +37,10 @@ use crate::variables::PyAffineHelper;
 #[pyclass(name = "JointLimits", module = "wbc.constraints.acceleration", extends = PyConstraint, subclass)]
 pub struct PyJointLimits;
 
-#[pymethods]
-impl PyJointLimits {
-    #[new]
-    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, dt, variable=None, q_min=None, q_max=None, a_max=None, name=None)")]
-    fn new(
-        args: &Bound<'_, PyTuple>,
-        kwargs: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let args = bind::<Self>(args, kwargs, None)?;
+py_methods! {
+    impl PyJointLimits;
+
+    new(args: "(model, dt, variable=None, q_min=None, q_max=None, a_max=None, name=None)") {
         let model = args.model()?;
         let dt: f64 = args.get("dt")?;
         let mut kernel = {
@@ -137,15 +131,10 @@ impl PyJointLimits {
 #[pyclass(name = "VelocityLimits", module = "wbc.constraints.acceleration", extends = PyConstraint, subclass)]
 pub struct PyVelocityLimits;
 
-#[pymethods]
-impl PyVelocityLimits {
-    #[new]
-    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, dt, variable=None, v_max=None, name=None)")]
-    fn new(
-        args: &Bound<'_, PyTuple>,
-        kwargs: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let args = bind::<Self>(args, kwargs, None)?;
+py_methods! {
+    impl PyVelocityLimits;
+
+    new(args: "(model, dt, variable=None, v_max=None, name=None)") {
         let model = args.model()?;
         let dt: f64 = args.get("dt")?;
         let mut kernel = VelocityLimits::new(&model.borrow().model, dt).map_err(to_py_err)?;
@@ -185,15 +174,10 @@ impl PyVelocityLimits {
 #[pyclass(name = "TorqueLimits", module = "wbc.constraints.acceleration", extends = PyConstraint, subclass)]
 pub struct PyTorqueLimits;
 
-#[pymethods]
-impl PyTorqueLimits {
-    #[new]
-    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, variable=None, tau_max=None, contacts=None, forces=None, name=None)")]
-    fn new(
-        args: &Bound<'_, PyTuple>,
-        kwargs: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let args = bind::<Self>(args, kwargs, None)?;
+py_methods! {
+    impl PyTorqueLimits;
+
+    new(args: "(model, variable=None, tau_max=None, contacts=None, forces=None, name=None)") {
         let model = args.model()?;
         let name = args.name()?;
         let variable: Option<PyAffineHelper> = args.opt("variable")?;
@@ -272,15 +256,10 @@ impl PyTorqueLimits {
 #[pyclass(name = "DynamicFeasibility", module = "wbc.constraints.acceleration", extends = PyConstraint, subclass)]
 pub struct PyDynamicFeasibility;
 
-#[pymethods]
-impl PyDynamicFeasibility {
-    #[new]
-    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, qddot, forces, contacts, name=None)")]
-    fn new(
-        args: &Bound<'_, PyTuple>,
-        kwargs: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let args = bind::<Self>(args, kwargs, None)?;
+py_methods! {
+    impl PyDynamicFeasibility;
+
+    new(args: "(model, qddot, forces, contacts, name=None)") {
         let model = args.model()?;
         let qddot: PyAffineHelper = args.get("qddot")?;
         let forces: Vec<PyAffineHelper> = args.get("forces")?;
@@ -420,15 +399,10 @@ type LinkCapsule<'py> = (String, String, Bound<'py, PyAny>, Bound<'py, PyAny>, f
 #[pyclass(name = "CollisionAvoidance", module = "wbc.constraints.acceleration", extends = PyConstraint, subclass)]
 pub struct PyCollisionAvoidance;
 
-#[pymethods]
-impl PyCollisionAvoidance {
-    #[new]
-    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, dt, link_capsules, obstacles, pairs, influence_distance=0.1, safety_distance=0.01, kp=100.0, kd=None, variable=None, name=None)")]
-    fn new(
-        args: &Bound<'_, PyTuple>,
-        kwargs: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let args = bind::<Self>(args, kwargs, None)?;
+py_methods! {
+    impl PyCollisionAvoidance;
+
+    new(args: "(model, dt, link_capsules, obstacles, pairs, influence_distance=0.1, safety_distance=0.01, kp=100.0, kd=None, variable=None, name=None)") {
         let model = args.model()?;
         let link_capsules: Vec<LinkCapsule<'_>> = args.get("link_capsules")?;
         let obstacles: Vec<(String, Bound<'_, PyAny>)> = args.get("obstacles")?;

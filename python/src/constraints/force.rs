@@ -7,7 +7,6 @@
 
 use nalgebra::Vector3;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyTuple};
 
 use wbc::constraints::force::{
     CoP, ConeApproximation, FrictionCone, LocalWrenchRows, NormalTorque, Rectangle, WrenchLimits,
@@ -20,7 +19,6 @@ use crate::constraints::{
 use crate::contact::contact_point;
 use crate::convert::py_to_vector3;
 use crate::errors::to_py_err;
-use crate::signature::bind;
 use crate::variables::PyAffineHelper;
 
 /// A normal from Python (`+z` when omitted).
@@ -38,19 +36,10 @@ fn normal_or_z(normal: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Vector
 #[pyclass(name = "FrictionCone", module = "wbc.constraints.force", extends = PyConstraint, subclass)]
 pub struct PyFrictionCone;
 
-#[pymethods]
-impl PyFrictionCone {
-    #[new]
-    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, variable, mu, normal=None, faces=4, exact=False, name=None)")]
-    fn new(
-        args: &Bound<'_, PyTuple>,
-        kwargs: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let args = bind::<Self>(
-            args,
-            kwargs,
-            Some("(name, variable, model, mu, normal, faces, exact)"),
-        )?;
+py_methods! {
+    impl PyFrictionCone;
+
+    new(args: "(model, variable, mu, normal=None, faces=4, exact=False, name=None)", opensot: "(name, variable, model, mu, normal, faces, exact)") {
         let model = args.model()?;
         let variable: PyAffineHelper = args.get("variable")?;
         let mu: f64 = args.get("mu")?;
@@ -101,19 +90,10 @@ impl PyFrictionCone {
 #[pyclass(name = "CoP", module = "wbc.constraints.force", extends = PyConstraint, subclass)]
 pub struct PyCoP;
 
-#[pymethods]
-impl PyCoP {
-    #[new]
-    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, variable, frame, x_min, x_max, y_min, y_max, offset=None, name=None)")]
-    fn new(
-        args: &Bound<'_, PyTuple>,
-        kwargs: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let args = bind::<Self>(
-            args,
-            kwargs,
-            Some("(name, variable, model, frame, x_min, x_max, y_min, y_max, offset)"),
-        )?;
+py_methods! {
+    impl PyCoP;
+
+    new(args: "(model, variable, frame, x_min, x_max, y_min, y_max, offset=None, name=None)", opensot: "(name, variable, model, frame, x_min, x_max, y_min, y_max, offset)") {
         let model = args.model()?;
         let variable: PyAffineHelper = args.get("variable")?;
         let frame: String = args.get("frame")?;
@@ -156,19 +136,10 @@ impl PyCoP {
 #[pyclass(name = "NormalTorque", module = "wbc.constraints.force", extends = PyConstraint, subclass)]
 pub struct PyNormalTorque;
 
-#[pymethods]
-impl PyNormalTorque {
-    #[new]
-    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, variable, frame, x, y, mu, offset=None, name=None)")]
-    fn new(
-        args: &Bound<'_, PyTuple>,
-        kwargs: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let args = bind::<Self>(
-            args,
-            kwargs,
-            Some("(name, variable, model, frame, x, y, mu, offset)"),
-        )?;
+py_methods! {
+    impl PyNormalTorque;
+
+    new(args: "(model, variable, frame, x, y, mu, offset=None, name=None)", opensot: "(name, variable, model, frame, x, y, mu, offset)") {
         let model = args.model()?;
         let variable: PyAffineHelper = args.get("variable")?;
         let frame: String = args.get("frame")?;
@@ -194,19 +165,10 @@ impl PyNormalTorque {
 #[pyclass(name = "WrenchLimits", module = "wbc.constraints.force", extends = PyConstraint, subclass)]
 pub struct PyWrenchLimits;
 
-#[pymethods]
-impl PyWrenchLimits {
-    #[new]
-    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, variable, f_min=0.0, f_max=None, normal=None, name=None)")]
-    fn new(
-        args: &Bound<'_, PyTuple>,
-        kwargs: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let args = bind::<Self>(
-            args,
-            kwargs,
-            Some("(name, variable, model, f_min, f_max, normal)"),
-        )?;
+py_methods! {
+    impl PyWrenchLimits;
+
+    new(args: "(model, variable, f_min=0.0, f_max=None, normal=None, name=None)", opensot: "(name, variable, model, f_min, f_max, normal)") {
         let model = args.model()?;
         let variable: PyAffineHelper = args.get("variable")?;
         let n = normal_or_z(args.any("normal"), "WrenchLimits normal")?;

@@ -2,7 +2,6 @@
 //! (`wbc::constraints::generic`).
 
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyTuple};
 
 use wbc::constraints::generic::{Bounds, GenericConstraint};
 use wbc::constraints::Constraint;
@@ -10,7 +9,7 @@ use wbc::constraints::Constraint;
 use crate::constraints::{updated_model_free, PyConstraint};
 use crate::convert::{py_to_mat, py_to_vec};
 use crate::errors::to_py_err;
-use crate::signature::{bind, Args};
+use crate::signature::Args;
 use crate::variables::variable_or_identity;
 
 /// A model-free constraint object of `kernel` on the `variable` argument (default: `x`, of
@@ -30,15 +29,10 @@ fn model_free(
 #[pyclass(name = "GenericConstraint", module = "wbc.constraints", extends = PyConstraint, subclass)]
 pub struct PyGenericConstraint;
 
-#[pymethods]
-impl PyGenericConstraint {
-    #[new]
-    #[pyo3(signature = (*args, **kwargs), text_signature = "(c, l, u, variable=None, name=None)")]
-    fn new(
-        args: &Bound<'_, PyTuple>,
-        kwargs: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let args = bind::<Self>(args, kwargs, None)?;
+py_methods! {
+    impl PyGenericConstraint;
+
+    new(args: "(c, l, u, variable=None, name=None)") {
         let c = py_to_mat(&args.get::<Bound<'_, PyAny>>("c")?, "C")?;
         let n = c.ncols();
         let l = py_to_vec(&args.get::<Bound<'_, PyAny>>("l")?, "l")?;
@@ -52,15 +46,10 @@ impl PyGenericConstraint {
 #[pyclass(name = "Bounds", module = "wbc.constraints", extends = PyConstraint, subclass)]
 pub struct PyBounds;
 
-#[pymethods]
-impl PyBounds {
-    #[new]
-    #[pyo3(signature = (*args, **kwargs), text_signature = "(l, u, variable=None, name=None)")]
-    fn new(
-        args: &Bound<'_, PyTuple>,
-        kwargs: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let args = bind::<Self>(args, kwargs, None)?;
+py_methods! {
+    impl PyBounds;
+
+    new(args: "(l, u, variable=None, name=None)") {
         let l = py_to_vec(&args.get::<Bound<'_, PyAny>>("l")?, "l")?;
         let n = l.len();
         let u = py_to_vec(&args.get::<Bound<'_, PyAny>>("u")?, "u")?;

@@ -9,7 +9,6 @@ use std::collections::HashMap;
 use nalgebra::{DMatrix, DVector, Isometry3};
 use numpy::PyArray1;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyTuple};
 
 use wbc::constraints::velocity::{
     Capsule, CartesianPosition, CollisionAvoidance, DamperParameters, JointLimits, Obstacle,
@@ -26,7 +25,6 @@ use crate::constraints::{
 use crate::convert::{optional_vec, py_to_mat, py_to_pose, py_to_vec, py_to_vector3, vec_to_py};
 use crate::errors::{to_py_err, InvalidArgumentError, InvalidParameterError};
 use crate::model::PyModel;
-use crate::signature::bind;
 use crate::variables::{variable_or_identity, PyAffineHelper};
 
 /// `JointLimits(model, dt, variable=None, q_min=None, q_max=None, name=None)`: joint
@@ -38,15 +36,10 @@ use crate::variables::{variable_or_identity, PyAffineHelper};
 #[pyclass(name = "JointLimits", module = "wbc.constraints.velocity", extends = PyConstraint, subclass)]
 pub struct PyJointLimits;
 
-#[pymethods]
-impl PyJointLimits {
-    #[new]
-    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, dt, variable=None, q_min=None, q_max=None, name=None)")]
-    fn new(
-        args: &Bound<'_, PyTuple>,
-        kwargs: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let args = bind::<Self>(args, kwargs, None)?;
+py_methods! {
+    impl PyJointLimits;
+
+    new(args: "(model, dt, variable=None, q_min=None, q_max=None, name=None)") {
         let model = args.model()?;
         let dt: f64 = args.get("dt")?;
         let (q_min, q_max) = (args.any("q_min"), args.any("q_max"));
@@ -127,15 +120,10 @@ fn v_max_values(v_max: &Bound<'_, PyAny>, joints: usize) -> PyResult<DVector<f64
     }
 }
 
-#[pymethods]
-impl PyVelocityLimits {
-    #[new]
-    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, dt=None, variable=None, v_max=None, name=None)")]
-    fn new(
-        args: &Bound<'_, PyTuple>,
-        kwargs: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let args = bind::<Self>(args, kwargs, None)?;
+py_methods! {
+    impl PyVelocityLimits;
+
+    new(args: "(model, dt=None, variable=None, v_max=None, name=None)") {
         let model = args.model()?;
         let dt: Option<f64> = args.opt("dt")?;
         if let Some(dt) = dt {
@@ -204,15 +192,10 @@ pub struct PyCartesianPosition {
     frame: String,
 }
 
-#[pymethods]
-impl PyCartesianPosition {
-    #[new]
-    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, frame, a, b, dt, variable=None, name=None)")]
-    fn new(
-        args: &Bound<'_, PyTuple>,
-        kwargs: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let args = bind::<Self>(args, kwargs, None)?;
+py_methods! {
+    impl PyCartesianPosition;
+
+    new(args: "(model, frame, a, b, dt, variable=None, name=None)") {
         let model = args.model()?;
         let frame: String = args.get("frame")?;
         let (a, b) = (
@@ -348,15 +331,10 @@ fn capsule(
     })
 }
 
-#[pymethods]
-impl PyCollisionAvoidance {
-    #[new]
-    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, influence_distance=0.1, safety_distance=0.01, gain=1.0, variable=None, name=None)")]
-    fn new(
-        args: &Bound<'_, PyTuple>,
-        kwargs: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let args = bind::<Self>(args, kwargs, None)?;
+py_methods! {
+    impl PyCollisionAvoidance;
+
+    new(args: "(model, influence_distance=0.1, safety_distance=0.01, gain=1.0, variable=None, name=None)") {
         let model = args.model()?;
         let params = DamperParameters {
             influence_distance: args.or("influence_distance", 0.1)?,

@@ -10,13 +10,10 @@
 use nalgebra::{DVector, Vector3, Vector6};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyTuple};
 
 use wbc::tasks::acceleration::{
     computed_torque as torque_of, AngularMomentum, Cartesian, CoM, Contact, Gains, Postural,
 };
-
-use wbc::tasks::velocity::cartesian::WORLD;
 
 use crate::contact::contact_point;
 use crate::convert::{
@@ -25,9 +22,9 @@ use crate::convert::{
 };
 use crate::errors::{internal_error, to_py_err};
 use crate::model::PyModel;
-use crate::signature::bind;
 use crate::tasks::{
-    new_task, task_kernel as with_kernel, try_task_kernel as try_with_kernel, PyTask,
+    cartesian_task, new_task, task_kernel as with_kernel, try_task_kernel as try_with_kernel,
+    PyTask,
 };
 
 /// Set `Kp` from a scalar, a diagonal (1-D) or a full matrix (2-D).
@@ -134,30 +131,12 @@ pub struct PyCartesian {
     base: String,
 }
 
-#[pymethods]
-impl PyCartesian {
-    #[new]
-    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, distal_link, base_link='world', variable=None, name=None)")]
-    fn new(
-        args: &Bound<'_, PyTuple>,
-        kwargs: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let args = bind::<Self>(args, kwargs, None)?;
-        let model = args.model()?;
-        let distal: String = args.get("distal_link")?;
-        let base_link: String = args.or("base_link", WORLD.to_string())?;
-        let kernel = {
-            let m = model.borrow();
-            Cartesian::new(&m.model, &m.data, &distal, &base_link).map_err(to_py_err)?
-        };
-        let name = args.name_or(|| format!("Cartesian_{distal}"))?;
-        let base = new_task(&model, name, kernel, args.opt("variable")?)?;
-        Ok(
-            PyAccelerationTask::init(base, GainsOf::Cartesian).add_subclass(Self {
-                distal,
-                base: base_link,
-            }),
-        )
+py_methods! {
+    impl PyCartesian;
+
+    new(args: "(model, distal_link, base_link='world', variable=None, name=None)") {
+        let (task, distal, base) = cartesian_task(&args, Cartesian::new)?;
+        Ok(PyAccelerationTask::init(task, GainsOf::Cartesian).add_subclass(Self { distal, base }))
     }
 
     /// Set the reference pose and optionally the reference twist `[v; ω]` and acceleration
@@ -246,15 +225,10 @@ pub struct PyPostural {
     joints: usize,
 }
 
-#[pymethods]
-impl PyPostural {
-    #[new]
-    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, variable=None, name=None)")]
-    fn new(
-        args: &Bound<'_, PyTuple>,
-        kwargs: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let args = bind::<Self>(args, kwargs, None)?;
+py_methods! {
+    impl PyPostural;
+
+    new(args: "(model, variable=None, name=None)") {
         let model = args.model()?;
         let (kernel, joints) = {
             let m = model.borrow();
@@ -310,15 +284,10 @@ impl PyPostural {
 #[pyclass(name = "CoM", module = "wbc.tasks.acceleration", extends = PyAccelerationTask, subclass)]
 pub struct PyCoM;
 
-#[pymethods]
-impl PyCoM {
-    #[new]
-    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, variable=None, name=None)")]
-    fn new(
-        args: &Bound<'_, PyTuple>,
-        kwargs: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let args = bind::<Self>(args, kwargs, None)?;
+py_methods! {
+    impl PyCoM;
+
+    new(args: "(model, variable=None, name=None)") {
         let model = args.model()?;
         let kernel = {
             let m = model.borrow();
@@ -379,15 +348,10 @@ impl PyCoM {
 #[pyclass(name = "AngularMomentum", module = "wbc.tasks.acceleration", extends = PyAccelerationTask, subclass)]
 pub struct PyAngularMomentum;
 
-#[pymethods]
-impl PyAngularMomentum {
-    #[new]
-    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, variable=None, name=None)")]
-    fn new(
-        args: &Bound<'_, PyTuple>,
-        kwargs: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let args = bind::<Self>(args, kwargs, None)?;
+py_methods! {
+    impl PyAngularMomentum;
+
+    new(args: "(model, variable=None, name=None)") {
         let model = args.model()?;
         let kernel = AngularMomentum::new(&model.borrow().model).map_err(to_py_err)?;
         let base = new_task(&model, args.name()?, kernel, args.opt("variable")?)?;
@@ -446,15 +410,10 @@ pub struct PyContact {
     frame: String,
 }
 
-#[pymethods]
-impl PyContact {
-    #[new]
-    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, frame, variable=None, offset=None, surface=False, name=None)")]
-    fn new(
-        args: &Bound<'_, PyTuple>,
-        kwargs: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let args = bind::<Self>(args, kwargs, None)?;
+py_methods! {
+    impl PyContact;
+
+    new(args: "(model, frame, variable=None, offset=None, surface=False, name=None)") {
         let model = args.model()?;
         let frame: String = args.get("frame")?;
         let kernel = {

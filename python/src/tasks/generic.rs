@@ -1,7 +1,6 @@
 //! `wbc.tasks.GenericTask`: constant rows (`wbc::tasks::generic`).
 
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyTuple};
 
 use wbc::model::Data;
 use wbc::tasks::generic::GenericTask;
@@ -9,7 +8,6 @@ use wbc::tasks::Task;
 
 use crate::convert::{py_to_mat, py_to_vec};
 use crate::errors::to_py_err;
-use crate::signature::bind;
 use crate::stack::empty_model;
 use crate::tasks::PyTask;
 use crate::variables::variable_or_identity;
@@ -19,15 +17,10 @@ use crate::variables::variable_or_identity;
 #[pyclass(name = "GenericTask", module = "wbc.tasks", extends = PyTask, subclass)]
 pub struct PyGenericTask;
 
-#[pymethods]
-impl PyGenericTask {
-    #[new]
-    #[pyo3(signature = (*args, **kwargs), text_signature = "(a, b, variable=None, name=None)")]
-    fn new(
-        args: &Bound<'_, PyTuple>,
-        kwargs: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let args = bind::<Self>(args, kwargs, None)?;
+py_methods! {
+    impl PyGenericTask;
+
+    new(args: "(a, b, variable=None, name=None)") {
         let a = py_to_mat(args.get::<Bound<'_, PyAny>>("a")?.as_any(), "A")?;
         let b = py_to_vec(&args.get::<Bound<'_, PyAny>>("b")?, "b")?;
         let n = a.ncols();

@@ -12,13 +12,16 @@ pub mod velocity;
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 
+use wbc::model::{Data, Model};
 use wbc::stack::{sub_task, sum};
+use wbc::tasks::velocity::cartesian::WORLD;
 use wbc::tasks::{Task, TaskKernel, TaskRef};
 
 use crate::constraints::PyConstraint;
 use crate::convert::{mat_to_py, py_to_mat, vec_to_py};
 use crate::errors::{internal_error, to_py_err, DimensionError};
 use crate::model::PyModel;
+use crate::signature::Args;
 use crate::stack::{common_model, qualified_type_name, with_robot, PyAutoStack};
 use crate::variables::{variable_or_identity, PyAffineHelper};
 
@@ -223,6 +226,25 @@ pub(crate) fn new_task(
         base.inner.update(model, data).map_err(to_py_err)?;
     }
     Ok(base)
+}
+
+/// The leaf task of a `Cartesian` constructor call (both levels) with its distal and base
+/// links: the kernel `make(model, data, distal, base)` on the call's variable, named
+/// `"Cartesian_<distal_link>"` unless the call names it.
+pub(crate) fn cartesian_task<K: TaskKernel>(
+    args: &Args<'_>,
+    make: impl FnOnce(&Model, &Data, &str, &str) -> Result<K, wbc::WbcError>,
+) -> PyResult<(PyTask, String, String)> {
+    let model = args.model()?;
+    let distal: String = args.get("distal_link")?;
+    let base: String = args.or("base_link", WORLD.to_string())?;
+    let kernel = {
+        let m = model.borrow();
+        make(&m.model, &m.data, &distal, &base).map_err(to_py_err)?
+    };
+    let name = args.name_or(|| format!("Cartesian_{distal}"))?;
+    let task = new_task(&model, name, kernel, args.opt("variable")?)?;
+    Ok((task, distal, base))
 }
 
 /// Run `f` on the task's kernel of type `K`.

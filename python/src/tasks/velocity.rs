@@ -9,9 +9,7 @@
 use nalgebra::{DVector, Vector3, Vector6};
 use numpy::PyArray1;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyTuple};
 
-use wbc::tasks::velocity::cartesian::WORLD;
 use wbc::tasks::velocity::{
     AngularMomentum, Cartesian, CoM, Gaze, Manipulability, MinimumEffort, Postural,
 };
@@ -21,9 +19,9 @@ use crate::convert::{
     Pose,
 };
 use crate::errors::to_py_err;
-use crate::signature::bind;
 use crate::tasks::{
-    new_task, task_kernel as with_kernel, try_task_kernel as try_with_kernel, PyTask,
+    cartesian_task, new_task, task_kernel as with_kernel, try_task_kernel as try_with_kernel,
+    PyTask,
 };
 
 /// `Cartesian(model, distal_link, base_link="world", variable=None, name=None)`: the 6D pose of
@@ -40,28 +38,12 @@ pub struct PyCartesian {
     base: String,
 }
 
-#[pymethods]
-impl PyCartesian {
-    #[new]
-    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, distal_link, base_link='world', variable=None, name=None)")]
-    fn new(
-        args: &Bound<'_, PyTuple>,
-        kwargs: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let args = bind::<Self>(args, kwargs, None)?;
-        let model = args.model()?;
-        let distal: String = args.get("distal_link")?;
-        let base_link: String = args.or("base_link", WORLD.to_string())?;
-        let kernel = {
-            let m = model.borrow();
-            Cartesian::new(&m.model, &m.data, &distal, &base_link).map_err(to_py_err)?
-        };
-        let name = args.name_or(|| format!("Cartesian_{distal}"))?;
-        let base = new_task(&model, name, kernel, args.opt("variable")?)?;
-        Ok(PyClassInitializer::from(base).add_subclass(Self {
-            distal,
-            base: base_link,
-        }))
+py_methods! {
+    impl PyCartesian;
+
+    new(args: "(model, distal_link, base_link='world', variable=None, name=None)") {
+        let (task, distal, base) = cartesian_task(&args, Cartesian::new)?;
+        Ok(PyClassInitializer::from(task).add_subclass(Self { distal, base }))
     }
 
     /// Set the reference pose (base-link axes) and optionally the feed-forward twist
@@ -154,15 +136,10 @@ impl PyCartesian {
 #[pyclass(subclass, name = "Postural", module = "wbc.tasks.velocity", extends = PyTask)]
 pub struct PyPostural;
 
-#[pymethods]
-impl PyPostural {
-    #[new]
-    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, variable=None, name=None)")]
-    fn new(
-        args: &Bound<'_, PyTuple>,
-        kwargs: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let args = bind::<Self>(args, kwargs, None)?;
+py_methods! {
+    impl PyPostural;
+
+    new(args: "(model, variable=None, name=None)") {
         let model = args.model()?;
         let kernel = {
             let m = model.borrow();
@@ -216,15 +193,10 @@ impl PyPostural {
 #[pyclass(subclass, name = "CoM", module = "wbc.tasks.velocity", extends = PyTask)]
 pub struct PyCoM;
 
-#[pymethods]
-impl PyCoM {
-    #[new]
-    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, variable=None, name=None)")]
-    fn new(
-        args: &Bound<'_, PyTuple>,
-        kwargs: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let args = bind::<Self>(args, kwargs, None)?;
+py_methods! {
+    impl PyCoM;
+
+    new(args: "(model, variable=None, name=None)") {
         let model = args.model()?;
         let kernel = {
             let m = model.borrow();
@@ -293,15 +265,10 @@ pub struct PyGaze {
     frame: String,
 }
 
-#[pymethods]
-impl PyGaze {
-    #[new]
-    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, frame, axis=None, variable=None, name=None)")]
-    fn new(
-        args: &Bound<'_, PyTuple>,
-        kwargs: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let args = bind::<Self>(args, kwargs, None)?;
+py_methods! {
+    impl PyGaze;
+
+    new(args: "(model, frame, axis=None, variable=None, name=None)") {
         let model = args.model()?;
         let frame: String = args.get("frame")?;
         let axis = match args.any("axis") {
@@ -371,15 +338,10 @@ impl PyGaze {
 #[pyclass(subclass, name = "AngularMomentum", module = "wbc.tasks.velocity", extends = PyTask)]
 pub struct PyAngularMomentum;
 
-#[pymethods]
-impl PyAngularMomentum {
-    #[new]
-    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, variable=None, name=None)")]
-    fn new(
-        args: &Bound<'_, PyTuple>,
-        kwargs: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let args = bind::<Self>(args, kwargs, None)?;
+py_methods! {
+    impl PyAngularMomentum;
+
+    new(args: "(model, variable=None, name=None)") {
         let model = args.model()?;
         let kernel = AngularMomentum::new(&model.borrow().model);
         let base = new_task(&model, args.name()?, kernel, args.opt("variable")?)?;
@@ -413,15 +375,10 @@ impl PyAngularMomentum {
 #[pyclass(subclass, name = "MinimumEffort", module = "wbc.tasks.velocity", extends = PyTask)]
 pub struct PyMinimumEffort;
 
-#[pymethods]
-impl PyMinimumEffort {
-    #[new]
-    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, variable=None, name=None)")]
-    fn new(
-        args: &Bound<'_, PyTuple>,
-        kwargs: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let args = bind::<Self>(args, kwargs, None)?;
+py_methods! {
+    impl PyMinimumEffort;
+
+    new(args: "(model, variable=None, name=None)") {
         let model = args.model()?;
         let kernel = MinimumEffort::new(&model.borrow().model).map_err(to_py_err)?;
         let base = new_task(&model, args.name()?, kernel, args.opt("variable")?)?;
@@ -453,15 +410,10 @@ pub struct PyManipulability {
     frame: String,
 }
 
-#[pymethods]
-impl PyManipulability {
-    #[new]
-    #[pyo3(signature = (*args, **kwargs), text_signature = "(model, frame, variable=None, name=None)")]
-    fn new(
-        args: &Bound<'_, PyTuple>,
-        kwargs: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<PyClassInitializer<Self>> {
-        let args = bind::<Self>(args, kwargs, None)?;
+py_methods! {
+    impl PyManipulability;
+
+    new(args: "(model, frame, variable=None, name=None)") {
         let model = args.model()?;
         let frame: String = args.get("frame")?;
         let kernel = Manipulability::new(&model.borrow().model, &frame).map_err(to_py_err)?;
