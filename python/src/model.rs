@@ -48,11 +48,6 @@ fn options(floating_base: bool, locked_joints: Option<HashMap<String, f64>>) -> 
     }
 }
 
-/// The contents of a 1-D float64 sequence (see `convert::py_to_vec`).
-fn read_vector(what: &str, x: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
-    Ok(py_to_vec(x, what)?.data.into())
-}
-
 #[pymethods]
 impl PyModel {
     /// Read a URDF file. `locked_joints` maps joint names to the positions at which they
@@ -157,16 +152,18 @@ impl PyModel {
 
     /// Set the armature (rotor inertia on the diagonal of M) of every movable joint.
     fn set_armature(&mut self, values: &Bound<'_, PyAny>) -> PyResult<()> {
-        let values = read_vector("armature", values)?;
+        let values = py_to_vec(values, "armature")?;
         // The mass matrix cached per state remembers its armature and is recomputed on a change.
-        self.model.set_armature(&values).map_err(to_py_err)
+        self.model
+            .set_armature(values.as_slice())
+            .map_err(to_py_err)
     }
 
     /// Set the state (q: nq, v: nv) and run the forward kinematics. A base quaternion within
     /// 1e-3 of unit norm is normalised; others, wrong lengths and NaN/inf raise `WbcError`.
     fn set_state(&mut self, q: &Bound<'_, PyAny>, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        let (q, v) = (read_vector("q", q)?, read_vector("v", v)?);
-        m::set_state(&self.model, &mut self.data, &q, &v).map_err(to_py_err)
+        let (q, v) = (py_to_vec(q, "q")?, py_to_vec(v, "v")?);
+        m::set_state(&self.model, &mut self.data, q.as_slice(), v.as_slice()).map_err(to_py_err)
     }
 
     /// `q ⊕ v dt` (nq), as MuJoCo's `mj_integratePos`: joint positions advance by `v dt`; a
@@ -180,9 +177,9 @@ impl PyModel {
         v: &Bound<'py, PyAny>,
         dt: f64,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (q, v) = (read_vector("q", q)?, read_vector("v", v)?);
+        let (q, v) = (py_to_vec(q, "q")?, py_to_vec(v, "v")?);
         let mut out = vec![0.0; q.len()];
-        m::integrate(&self.model, &q, &v, dt, &mut out).map_err(to_py_err)?;
+        m::integrate(&self.model, q.as_slice(), v.as_slice(), dt, &mut out).map_err(to_py_err)?;
         Ok(vector(py, &out))
     }
 
@@ -286,8 +283,9 @@ impl PyModel {
         py: Python<'py>,
         qdd: &Bound<'_, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let qdd = read_vector("qdd", qdd)?;
-        let tau = m::inverse_dynamics(&self.model, &mut self.data, &qdd).map_err(to_py_err)?;
+        let qdd = py_to_vec(qdd, "qdd")?;
+        let tau =
+            m::inverse_dynamics(&self.model, &mut self.data, qdd.as_slice()).map_err(to_py_err)?;
         Ok(vector(py, tau.as_slice()))
     }
 
