@@ -29,91 +29,91 @@ use wbc::solvers::backend::{QpError, QpStatus};
 use wbc::WbcError as RustWbcError;
 
 create_exception!(
-    _wbc,
+    wbc,
     WbcError,
     PyValueError,
     "Base class of every error raised by wbc (a ValueError)."
 );
 create_exception!(
-    _wbc,
+    wbc,
     ModelError,
     WbcError,
     "The robot model rejected a URDF, an option or a state."
 );
 create_exception!(
-    _wbc,
+    wbc,
     UnknownNameError,
     WbcError,
     "A frame, joint, task, variable or back-end name that does not exist (the message lists the closest ones)."
 );
 create_exception!(
-    _wbc,
+    wbc,
     DimensionError,
     WbcError,
     "A vector or matrix of the wrong size."
 );
 create_exception!(
-    _wbc,
+    wbc,
     NotFiniteError,
     WbcError,
     "NaN or inf where only finite numbers are allowed."
 );
 create_exception!(
-    _wbc,
+    wbc,
     InvalidParameterError,
     WbcError,
     "A parameter outside its admissible range (a gain, a friction coefficient, a time step, ...)."
 );
 create_exception!(
-    _wbc,
+    wbc,
     InvalidWeightError,
     InvalidParameterError,
     "A task weight that is not symmetric positive definite (or a non-positive scalar)."
 );
 create_exception!(
-    _wbc,
+    wbc,
     InvertedBoundsError,
     InvalidParameterError,
     "A lower bound above its upper bound."
 );
 create_exception!(
-    _wbc,
+    wbc,
     FloatingBaseRequiredError,
     WbcError,
     "Something that exists only on a floating-base model was asked of a fixed-base one."
 );
 create_exception!(
-    _wbc,
+    wbc,
     UnsupportedError,
     WbcError,
     "A QP back-end cannot handle this kind of constraint (e.g. an exact cone on active_set)."
 );
 create_exception!(
-    _wbc,
+    wbc,
     InvalidArgumentError,
     WbcError,
     "Any other invalid argument, with its explanation."
 );
 create_exception!(
-    _wbc,
+    wbc,
     SolverError,
     WbcError,
     "A priority level of a hierarchical solver could not be solved (infeasible, iteration limit, numerical failure)."
 );
 create_exception!(
-    _wbc,
+    wbc,
     InfeasibleError,
     SolverError,
     "A priority level's constraints admit no point."
 );
 create_exception!(
-    _wbc,
+    wbc,
     IterationLimitError,
     SolverError,
     "A priority level's QP reached the iteration limit."
 );
 create_exception!(
-    _wbc,
+    wbc,
     NumericalFailureError,
     SolverError,
     "A priority level's QP failed numerically."

@@ -123,3 +123,13 @@ def test_a_failed_level_raises_the_error_of_its_status() -> None:
     assert info.value.level == 0
     assert info.value.status == "infeasible"
     assert solver.level_status[0] == "infeasible"
+
+
+def test_the_classes_live_in_wbc() -> None:
+    """Tracebacks and pickles name them ``wbc.<Class>`` (importable)."""
+    import pickle
+
+    for cls in HIERARCHY:
+        assert cls.__module__ == "wbc" and getattr(wbc, cls.__name__) is cls
+    error = pickle.loads(pickle.dumps(wbc.DimensionError("x has size 2, expected 3")))
+    assert type(error) is wbc.DimensionError and str(error) == "x has size 2, expected 3"
