@@ -2,7 +2,7 @@
 """Per-control-step time of the Panda acceleration stack from Python (torque control).
 
 The stack of ``wbc/PandaReach-v0``'s controller (``envs/wbc_envs/controller.py``) without its
-collision constraint, on the environment's model (``wbc_envs.scene.build_model``: fingers
+collision constraint, on the environment's model (``wbc_envs.core.scene.build_model``: fingers
 locked, armature 0.1)::
 
     Cartesian("hand") / Postural << JointLimits(a_max) << VelocityLimits << TorqueLimits
@@ -35,9 +35,9 @@ import numpy.typing as npt
 import wbc
 from wbc.constraints.acceleration import JointLimits, TorqueLimits, VelocityLimits
 from wbc.tasks.acceleration import Cartesian, Postural
-from wbc_envs.controller import ControllerParams, braking_accelerations
+from wbc_envs.controllers.reach import ControllerParams, braking_accelerations
+from wbc_envs.core.scene import build_model
 from wbc_envs.robots.panda import PANDA
-from wbc_envs.scene import build_model
 
 WARMUP = int(os.environ.get("WARMUP", "500"))
 STEPS = int(os.environ.get("STEPS", "3000"))

@@ -1,11 +1,11 @@
 #!/usr/bin/env python3
 """Torque control of the MuJoCo Panda by the acceleration stack, within every limit.
 
-The scene is the environments' (``wbc_envs.scene``): the Panda of example-robot-data with the
+The scene is the environments' (``wbc_envs.core.scene``): the Panda of example-robot-data with the
 fingers locked, one torque motor per joint with ``ctrlrange`` = the URDF effort limit, the same
 armature as ``wbc.Model``, capsules as collision geometry, a floor, and one obstacle slot made a
 ball (radius 0.08 m) placed between the hand and its first target. The stack is the reaching
-controller's (``wbc_envs.controller.ReachController``), at the acceleration level
+controller's (``wbc_envs.controllers.reach.ReachController``), at the acceleration level
 (``x = qddot``), in OpenSoT notation::
 
     hand / posture
@@ -50,9 +50,10 @@ import numpy as np
 import numpy.typing as npt
 
 import wbc
-from wbc_envs.controller import ControllerParams, ReachController
+from wbc_envs.controllers.reach import ControllerParams, ReachController
+from wbc_envs.core.scene import build_model, build_spec, compile_scene
 from wbc_envs.robots.panda import PANDA
-from wbc_envs.scene import build_model, build_spec, compile_scene
+from wbc_envs.tasks.panda_reach import add_task_objects
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -64,7 +65,7 @@ BALL_RADIUS = 0.08
 FIRST_TARGET = np.array([0.75, 0.0, 0.42])
 SHOULDER = np.array([0.0, 0.0, 0.333])
 #: Fraction of the torque left after gravity that the joint-limit constraint brakes with
-#: (``wbc_envs.controller.braking_accelerations``). The rest is for the coupling and Coriolis
+#: (``wbc_envs.controllers.reach.braking_accelerations``). The rest is for the coupling and Coriolis
 #: torques of the other joints; the environments' 0.5 leaves too little of it here (the joint
 #: limits and the torque limits then conflict at some states), much less leaves too little
 #: deceleration for the collision damper.
@@ -122,7 +123,8 @@ class PandaTorqueLoop:
     """The MuJoCo scene, the whole-body controller and the random references of one run."""
 
     def __init__(self, seed: int = 0, backend: str = "active_set", eps: float = 1e-9) -> None:
-        spec, slots = build_spec(PANDA, n_obstacles=1, timestep=DT)
+        spec = build_spec(PANDA, timestep=DT)
+        slots = add_task_objects(spec, 1)
         self.mj_model, self.data = compile_scene(spec, 64, 64)
         m = self.mj_model
         self.model = build_model(PANDA)

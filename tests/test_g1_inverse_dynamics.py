@@ -13,11 +13,14 @@ import subprocess
 import sys
 from types import ModuleType
 
+import g1_inverse_dynamics
 import numpy as np
 import pytest
-from example_loader import EXAMPLES, load_example
 
-EXAMPLE = EXAMPLES / "g1_inverse_dynamics.py"
+from wbc_envs.core.scene import build_model, home_configuration
+from wbc_envs.robots.g1 import G1
+
+EXAMPLE = g1_inverse_dynamics.__file__
 #: The largest push the README states under every criterion below: 55 N for 0.1 s (5.5 N s)
 #: on the pelvis, lateral (at 60 N a foot's measured resultant leaves the cone: 0.507 > MU).
 PUSH_N = 55.0
@@ -30,7 +33,7 @@ FOOT_DRIFT_M = 2e-3
 
 @pytest.fixture(scope="module")
 def g1() -> ModuleType:
-    return load_example("g1_inverse_dynamics")
+    return g1_inverse_dynamics
 
 
 def check_common(g1: ModuleType, log, height: float) -> None:
@@ -108,7 +111,7 @@ def test_steady_com_offset_is_the_force_regularisation(g1: ModuleType, contacts:
     trades a little upward CoM acceleration (weight w = 0.1, Kp = 100) against the force it
     costs; at rest the two balance (planned and measured accelerations are ~1e-7)."""
     com_weight, com_kp, gravity = 0.1, 100.0, 9.81
-    mass = g1.build_model().total_mass
+    mass = build_model(G1).total_mass
     expected = g1.EPS * mass**2 * gravity / (carriers * com_weight * com_kp)
     log = g1.simulate(1.5, contacts=contacts)
     offset = np.asarray(log.tracked[-1]) - np.asarray(log.reference[-1])
@@ -117,8 +120,8 @@ def test_steady_com_offset_is_the_force_regularisation(g1: ModuleType, contacts:
 
 
 def test_unknown_contact_model_is_refused(g1: ModuleType) -> None:
-    model = g1.build_model()
-    model.set_state(g1.initial_configuration(model), np.zeros(model.nv))
+    model = build_model(G1)
+    home_configuration(G1, model)
     with pytest.raises(ValueError, match="'points' or 'surface'"):
         g1.build_controller(model, contacts="plane")
 

@@ -12,11 +12,11 @@ import subprocess
 import sys
 from types import ModuleType
 
+import go2_stand
 import numpy as np
 import pytest
-from example_loader import EXAMPLES, load_example
 
-EXAMPLE = EXAMPLES / "go2_stand.py"
+EXAMPLE = go2_stand.__file__
 #: The largest push the README states under every criterion of ``check_common``: 40 N for
 #: 0.1 s (4 N s) on the trunk, lateral (feet 4.97 mm; at 50 N 6.6 mm: MuJoCo's soft contacts
 #: creep under the tangential load; at 60 N the friction use reaches 0.506 > MU).
@@ -28,7 +28,7 @@ FOOT_DRIFT_M = 5e-3
 
 @pytest.fixture(scope="module")
 def go2() -> ModuleType:
-    return load_example("go2_stand")
+    return go2_stand
 
 
 def check_common(go2: ModuleType, log) -> None:

@@ -11,7 +11,6 @@ by 2.5e-5 from the one QP's, where the rows hold exactly.
 from __future__ import annotations
 
 import numpy as np
-from example_loader import load_example
 
 import wbc
 from wbc.constraints import TaskToConstraint
@@ -44,7 +43,10 @@ def test_rows_are_the_tasks_rows_as_equalities() -> None:
 
 def g1() -> tuple[wbc.Model, np.ndarray]:
     model = wbc.Model.from_urdf_string(wbc.robots.urdf_text("g1"), floating_base=True)
-    q = load_example("legged_scene").stance(model, STAND)
+    q = model.neutral_configuration()
+    offset = model.nq - len(model.joint_names)
+    for j, name in enumerate(model.joint_names):
+        q[offset + j] = next((v for suffix, v in STAND.items() if name.endswith(suffix)), 0.0)
     model.set_state(q, np.zeros(model.nv))
     position, rotation = model.frame_pose(FEET[0])
     q[2] -= (position + rotation @ np.asarray(SOLE[0]))[2]

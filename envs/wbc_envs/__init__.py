@@ -11,6 +11,10 @@ auto-loading)::
 
 Without the import, ``gymnasium.make("wbc_envs:wbc/PandaReach-v0")`` imports it first: the form
 that subprocess workers (e.g. stable-baselines3's ``make_vec_env``) can use.
+
+Layout: :mod:`wbc_envs.core` (base env, scene builder, safety accounting), :mod:`wbc_envs.robots`
+(one ``RobotSpec`` per robot), :mod:`wbc_envs.controllers` (the whole-body controllers),
+:mod:`wbc_envs.tasks` (the environments).
 """
 
 from gymnasium.envs.registration import register, registry
@@ -19,9 +23,9 @@ __all__ = ["ENV_IDS"]
 
 ENV_IDS = ("wbc/PandaReach-v0",)
 
-if "wbc/PandaReach-v0" not in registry:
-    register(
-        id="wbc/PandaReach-v0",
-        entry_point="wbc_envs.panda_reach:PandaReachEnv",
-        max_episode_steps=100,
-    )
+_ENTRY_POINTS = {
+    "wbc/PandaReach-v0": ("wbc_envs.tasks.panda_reach:PandaReachEnv", 100),
+}
+for _id, (_entry_point, _steps) in _ENTRY_POINTS.items():
+    if _id not in registry:
+        register(id=_id, entry_point=_entry_point, max_episode_steps=_steps)

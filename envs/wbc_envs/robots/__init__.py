@@ -1,11 +1,11 @@
 """Robot descriptions of the environments: which URDF, which joints are locked, the capsules.
 
-Each robot module defines one :class:`RobotSpec`; the scene builder (``wbc_envs.scene``) and
-the whole-body controller (``wbc_envs.controller``) both read it, so that the MuJoCo collision
-geometry and the collision-avoidance constraint use the same capsules, and MuJoCo and
-``wbc.Model`` the same armature.
+Each robot module defines one :class:`RobotSpec` (``panda``, ``g1``, ``go2``); the scene
+builder (``wbc_envs.core.scene``) and the whole-body controllers (``wbc_envs.controllers``) both
+read it, so that the MuJoCo collision geometry and the controllers use the same capsules and
+contact points, and MuJoCo and ``wbc.Model`` the same armature.
 """
 
-from wbc_envs.robots.spec import RobotSpec
+from wbc_envs.robots.spec import ContactSpec, RobotSpec
 
-__all__ = ["RobotSpec"]
+__all__ = ["ContactSpec", "RobotSpec"]

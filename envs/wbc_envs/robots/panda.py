@@ -1,15 +1,15 @@
 """Franka Emika Panda (example-robot-data's ``panda.urdf``), fingers locked closed.
 
-The capsules come from the URDF's collision geometry: :func:`wbc_envs.geometry.fit_capsule` on
+The capsules come from the URDF's collision geometry: :func:`wbc_envs.core.geometry.fit_capsule` on
 the vertices of ``meshes/collision/link*.stl`` and ``hand.stl``, and on the corners of the
 fingers' ``<box>`` elements, rounded to the millimetre with the radius rounded up so the
-capsule still holds every vertex (``tests/test_env_scene.py`` checks it).
-Regenerate with ``python -m wbc_envs.geometry panda``.
+capsule still holds every vertex (``tests/envs/test_env_scene.py`` checks it).
+Regenerate with ``python -m wbc_envs.core.geometry panda``.
 """
 
 from __future__ import annotations
 
-from wbc_envs.geometry import Capsule
+from wbc_envs.core.geometry import Capsule
 from wbc_envs.robots.spec import RobotSpec
 
 CAPSULES: tuple[Capsule, ...] = (
@@ -29,7 +29,7 @@ CAPSULES: tuple[Capsule, ...] = (
 #: The link pairs the SRDF (``srdf/panda.srdf``) does not disable: the wrist, the hand and the
 #: fingers can fold back onto the base, the shoulder and the upper arm, and the fingers onto the
 #: forearm (joint 6). Every other pair is adjacent or never touches within the joint limits
-#: (``tests/test_env_scene.py`` checks the list against the SRDF).
+#: (``tests/envs/test_env_scene.py`` checks the list against the SRDF).
 _WRIST = ("panda_link6", "panda_link7", "panda_hand", "panda_leftfinger", "panda_rightfinger")
 SELF_COLLISION_PAIRS: tuple[tuple[str, str], ...] = (
     *((a, b) for a in ("panda_link5", *_WRIST) for b in ("panda_link0", "panda_link1", "panda_link2")),
@@ -44,7 +44,7 @@ PANDA = RobotSpec(
     capsules=CAPSULES,
     self_collision_pairs=SELF_COLLISION_PAIRS,
     home=(0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785),
-    end_effector="panda_hand_tcp",
+    end_effectors=("panda_hand_tcp",),
     floor_links=(
         "panda_link3",
         "panda_link4",

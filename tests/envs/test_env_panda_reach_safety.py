@@ -22,7 +22,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from wbc_envs.panda_reach import MAX_OBSTACLES, WORKSPACE_HIGH, WORKSPACE_LOW, PandaReachEnv
+from wbc_envs.tasks.panda_reach import MAX_OBSTACLES, WORKSPACE_HIGH, WORKSPACE_LOW, PandaReachEnv
 
 RANDOM_EPISODES = 100
 ADVERSARIAL_EPISODES = 20
@@ -140,7 +140,7 @@ def test_adversarial_actions_are_safe():
     for report in reports.values():
         assert_safe(report)
     # states where the limits exclude the collision rows are solved by the relaxing iHQP
-    # ("collision_relaxed", tests/test_env_controller.py), not by a fallback
+    # ("collision_relaxed", tests/envs/test_env_controller.py), not by a fallback
     assert sum(r["fallback_steps"] for r in reports.values()) == 0
 
 

@@ -1,43 +1,50 @@
-"""Build the MuJoCo scene of an environment from the robot's URDF, with ``mujoco.MjSpec``.
+"""The scene builder: a MuJoCo scene (``mujoco.MjSpec``) for any robot of ``wbc.robots``.
+
+Use it to simulate your own URDF the way the environments do::
+
+    from wbc_envs.core.scene import build_model, build_spec, compile_scene, home_configuration
+
+    spec = build_spec(robot)               # robot: a wbc_envs.robots.RobotSpec
+    spec.worldbody.add_body(...)            # task objects: targets, obstacles (optional)
+    mj_model, mj_data = compile_scene(spec, 640, 480)
+    model = build_model(robot)              # the wbc.Model of the same robot
+    mj_data.qpos[:] = home_configuration(robot, model)
 
 The robot comes from the same URDF text ``wbc.robots`` gives ``wbc.Model``, with the same
 locked joints and armature, so that MuJoCo's ``M(q)`` and ``qfrc_bias`` equal the model's.
 The builder then
 
 * makes the locked joints ``fixed`` (their position folded into the joint origin) and drops
-  the ``<mimic>`` elements that referred to them;
+  the ``<mimic>`` elements that referred to them; adds a free joint for a floating base;
 * zeroes the URDF joint damping and friction loss (the controller must know every force);
-* replaces every collision mesh by the robot's capsules (:class:`~wbc_envs.robots.RobotSpec`),
-  and excludes the robot-robot contacts that the self-collision constraint does not handle;
+* replaces every collision mesh by the robot's capsules and contact spheres
+  (:class:`~wbc_envs.robots.RobotSpec`), and excludes the robot-robot contacts that are not
+  in ``self_collision_pairs``; ``contact_geometry(spec)`` may add more;
 * adds one torque motor per joint, ``ctrlrange`` = the URDF effort limit;
-* adds a floor, lights, a camera, a target site and obstacle slots (mocap bodies).
+* adds a floor, lights and a camera. Task objects (targets, obstacles) are the task's.
 
 Collision bits: robot geoms ``contype=1, conaffinity=1`` (robot-robot contacts are on unless
-excluded), floor and obstacles ``contype=2, conaffinity=1`` (they touch the robot, not each other).
+excluded), floor and task objects ``contype=2, conaffinity=1`` (they touch the robot, not each
+other). MuJoCo's friction is its default, 1.0, everywhere.
 """
 
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping, Sequence
 from itertools import combinations
 
 import mujoco
 import numpy as np
 
 import wbc
-from wbc_envs.geometry import rpy_matrix
+from wbc_envs.core.geometry import rpy_matrix
 from wbc_envs.robots import RobotSpec
 
 ROBOT_CONTYPE, ROBOT_CONAFFINITY = 1, 1
 WORLD_CONTYPE, WORLD_CONAFFINITY = 2, 1
 ROBOT_RGBA = (0.85, 0.85, 0.9, 1.0)
-OBSTACLE_RGBA = (0.85, 0.25, 0.2, 0.9)
-TARGET_RGBA = (0.1, 0.8, 0.2, 0.6)
-COMMAND_RGBA = (0.2, 0.4, 0.9, 0.6)
-#: Where unused obstacle slots wait: far below the floor, out of everything's reach.
-PARKED_POSITION = (0.0, 0.0, -10.0)
+FOOT_RGBA = (0.3, 0.3, 0.35, 1.0)
 
 
 def matrix_rpy(r: np.ndarray) -> tuple[float, float, float]:
@@ -117,38 +124,56 @@ def build_model(robot: RobotSpec) -> wbc.Model:
     return model
 
 
-@dataclass(frozen=True)
-class ObstacleSlot:
-    """One obstacle of the scene: a mocap body with one capsule geom.
-
-    A capsule of half-length 0 is a sphere: the environment re-sizes the geom at reset
-    (``geom_size``, ``geom_rbound``) and moves the body with ``mocap_pos``/``mocap_quat``.
-    """
-
-    body: str
-    geom: str
+def home_configuration(robot: RobotSpec, model: wbc.Model) -> np.ndarray:
+    """The robot's home ``qpos``: :attr:`RobotSpec.home`, and for a floating base the base
+    upright at the origin, at the height that presses the lowest contact sphere
+    :attr:`RobotSpec.penetration` into the floor (z = 0). Changes the model's state."""
+    home = np.asarray(robot.home, dtype=float)
+    if not robot.floating_base:
+        return home.copy()
+    q = model.neutral_configuration()
+    q[model.nq - home.size :] = home
+    model.set_state(q, np.zeros(model.nv))
+    lowest = np.inf
+    for contact in robot.contacts:
+        position, rotation = model.frame_pose(contact.frame)
+        for centre in contact.sphere_centres:
+            lowest = min(lowest, float((position + rotation @ np.asarray(centre))[2]) - contact.radius)
+    if not np.isfinite(lowest):
+        raise ValueError(f"robot {robot.name!r} floats but has no contacts to stand on")
+    q[2] -= lowest + robot.penetration
+    model.set_state(q, np.zeros(model.nv))
+    return q
 
 
 def _exclusions(robot: RobotSpec) -> list[tuple[str, str]]:
     """Robot link pairs whose MuJoCo contacts are excluded: all but the self-collision pairs."""
     keep = {frozenset(p) for p in robot.self_collision_pairs}
-    return [(a, b) for a, b in combinations(robot.links, 2) if frozenset((a, b)) not in keep]
+    links = list(dict.fromkeys((*robot.links, *robot.feet)))
+    return [(a, b) for a, b in combinations(links, 2) if frozenset((a, b)) not in keep]
 
 
 def build_spec(
     robot: RobotSpec,
     *,
-    n_obstacles: int = 0,
     timestep: float = 0.002,
     floor_size: float = 2.0,
-) -> tuple[mujoco.MjSpec, list[ObstacleSlot]]:
-    """The scene's ``MjSpec`` (not yet compiled) and its obstacle slots."""
+    contact_geometry: Callable[[mujoco.MjSpec], None] | None = None,
+) -> mujoco.MjSpec:
+    """The scene's ``MjSpec`` (not yet compiled; see the module docstring).
+
+    ``contact_geometry(spec)``, if given, is called after the robot's capsules and contact
+    spheres are added (e.g. to give a foot another shape); add task objects to the returned
+    spec with ``contype=2, conaffinity=1`` (:data:`WORLD_CONTYPE`) so that they touch the robot.
+    """
     urdf = lock_joints(robot_urdf(robot), robot.locked_joints)
     spec = mujoco.MjSpec.from_string(wbc.robots.with_mujoco_compiler(urdf))
     spec.modelname = f"wbc_{robot.name}"
     spec.option.timestep = timestep
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_EULER
-    if wbc.robots.is_floating_base(robot.name):
+    if robot.floating_base != wbc.robots.is_floating_base(robot.name):
+        raise ValueError(f"robot {robot.name!r}: base_frame does not match wbc.robots' floating base")
+    if robot.floating_base:
         spec.worldbody.first_body().add_freejoint()
 
     for geom in list(spec.geoms):
@@ -176,9 +201,27 @@ def build_spec(
         body = spec.body(capsule.link)
         if body is None:
             raise ValueError(f"capsule on unknown link {capsule.link!r}")
-        _add_capsule(
+        add_capsule(
             body, capsule.name, *capsule.segment(), capsule.radius, ROBOT_RGBA, ROBOT_CONTYPE, ROBOT_CONAFFINITY
         )
+    for contact in robot.contacts:
+        body = spec.body(contact.frame)
+        if body is None:
+            raise ValueError(f"contact on unknown link {contact.frame!r}")
+        for i, centre in enumerate(contact.sphere_centres):
+            body.add_geom(
+                name=f"{contact.frame}_contact{i}",
+                type=mujoco.mjtGeom.mjGEOM_SPHERE,
+                size=[contact.radius, 0.0, 0.0],
+                pos=list(centre),
+                rgba=list(FOOT_RGBA),
+                contype=ROBOT_CONTYPE,
+                conaffinity=ROBOT_CONAFFINITY,
+                group=1,
+                condim=3,
+            )
+    if contact_geometry is not None:
+        contact_geometry(spec)
     for a, b in _exclusions(robot):
         spec.add_exclude(bodyname1=a, bodyname2=b)
 
@@ -186,25 +229,10 @@ def build_spec(
     # floor's material: the robot's meshes are gone now, so keep the scene's visuals.
     spec.compiler.discardvisual = False
     _add_world(spec, floor_size)
-    slots = []
-    for i in range(n_obstacles):
-        body = spec.worldbody.add_body(name=f"obstacle{i}", mocap=True, pos=PARKED_POSITION)
-        name = f"obstacle{i}_geom"
-        _add_capsule(
-            body,
-            name,
-            np.array([0.0, 0.0, -0.025]),
-            np.array([0.0, 0.0, 0.025]),
-            0.05,
-            OBSTACLE_RGBA,
-            WORLD_CONTYPE,
-            WORLD_CONAFFINITY,
-        )
-        slots.append(ObstacleSlot(body=body.name, geom=name))
-    return spec, slots
+    return spec
 
 
-def _add_capsule(
+def add_capsule(
     body: mujoco.MjsBody,
     name: str,
     p0: np.ndarray,
@@ -214,7 +242,8 @@ def _add_capsule(
     contype: int,
     conaffinity: int,
 ) -> mujoco.MjsGeom:
-    """A capsule geom centred between ``p0`` and ``p1`` with its z axis along the segment."""
+    """Add a capsule geom to ``body``, centred between ``p0`` and ``p1`` (body frame) with its
+    z axis along the segment (a sphere when they coincide)."""
     center = 0.5 * (p0 + p1)
     d = p1 - p0
     half = 0.5 * float(np.linalg.norm(d))
@@ -223,7 +252,7 @@ def _add_capsule(
         mujoco.mju_quatZ2Vec(quat, d / (2.0 * half))
     return body.add_geom(
         name=name,
-        type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+        type=mujoco.mjtGeom.mjGEOM_CAPSULE if half > 0.0 else mujoco.mjtGeom.mjGEOM_SPHERE,
         size=[radius, half, 0.0],
         pos=center,
         quat=quat,
@@ -236,7 +265,7 @@ def _add_capsule(
 
 
 def _add_world(spec: mujoco.MjSpec, floor_size: float) -> None:
-    """Floor, lights, a camera, the target site and the commanded-target site."""
+    """Floor, lights and a camera."""
     spec.add_texture(
         name="grid",
         type=mujoco.mjtTexture.mjTEXTURE_2D,
@@ -261,10 +290,6 @@ def _add_world(spec: mujoco.MjSpec, floor_size: float) -> None:
     world.add_light(name="key", pos=[1.0, -1.0, 2.5], dir=[-0.4, 0.4, -1.0], diffuse=[0.7, 0.7, 0.7])
     world.add_light(name="fill", pos=[-1.0, 1.0, 2.0], dir=[0.4, -0.4, -1.0], diffuse=[0.3, 0.3, 0.3])
     world.add_camera(name="front", pos=[1.6, 0.0, 0.9], xyaxes=[0.0, 1.0, 0.0, -0.45, 0.0, 0.9])
-    target = world.add_body(name="target", mocap=True, pos=[0.5, 0.0, 0.4])
-    target.add_site(name="target", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.02, 0, 0], rgba=list(TARGET_RGBA))
-    command = world.add_body(name="command", mocap=True, pos=[0.5, 0.0, 0.4])
-    command.add_site(name="command", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.012, 0, 0], rgba=list(COMMAND_RGBA))
 
 
 def compile_scene(spec: mujoco.MjSpec, width: int, height: int) -> tuple[mujoco.MjModel, mujoco.MjData]:

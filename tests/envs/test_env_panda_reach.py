@@ -5,7 +5,6 @@ The WBC-mode safety and reaching tests are in ``test_env_panda_reach_safety.py``
 
 from __future__ import annotations
 
-import os
 import pickle
 import subprocess
 import sys
@@ -14,11 +13,12 @@ import gymnasium
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
+from subprocess_python import run_python
 
 import wbc_envs
-from wbc_envs.controller import ControllerParams
-from wbc_envs.geometry import segment_segment_distance
-from wbc_envs.panda_reach import (
+from wbc_envs.controllers.reach import ControllerParams
+from wbc_envs.core.geometry import segment_segment_distance
+from wbc_envs.tasks.panda_reach import (
     COMMAND_LEASH,
     IK_ORIENTATION_TOLERANCE,
     OBS_SIZE,
@@ -66,30 +66,11 @@ def test_time_limit_truncates_after_100_steps():
     env.close()
 
 
-def run_python(code: str, launcher: tuple[str, ...] = (), env: dict[str, str] | None = None) -> str:
-    """Run ``code`` in a fresh interpreter (started through ``launcher``, with the environment
-    variables ``env`` added) and return its output.
-
-    The rendering tests run there: once Mesa (EGL or OSMesa) is loaded into a process,
-    importing triton (torch's compiler, which the training tests load) segfaults in it, as
-    both bring their own LLVM. A subprocess keeps Mesa out of the pytest process.
-    """
-    out = subprocess.run(
-        [*launcher, sys.executable, "-c", code],
-        capture_output=True,
-        text=True,
-        timeout=600,
-        env={**os.environ, **(env or {})},
-    )
-    assert out.returncode == 0, out.stderr
-    return out.stdout
-
-
 @pytest.mark.parametrize("mode", MODES)
 def test_check_env_with_rendering(mode):
     code = (
         "from gymnasium.utils.env_checker import check_env\n"
-        "from wbc_envs.panda_reach import PandaReachEnv\n"
+        "from wbc_envs.tasks.panda_reach import PandaReachEnv\n"
         f"env = PandaReachEnv(action_mode={mode!r}, render_mode='rgb_array', width=160, height=120)\n"
         "check_env(env)  # constructed directly: checks the rgb_array rendering of this instance\n"
         "frame = env.render()\n"

@@ -24,7 +24,7 @@ Action, ``action_mode="wbc"`` (default): ``Box(-1, 1, (6,))``, clipped to it (Na
 5     Cartesian stiffness scale ``s = 10 ** (0.5 a)``: ``Kp = 100 s`` 1/s², ``Kd = 2 sqrt(Kp)``
 ====  =========================================================================================
 
-The whole-body controller (``wbc_envs.controller``, acceleration level, x = qddot) solves, every
+The whole-body controller (``wbc_envs.controllers.reach``, acceleration level, x = qddot) solves, every
 physics step, level 1 = hand position + hand orientation (soft priority, the weights above),
 level 2 = posture, under joint position limits (viability), joint velocity limits, torque
 limits and collision avoidance (link capsules vs obstacles and floor, and the self-collision
@@ -70,6 +70,7 @@ step used the fallback controller), ``fallback_steps``. With ``timing_in_info=Tr
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import mujoco
@@ -77,11 +78,11 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
-from wbc_envs.base import FloatArray, SafetyCounts, WbcMujocoEnv
-from wbc_envs.controller import ControllerParams, ReachController
-from wbc_envs.geometry import segment_segment_distance
+from wbc_envs.controllers.reach import ControllerParams, ReachController
+from wbc_envs.core.env import FloatArray, SafetyCounts, WbcMujocoEnv
+from wbc_envs.core.geometry import segment_segment_distance
+from wbc_envs.core.scene import WORLD_CONAFFINITY, WORLD_CONTYPE, add_capsule
 from wbc_envs.robots.panda import PANDA
-from wbc_envs.scene import PARKED_POSITION
 
 #: The box the target is drawn in and the commanded target is kept in (world, m).
 WORKSPACE_LOW = np.array([0.3, -0.3, 0.15])
@@ -142,6 +143,49 @@ RELATIVE_SCALE = 0.01
 
 
 Capsules = tuple[FloatArray, FloatArray, FloatArray]
+
+OBSTACLE_RGBA = (0.85, 0.25, 0.2, 0.9)
+TARGET_RGBA = (0.1, 0.8, 0.2, 0.6)
+COMMAND_RGBA = (0.2, 0.4, 0.9, 0.6)
+#: Where unused obstacle slots wait: far below the floor, out of everything's reach.
+PARKED_POSITION = (0.0, 0.0, -10.0)
+
+
+@dataclass(frozen=True)
+class ObstacleSlot:
+    """One obstacle of the scene: a mocap body with one capsule geom.
+
+    A capsule of half-length 0 is a sphere: the environment re-sizes the geom at reset
+    (``geom_size``, ``geom_rbound``) and moves the body with ``mocap_pos``/``mocap_quat``.
+    """
+
+    body: str
+    geom: str
+
+
+def add_task_objects(spec: mujoco.MjSpec, n_obstacles: int) -> list[ObstacleSlot]:
+    """The target and commanded-target sites (mocap bodies) and ``n_obstacles`` obstacle slots."""
+    world = spec.worldbody
+    target = world.add_body(name="target", mocap=True, pos=[0.5, 0.0, 0.4])
+    target.add_site(name="target", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.02, 0, 0], rgba=list(TARGET_RGBA))
+    command = world.add_body(name="command", mocap=True, pos=[0.5, 0.0, 0.4])
+    command.add_site(name="command", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.012, 0, 0], rgba=list(COMMAND_RGBA))
+    slots = []
+    for i in range(n_obstacles):
+        body = world.add_body(name=f"obstacle{i}", mocap=True, pos=PARKED_POSITION)
+        name = f"obstacle{i}_geom"
+        add_capsule(
+            body,
+            name,
+            np.array([0.0, 0.0, -0.025]),
+            np.array([0.0, 0.0, 0.025]),
+            0.05,
+            OBSTACLE_RGBA,
+            WORLD_CONTYPE,
+            WORLD_CONAFFINITY,
+        )
+        slots.append(ObstacleSlot(body=body.name, geom=name))
+    return slots
 
 
 def _stack_capsules(capsules: list[tuple[FloatArray, FloatArray, float]]) -> Capsules:
@@ -253,12 +297,17 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
         observation_space = spaces.Box(-np.inf, np.inf, shape=(size,), dtype=np.float64)
         # gymnasium checks render_fps == 1 / dt: per instance, as frame_skip can change it
         self.metadata = {**self.metadata, "render_fps": int(np.round(1.0 / (TIMESTEP * frame_skip)))}
+        self.obstacle_slots: list[ObstacleSlot] = []
+
+        def task_objects(spec: mujoco.MjSpec) -> None:
+            self.obstacle_slots = add_task_objects(spec, MAX_OBSTACLES)
+
         WbcMujocoEnv.__init__(
             self,
             PANDA,
             frame_skip,
             observation_space,
-            n_obstacles=MAX_OBSTACLES,
+            task_objects=task_objects,
             timestep=TIMESTEP,
             reset_noise_scale=reset_noise_scale,
             render_mode=render_mode,
@@ -491,36 +540,36 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
     def step(self, action: Any) -> tuple[FloatArray, float, bool, bool, dict[str, Any]]:
         """Hold the action for ``frame_skip`` physics steps; see the module docstring."""
         a = self._check_action(action)
-        model, data = self.model, self.data
-        counts = SafetyCounts()
+        data = self.data
         timing = np.zeros(self.frame_skip)
         fallback_steps = 0
         worst_status = "none"
-        if self.controller is None:
+        controller = self.controller
+        if controller is None:
             torque = a * self.effort_max
+            counts = self.simulate(lambda k: torque)
         else:
             self.command = self._move_command(a[:3])
             data.mocap_pos[self._command_mocap] = self.command
-            self.controller.set_references(
+            controller.set_references(
                 command=self.command,
                 position_weight=10.0 ** (LOG_WEIGHT_RANGE * a[3]),
                 orientation_weight=10.0 ** (LOG_WEIGHT_RANGE * a[4]),
                 stiffness=NOMINAL_STIFFNESS * 10.0 ** (LOG_STIFFNESS_RANGE * a[5]),
             )
             worst_status = "optimal"
-        for k in range(self.frame_skip):
-            if self.controller is not None:
-                result = self.controller.compute(data.qpos, data.qvel)
-                torque = result.torque
+
+            def control(k: int) -> FloatArray:
+                nonlocal fallback_steps, worst_status
+                result = controller.compute(data.qpos, data.qvel)
                 timing[k] = result.solve_us
                 if result.fallback:
                     fallback_steps += 1
                 if STATUS_RANK[result.status] > STATUS_RANK[worst_status]:
                     worst_status = result.status
-            data.ctrl[:] = torque
-            mujoco.mj_step2(model, data)
-            mujoco.mj_step1(model, data)
-            self.measure_safety(counts, torque)
+                return result.torque
+
+            counts = self.simulate(control)
         self.wbc_timing = timing
         self.last_safety = counts
         observation = self._get_obs()

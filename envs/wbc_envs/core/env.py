@@ -6,18 +6,27 @@ one): ``render_mode`` (``"human"``, ``"rgb_array"``, ``"depth_array"``, ``"rgbd_
 ``frame_skip``, ``reset_noise_scale``, :class:`~gymnasium.utils.EzPickle` pickling, rendering
 by gymnasium's ``MujocoRenderer``. What it adds:
 
-* the MuJoCo model is built with ``MjSpec`` from the robot's URDF (:mod:`wbc_envs.scene`),
-  next to the ``wbc.Model`` of the same URDF (:attr:`WbcMujocoEnv.wbc_model`);
+* the MuJoCo model is built with ``MjSpec`` from the robot's URDF (:mod:`wbc_envs.core.scene`;
+  the task adds its objects with the ``task_objects`` hook), next to the ``wbc.Model`` of the
+  same URDF (:attr:`WbcMujocoEnv.wbc_model`);
+* :meth:`WbcMujocoEnv.simulate` is the frame-skip loop: a task env gives it a control hook
+  (physics step index -> motor torques) and gets the safety counts of the policy step;
 * :meth:`WbcMujocoEnv.measure_safety` counts, after every physics step, the safety violations
   found in the simulation itself: joint positions outside the URDF limits, joint speeds above
   the URDF velocity limits, requested or applied joint torques above the effort limits, and
-  contacts (penetrations) between the robot and the world or between robot links.
+  contacts (penetrations) between the robot and the world or between robot links, except the
+  *allowed contacts*: a foot's contact spheres (:attr:`RobotSpec.contacts`) on the world.
+* ``render_mode="human"`` without a display raises ``RuntimeError`` at construction instead
+  of letting GLFW abort the interpreter.
 
 ``fullpath`` (gymnasium's path of the model file) is the robot's URDF.
 """
 
 from __future__ import annotations
 
+import os
+import sys
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import mujoco
@@ -28,8 +37,8 @@ from gymnasium.envs.mujoco.mujoco_env import DEFAULT_SIZE
 from gymnasium.spaces import Space
 
 import wbc
+from wbc_envs.core.scene import build_model, build_spec, compile_scene
 from wbc_envs.robots import RobotSpec
-from wbc_envs.scene import build_model, build_spec, compile_scene
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -89,8 +98,9 @@ class WbcMujocoEnv(MujocoEnv):
         frame_skip: int,
         observation_space: Space | None,
         *,
-        n_obstacles: int = 0,
+        task_objects: Callable[[mujoco.MjSpec], None] | None = None,
         timestep: float = 0.002,
+        floor_size: float = 2.0,
         reset_noise_scale: float = 0.0,
         render_mode: str | None = None,
         width: int = DEFAULT_SIZE,
@@ -107,9 +117,13 @@ class WbcMujocoEnv(MujocoEnv):
             raise ValueError(f"timestep must be > 0, got {timestep}")
         if reset_noise_scale < 0.0:
             raise ValueError(f"reset_noise_scale must be >= 0, got {reset_noise_scale}")
+        if render_mode == "human":
+            require_display()
         self.robot = robot
         self.reset_noise_scale = float(reset_noise_scale)
-        self.mj_spec, self.obstacle_slots = build_spec(robot, n_obstacles=n_obstacles, timestep=timestep)
+        self.mj_spec = build_spec(robot, timestep=timestep, floor_size=floor_size)
+        if task_objects is not None:
+            task_objects(self.mj_spec)
         self.wbc_model: wbc.Model = build_model(robot)
         MujocoEnv.__init__(
             self,
@@ -152,8 +166,11 @@ class WbcMujocoEnv(MujocoEnv):
         ctrl_max = model.actuator_ctrlrange[:, 1]
         if not np.allclose(ctrl_max, self.effort_max):
             raise RuntimeError(f"motor ranges {ctrl_max} differ from the URDF effort limits {self.effort_max}")
-        robot_bodies = {model.body(link).id for link in self.robot.links}
+        robot_bodies = {model.body(link).id for link in (*self.robot.links, *self.robot.feet)}
         self._robot_geom = np.array([model.geom_bodyid[g] in robot_bodies for g in range(model.ngeom)])
+        allowed = {model.geom(f"{c.frame}_contact{i}").id for c in self.robot.contacts for i in range(len(c.points))}
+        #: The robot geoms whose contacts with the world are allowed (the feet's spheres).
+        self.allowed_contact_geoms = np.array([g in allowed for g in range(model.ngeom)])
         span = self.q_max - self.q_min
         self._upper = np.concatenate((self.q_max, -self.q_min, self.v_max, self.effort_max))
         self._inv_scale = 1.0 / np.concatenate((span, span, self.v_max, self.effort_max))
@@ -174,6 +191,32 @@ class WbcMujocoEnv(MujocoEnv):
         """``wbc_model.set_state(qpos, qvel)`` from the simulation."""
         self.wbc_model.set_state(self.data.qpos, self.data.qvel)
 
+    # -- stepping ----------------------------------------------------------------------------
+
+    def simulate(
+        self, control: Callable[[int], FloatArray], measure: Callable[[int], None] | None = None
+    ) -> SafetyCounts:
+        """Run the ``frame_skip`` physics steps of a policy step; return their safety counts.
+
+        Before physics step ``k`` (kinematics, contacts and velocities current),
+        ``control(k)`` returns the motor torques (it may also set ``data.xfrc_applied``).
+        MuJoCo steps as ``mj_step2`` then ``mj_step1``, so that the state the next control
+        reads is fully computed. ``measure(k)``, if given, is called in between: there
+        ``data.contact`` and the constraint forces (``efc_force``, ``mj_contactForce``) are
+        those of the step just solved.
+        """
+        model, data = self.model, self.data
+        counts = SafetyCounts()
+        for k in range(self.frame_skip):
+            torque = control(k)
+            data.ctrl[:] = torque
+            mujoco.mj_step2(model, data)
+            if measure is not None:
+                measure(k)
+            mujoco.mj_step1(model, data)
+            self.measure_safety(counts, torque)
+        return counts
+
     # -- safety ------------------------------------------------------------------------------
 
     def measure_safety(self, counts: SafetyCounts, requested_torque: FloatArray) -> None:
@@ -182,7 +225,8 @@ class WbcMujocoEnv(MujocoEnv):
         ``requested_torque`` is what the controller put in ``data.ctrl`` (MuJoCo clamps it to
         ``ctrlrange``, so a request past the effort limit is a violation even though the
         applied force, ``actuator_force``, is within it). Contacts count when their distance
-        is negative (a penetration) and one of the geoms is the robot's.
+        is negative (a penetration) and one of the geoms is the robot's, unless it is an
+        allowed contact (a foot sphere on a world geom).
         """
         data = self.data
         q = data.qpos[self._qpos_slice]
@@ -209,7 +253,28 @@ class WbcMujocoEnv(MujocoEnv):
         if ncon:  # (iterating over data.contact is slow even when empty: read its columns)
             dist = data.contact.dist[:ncon]
             geoms = data.contact.geom[:ncon]
-            hits = (dist < 0.0) & (self._robot_geom[geoms[:, 0]] | self._robot_geom[geoms[:, 1]])
+            robot0, robot1 = self._robot_geom[geoms[:, 0]], self._robot_geom[geoms[:, 1]]
+            allowed = (self.allowed_contact_geoms[geoms[:, 0]] & ~robot1) | (
+                self.allowed_contact_geoms[geoms[:, 1]] & ~robot0
+            )
+            hits = (dist < 0.0) & (robot0 | robot1) & ~allowed
             if hits.any():
                 counts.collision += int(np.count_nonzero(hits))
                 counts.max_penetration = max(counts.max_penetration, -float(dist[hits].min()))
+
+
+def require_display() -> None:
+    """Raise ``RuntimeError`` when no window can open (``render_mode="human"`` would make GLFW
+    abort the interpreter): no ``DISPLAY``/``WAYLAND_DISPLAY`` on Linux, or ``MUJOCO_GL`` set
+    to an offscreen back-end."""
+    backend = os.environ.get("MUJOCO_GL", "").lower()
+    if backend in ("egl", "osmesa"):
+        raise RuntimeError(
+            f'render_mode="human" needs a window, but MUJOCO_GL={backend} renders offscreen only; '
+            'use render_mode="rgb_array" or unset MUJOCO_GL on a machine with a display'
+        )
+    if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        raise RuntimeError(
+            'render_mode="human" needs a display, and neither DISPLAY nor WAYLAND_DISPLAY is set; '
+            'use render_mode="rgb_array" (offscreen, MUJOCO_GL=egl) instead'
+        )

@@ -17,15 +17,16 @@ import numpy as np
 import pytest
 
 import wbc
-from wbc_envs.geometry import (
+from wbc_envs.core.geometry import (
     link_collision_points,
     point_segment_distance,
     read_stl,
     rounded_capsule,
     segment_segment_distance,
 )
+from wbc_envs.core.scene import build_model, build_spec, lock_joints
 from wbc_envs.robots.panda import PANDA
-from wbc_envs.scene import build_model, build_spec, lock_joints
+from wbc_envs.tasks.panda_reach import add_task_objects
 
 MARGIN = 1e-9  # the stored capsules were rounded outwards: they hold the vertices exactly
 STATES = 20
@@ -37,7 +38,7 @@ def test_capsules_hold_the_collision_geometry(capsule):
     p0, p1 = capsule.segment()
     excess = point_segment_distance(points, p0, p1) - capsule.radius
     assert excess.max() <= MARGIN, f"{capsule.link}: a vertex {excess.max():.2e} m outside"
-    # and the stored capsule is the fit (python -m wbc_envs.geometry panda): tight, not hand-made
+    # and the stored capsule is the fit (python -m wbc_envs.core.geometry panda): tight, not hand-made
     fitted = rounded_capsule(capsule.link, points)
     np.testing.assert_allclose(fitted.p0, capsule.p0, atol=1.5e-3)
     np.testing.assert_allclose(fitted.p1, capsule.p1, atol=1.5e-3)
@@ -78,7 +79,8 @@ def test_segment_distance_matches_sampling():
 
 
 def compiled_scene(n_obstacles: int = 0) -> mujoco.MjModel:
-    spec, _ = build_spec(PANDA, n_obstacles=n_obstacles)
+    spec = build_spec(PANDA)
+    add_task_objects(spec, n_obstacles)
     return spec.compile()
 
 

@@ -196,7 +196,8 @@ def link_collision_points(urdf: str, link: str) -> FloatArray:
     """The vertices ``[n, 3]`` of a link's URDF ``<collision>`` geometry, in the link frame.
 
     Meshes (STL, with absolute paths as ``wbc.robots.urdf_text`` gives them) contribute their
-    vertices, boxes their corners; each placed by its ``<origin>``.
+    vertices, boxes their corners, cylinders 32 points on each rim; each placed by its
+    ``<origin>``.
     """
     root = ET.fromstring(urdf)
     element = next((e for e in root.iter("link") if e.get("name") == link), None)
@@ -210,13 +211,20 @@ def link_collision_points(urdf: str, link: str) -> FloatArray:
         geometry = collision.find("geometry")
         mesh = geometry.find("mesh") if geometry is not None else None
         box = geometry.find("box") if geometry is not None else None
+        cylinder = geometry.find("cylinder") if geometry is not None else None
         if mesh is not None:
             scale = np.array([float(v) for v in mesh.get("scale", "1 1 1").split()])
             points.append((read_stl(mesh.get("filename")) * scale) @ rpy_matrix(rpy).T + np.asarray(xyz))
         elif box is not None:
             points.append(box_corners(xyz, rpy, [float(v) for v in box.get("size").split()]))
+        elif cylinder is not None:
+            radius, length = float(cylinder.get("radius")), float(cylinder.get("length"))
+            angle = np.linspace(0.0, 2.0 * np.pi, 32, endpoint=False)
+            rim = np.stack([radius * np.cos(angle), radius * np.sin(angle), np.zeros(32)], axis=1)
+            local = np.vstack([rim + [0.0, 0.0, -0.5 * length], rim + [0.0, 0.0, 0.5 * length]])
+            points.append(local @ rpy_matrix(rpy).T + np.asarray(xyz))
         else:
-            raise ValueError(f"link {link!r}: only mesh and box collision geometry is supported")
+            raise ValueError(f"link {link!r}: only mesh, box and cylinder collision geometry is supported")
     if not points:
         raise ValueError(f"link {link!r} has no collision geometry")
     return np.vstack(points)
@@ -231,12 +239,12 @@ def rounded_capsule(link: str, points: FloatArray) -> Capsule:
 
 
 def main(argv: list[str]) -> None:
-    """``python -m wbc_envs.geometry ROBOT``: print the fitted capsules of the robot's links."""
+    """``python -m wbc_envs.core.geometry ROBOT``: print the fitted capsules of the robot's links."""
     import wbc  # (only this script needs the URDF)
     from wbc_envs.robots.catalogue import robot_spec
 
     if len(argv) != 1:
-        raise SystemExit("usage: python -m wbc_envs.geometry ROBOT")
+        raise SystemExit("usage: python -m wbc_envs.core.geometry ROBOT")
     robot = robot_spec(argv[0])
     urdf = wbc.robots.urdf_text(robot.name)
     for link in robot.links:

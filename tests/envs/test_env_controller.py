@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 
 import wbc
-from wbc_envs.controller import ControllerParams, ReachController, braking_accelerations
+from wbc_envs.controllers.reach import ControllerParams, ReachController, braking_accelerations
+from wbc_envs.core.scene import build_model
 from wbc_envs.robots.panda import PANDA
-from wbc_envs.scene import build_model
 
 DT = 0.002
 HOME = np.asarray(PANDA.home)

@@ -43,6 +43,7 @@ import numpy.typing as npt
 import wbc
 from wbc.constraints.acceleration import CollisionAvoidance, JointLimits, TorqueLimits, VelocityLimits
 from wbc.tasks.acceleration import Cartesian, Postural
+from wbc_envs.controllers.common import ControlResult, damping_torque
 from wbc_envs.robots import RobotSpec
 
 FloatArray = npt.NDArray[np.float64]
@@ -75,20 +76,6 @@ class ControllerParams:
     eps_regularisation: float = 1e-4
     #: Damping of the last-resort fallback, as a rate (1/s) times the joint inertia.
     fallback_damping: float = 20.0
-
-
-@dataclass(frozen=True)
-class ControlResult:
-    """One physics step of the controller."""
-
-    torque: FloatArray
-    #: ``"optimal"`` (hierarchical QP), ``"collision_relaxed"`` (hierarchical QP with the
-    #: collision rows relaxed), ``"upper_levels"`` (a lower level failed), ``"clarabel"``
-    #: (the reference back-end), ``"relaxed"`` (slack QP), ``"damping"`` (last resort).
-    status: str
-    fallback: bool
-    #: Wall time of set_state + update + solve + computed torque (µs).
-    solve_us: float
 
 
 def braking_accelerations(model: wbc.Model, fraction: float, samples: int = 500, seed: int = 0) -> FloatArray:
@@ -266,10 +253,7 @@ class ReachController:
 
     def _damping_torque(self, qvel: FloatArray) -> FloatArray:
         """``g(q) - D v`` within the effort limits (the model holds the current state)."""
-        inertia = np.diag(self.model.mass_matrix())
-        torque = self.model.gravity_forces() - self.params.fallback_damping * inertia * np.asarray(qvel)
-        torque = np.where(np.isfinite(torque), torque, 0.0)
-        return np.clip(torque, -self.effort_max, self.effort_max)
+        return damping_torque(self.model, qvel, self.params.fallback_damping, self.effort_max)
 
     def _relaxed_qddot(self) -> FloatArray | None:
         """Fallback 2: the slack-relaxed QP (see the module docstring), or None if it fails.
