@@ -104,6 +104,21 @@ def find_model(run_dir: Path, which: str = "final") -> tuple[Path, Path | None]:
     return path, (norm if norm.is_file() else None)
 
 
+def load_model(run: Path, which: str = "final") -> tuple[Any, Any]:
+    """The run's model (on the CPU) and its observation normaliser (``VecNormalize`` in
+    evaluation mode, or None when the run is not normalised)."""
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    cfg = load_run_config(run)
+    model_path, norm_path = find_model(run, which)
+    normaliser = None
+    if norm_path is not None:
+        normaliser = VecNormalize.load(str(norm_path), DummyVecEnv([EnvFactory(cfg.env_id, cfg.env_kwargs)]))
+        normaliser.training = False
+        normaliser.venv.close()  # only its statistics are used (normalize_obs)
+    return algo_class(cfg.algo).load(str(model_path), device="cpu"), normaliser
+
+
 class _TimingReader:
     """Collects WBC solve times (µs) from ``env.unwrapped.wbc_timing`` after every step.
 
@@ -187,23 +202,16 @@ def evaluate(
     write: bool = True,
 ) -> dict[str, Any]:
     """Evaluate the run in ``run_dir``; return the metrics (and write metrics.json, report.md)."""
-    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
-
     run = Path(run_dir)
     cfg = load_run_config(run)
     if episodes <= 0:
         raise ConfigError(f"episodes must be positive, got {episodes}")
-    model_path, norm_path = find_model(run, which)
+    model_path, _ = find_model(run, which)
     if video:
         os.environ.setdefault("MUJOCO_GL", "egl")
     factory = EnvFactory(cfg.env_id, cfg.env_kwargs)
     env = factory(render_mode="rgb_array") if video else factory()
-    normaliser = None
-    if norm_path is not None:
-        normaliser = VecNormalize.load(str(norm_path), DummyVecEnv([factory]))
-        normaliser.training = False
-        normaliser.venv.close()  # only its statistics are used (normalize_obs)
-    model = algo_class(cfg.algo).load(str(model_path), device="cpu")
+    model, normaliser = load_model(run, which)
 
     base = (FRESH_SEED_BASE + 1000 * cfg.seed) if seed is None else seed
     seeds = [base + k for k in range(episodes)]

@@ -34,3 +34,30 @@ def damping_torque(model: wbc.Model, qvel: FloatArray, rate: float, effort_max: 
     torque = model.gravity_forces()[-n:] - rate * inertia * np.asarray(qvel)[-n:]
     torque = np.where(np.isfinite(torque), torque, 0.0)
     return np.clip(torque, -effort_max, effort_max)
+
+
+def braking_accelerations(model: wbc.Model, fraction: float, samples: int = 500, seed: int = 0) -> FloatArray:
+    """Decelerations ``a_max`` (one per joint) for the joint-limit constraint.
+
+    ``a_j = fraction * (tau_j - max|g_j|) / max M_jj`` over ``samples`` random joint positions
+    (seeded; a floating base stays upright at the model's neutral pose): the torque left after
+    gravity in the worst posture, over the largest inertia. For a floating base, ``g_j`` of a
+    joint is the weight of what lies beyond it (the arms and torso of a humanoid, whose joints
+    the feet's contact forces do not load), and ``M_jj`` its inertia with the base free.
+    Coupling and Coriolis forces are left to the torque-limit rows (when they conflict, the
+    controller's fallback takes over). The model's state is changed.
+    """
+    rng = np.random.default_rng(seed)
+    tau = model.effort_max
+    n = tau.size
+    q = model.neutral_configuration()
+    inertia = np.zeros(n)
+    gravity = np.zeros(n)
+    for _ in range(samples):
+        q[model.nq - n :] = rng.uniform(model.q_min, model.q_max)
+        model.set_state(q, np.zeros(model.nv))
+        inertia = np.maximum(inertia, np.diag(model.mass_matrix())[-n:])
+        gravity = np.maximum(gravity, np.abs(model.gravity_forces()[-n:]))
+    if np.any(gravity >= tau):
+        raise ValueError(f"gravity torques {gravity} reach the effort limits {tau}")
+    return fraction * (tau - gravity) / inertia

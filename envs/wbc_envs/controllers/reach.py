@@ -43,7 +43,7 @@ import numpy.typing as npt
 import wbc
 from wbc.constraints.acceleration import CollisionAvoidance, JointLimits, TorqueLimits, VelocityLimits
 from wbc.tasks.acceleration import Cartesian, Postural
-from wbc_envs.controllers.common import ControlResult, damping_torque
+from wbc_envs.controllers.common import ControlResult, braking_accelerations, damping_torque
 from wbc_envs.robots import RobotSpec
 
 FloatArray = npt.NDArray[np.float64]
@@ -76,27 +76,6 @@ class ControllerParams:
     eps_regularisation: float = 1e-4
     #: Damping of the last-resort fallback, as a rate (1/s) times the joint inertia.
     fallback_damping: float = 20.0
-
-
-def braking_accelerations(model: wbc.Model, fraction: float, samples: int = 500, seed: int = 0) -> FloatArray:
-    """Decelerations ``a_max`` (one per joint) for the joint-limit constraint.
-
-    ``a_j = fraction * (tau_j - max|g_j|) / max M_jj`` over ``samples`` random joint positions
-    (seeded): the torque left after gravity in the worst posture, over the largest inertia.
-    Coupling and Coriolis forces are left to the torque-limit rows (when they conflict, the
-    controller's fallback takes over). The model's state is changed.
-    """
-    rng = np.random.default_rng(seed)
-    tau = model.effort_max
-    inertia = np.zeros(tau.size)
-    gravity = np.zeros(tau.size)
-    for _ in range(samples):
-        model.set_state(rng.uniform(model.q_min, model.q_max), np.zeros(model.nv))
-        inertia = np.maximum(inertia, np.diag(model.mass_matrix()))
-        gravity = np.maximum(gravity, np.abs(model.gravity_forces()))
-    if np.any(gravity >= tau):
-        raise ValueError(f"gravity torques {gravity} reach the effort limits {tau}")
-    return fraction * (tau - gravity) / inertia
 
 
 class ReachController:

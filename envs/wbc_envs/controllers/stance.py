@@ -39,7 +39,7 @@ import wbc
 from wbc.constraints.acceleration import JointLimits, TorqueLimits, VelocityLimits
 from wbc.constraints.force import CoP, FrictionCone, NormalTorque, WrenchLimits
 from wbc.tasks.acceleration import Cartesian, CoM, Contact, DynamicFeasibility, Postural
-from wbc_envs.controllers.common import ControlResult, damping_torque
+from wbc_envs.controllers.common import ControlResult, braking_accelerations, damping_torque
 from wbc_envs.robots import RobotSpec
 
 FloatArray = npt.NDArray[np.float64]
@@ -71,6 +71,12 @@ class StanceParams:
     eps_regularisation: float = 1e-6
     #: Damping of the last-resort fallback, as a rate (1/s) times the joint inertia.
     fallback_damping: float = 20.0
+    #: Maximum decelerations of the joint-limit constraint: ``None`` is ``JointLimits``'
+    #: default (half of ``tau_max / M_jj``, the example's); a fraction ``r`` takes
+    #: :func:`~wbc_envs.controllers.common.braking_accelerations` (``r`` of the torque left
+    #: after gravity): the G1's waist holds the torso's weight with 24 of its 35 N m, so the
+    #: default plans braking it cannot deliver.
+    braking_fraction: float | None = None
 
     def __post_init__(self) -> None:
         if self.contacts not in CONTACT_MODELS:
@@ -84,6 +90,8 @@ class StanceParams:
             raise ValueError(f"com_weight must be > 0 or None, got {self.com_weight!r}")
         if self.f_min < 0.0 or self.fallback_damping < 0.0:
             raise ValueError("f_min and fallback_damping must be >= 0")
+        if self.braking_fraction is not None and not 0.0 < self.braking_fraction <= 1.0:
+            raise ValueError(f"braking_fraction must be in (0, 1] or None, got {self.braking_fraction!r}")
 
 
 class StanceController:
@@ -110,6 +118,11 @@ class StanceController:
         self.backend = backend
         self.params = p = params or StanceParams()
         self.effort_max = model.effort_max.copy()
+        a_max = None
+        if p.braking_fraction is not None:
+            state = model.state()
+            a_max = braking_accelerations(model, p.braking_fraction)
+            model.set_state(*state)
         surface = p.contacts == "surface"
         if surface:
             missing = [c.frame for c in robot.contacts if c.cop_half_size is None]
@@ -132,7 +145,7 @@ class StanceController:
         ]
         self.posture = Postural(model, qddot)
         self.dynamics = DynamicFeasibility("floating_base_dynamics", model, qddot, self.forces, specs)
-        self.joint_limits = JointLimits(model, self.dt, qddot)
+        self.joint_limits = JointLimits(model, self.dt, qddot, a_max=a_max)
         self.velocity_limits = VelocityLimits(model, self.dt, qddot)
         self.torque_limits = TorqueLimits(model, qddot, forces=self.forces, contacts=specs)
         feet = robot.contacts if surface else [c for c in robot.contacts for _ in c.points]

@@ -28,6 +28,7 @@ import os
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -192,6 +193,17 @@ class WbcMujocoEnv(MujocoEnv):
         self.wbc_model.set_state(self.data.qpos, self.data.qvel)
 
     # -- stepping ----------------------------------------------------------------------------
+
+    def check_action(self, action: Any) -> FloatArray:
+        """The action as float64, clipped to ``[-1, 1]``; ``ValueError`` for a wrong shape or
+        non-finite entries (naming them)."""
+        a = np.asarray(action, dtype=np.float64)
+        if a.shape != self.action_space.shape:
+            raise ValueError(f"action of shape {a.shape}, expected {self.action_space.shape}")
+        bad = np.flatnonzero(~np.isfinite(a))
+        if bad.size:
+            raise ValueError(f"action entries {bad.tolist()} are not finite: {a[bad].tolist()}")
+        return np.clip(a, -1.0, 1.0)
 
     def simulate(
         self, control: Callable[[int], FloatArray], measure: Callable[[int], None] | None = None

@@ -528,18 +528,9 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
 
     # -- stepping --------------------------------------------------------------------------
 
-    def _check_action(self, action: Any) -> FloatArray:
-        a = np.asarray(action, dtype=np.float64)
-        if a.shape != self.action_space.shape:
-            raise ValueError(f"action of shape {a.shape}, expected {self.action_space.shape}")
-        bad = np.flatnonzero(~np.isfinite(a))
-        if bad.size:
-            raise ValueError(f"action entries {bad.tolist()} are not finite: {a[bad].tolist()}")
-        return np.clip(a, -1.0, 1.0)
-
     def step(self, action: Any) -> tuple[FloatArray, float, bool, bool, dict[str, Any]]:
         """Hold the action for ``frame_skip`` physics steps; see the module docstring."""
-        a = self._check_action(action)
+        a = self.check_action(action)
         data = self.data
         timing = np.zeros(self.frame_skip)
         fallback_steps = 0
