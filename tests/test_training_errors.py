@@ -138,3 +138,18 @@ def test_the_shipped_configs_resolve_and_build_their_env(algo: str) -> None:
         env.reset(seed=0)
     finally:
         env.close()
+
+
+def test_the_g1_stand_config_resolves_and_builds_its_env() -> None:
+    """The SAC entry of the G1Stand comparison, in each action mode."""
+    from training.common import EnvFactory, model_kwargs
+
+    cfg = resolve_config("wbc/G1Stand-v0", "sac")
+    assert cfg.config_entry == "wbc/G1Stand-v0"
+    for mode in ("wbc", "joint_pd", "torque"):
+        env = EnvFactory(cfg.env_id, {**cfg.env_kwargs, "action_mode": mode})()
+        try:
+            model_kwargs(cfg, env.action_space)
+            env.reset(seed=0)
+        finally:
+            env.close()

@@ -10,6 +10,15 @@ evaluates each with :func:`training.evaluate.evaluate`, and writes into ``--out`
 min..max), ``compare.md`` (the table of the final evaluations, mean +- std over seeds) and
 ``compare.json``. Runs already finished are reused and unfinished ones resumed, so an
 interrupted comparison continues where it stopped.
+
+For a push-recovery env (``wbc/G1Stand-v0``), ``--survival N`` also writes the survival against
+push magnitude (:mod:`training.survival`): N magnitudes from 0 to 2x the env's ``max_push``, the
+zero action in WBC mode (the controller alone) and each mode's trained policies (mean over
+seeds), ``--survival-episodes`` episodes per point, into ``survival.png`` and the table. The
+G1 comparison of the issue is one command::
+
+    python -m training.compare --env wbc/G1Stand-v0 --algo sac --modes wbc joint_pd torque \
+        --seeds 0 1 2 --survival 5 --out runs/g1stand_compare
 """
 
 from __future__ import annotations
@@ -39,6 +48,7 @@ from training.common import (
     resolve_config,
 )
 from training.evaluate import evaluate
+from training.survival import plot_survival, survival_curve
 from training.train import INTERRUPTED_EXIT_CODE, TrainingInterrupted, train
 
 MODE_KWARG = "action_mode"
@@ -179,13 +189,19 @@ def compare(
     n_envs: int | None = None,
     episodes: int = 20,
     progress: bool = True,
+    survival_points: int = 0,
+    survival_episodes: int = 10,
+    processes: int = 1,
 ) -> dict[str, Any]:
-    """Train and evaluate every mode x seed into ``out``; write the curves and the table."""
+    """Train and evaluate every mode x seed into ``out``; write the curves and the table (and
+    with ``survival_points`` > 0 the survival against push magnitude)."""
     out = Path(out)
     if not seeds:
         raise ConfigError("at least one seed is needed")
     if len(set(modes)) != len(modes) or not all(modes):
         raise ConfigError(f"modes must be distinct and non-empty, got {modes}")
+    if survival_points < 0 or survival_points == 1 or survival_episodes < 1:
+        raise ConfigError("survival needs 0 (off) or >= 2 points and >= 1 episode per point")
     # every config error before the first run starts
     budget = resolve_config(
         env_id, algo, steps=steps, n_envs=n_envs, config=config, overrides=overrides
@@ -214,6 +230,13 @@ def compare(
     curves = {mode: [load_evaluations(out / mode / f"seed_{s}") for s in seeds] for mode in modes}
     png = plot_curves(curves, out / "learning_curves.png", f"{algo.upper()} on {env_id}: {' vs '.join(modes)}")
     table = markdown_table(COMPARE_HEADERS, compare_rows(per_mode))
+    survival: dict[str, Any] | None = None
+    extra: list[str] = []
+    if survival_points:
+        survival = survival_section(
+            env_id, modes, seeds, out, env_kwargs or {}, survival_points, survival_episodes, processes
+        )
+        extra = [survival["table"], "", "![survival against push magnitude](survival.png)", ""]
     date = time.strftime("%Y-%m-%d")
     machine = f"{platform.machine()}, {os.cpu_count()} cores, {platform.system()}"
     text = "\n".join(
@@ -228,6 +251,7 @@ def compare(
             "",
             f"![learning curves]({png.name})",
             "",
+            *extra,
         ]
     )
     (out / "compare.md").write_text(text)
@@ -242,11 +266,55 @@ def compare(
         "wall_time_s": round(time.perf_counter() - start, 1),
         "modes": {m: aggregate(ms) for m, ms in per_mode.items()},
         "runs": {m: ms for m, ms in per_mode.items()},
+        "survival": survival,
     }
     (out / "compare.json").write_text(json.dumps(summary, indent=2) + "\n")
     print(table)
     print(f"\nwrote {out / 'compare.md'}, {png} and {out / 'compare.json'}")
     return summary
+
+
+def survival_section(
+    env_id: str,
+    modes: tuple[str, ...],
+    seeds: list[int],
+    out: Path,
+    env_kwargs: dict[str, Any],
+    points: int,
+    episodes: int,
+    processes: int,
+) -> dict[str, Any]:
+    """Survival against push magnitude (0 to 2x the env's ``max_push``): the zero action in
+    WBC mode and every mode's trained policies (mean over seeds); writes ``survival.png``."""
+    from training.common import EnvFactory
+
+    probe = EnvFactory(env_id, {**env_kwargs, MODE_KWARG: modes[0]})()
+    max_push = getattr(probe.unwrapped, "max_push", None)
+    probe.close()
+    if max_push is None:
+        raise ConfigError(f"{env_id} has no max_push: survival against push magnitude needs a push env")
+    forces = [float(f) for f in np.linspace(0.0, 2.0 * max_push, points)]
+    zero = survival_curve(
+        env_id,
+        {"zero action (wbc)": ({**env_kwargs, MODE_KWARG: "wbc"}, None)},
+        forces,
+        episodes=episodes,
+        processes=processes,
+    )
+    curves = dict(zero)
+    for mode in modes:
+        per_seed = survival_curve(
+            env_id,
+            {str(s): ({**env_kwargs, MODE_KWARG: mode}, out / mode / f"seed_{s}") for s in seeds},
+            forces,
+            episodes=episodes,
+            processes=processes,
+        )
+        curves[f"trained {mode}"] = [float(np.mean(v)) for v in zip(*per_seed.values(), strict=True)]
+    plot_survival(curves, forces, out / "survival.png", f"{env_id}: survival against push magnitude")
+    headers = ["policy", *[f"{f:.0f} N" for f in forces]]
+    rows = [[name, *[f"{100.0 * r:.0f}%" for r in rates]] for name, rates in curves.items()]
+    return {"forces": forces, "episodes": episodes, "curves": curves, "table": markdown_table(headers, rows)}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -264,6 +332,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--episodes", type=int, default=20, help="final evaluation episodes per run")
     p.add_argument("--out", required=True)
     p.add_argument("--no-progress", action="store_true")
+    p.add_argument("--survival", type=int, default=0, metavar="N", help="push magnitudes of the survival curve")
+    p.add_argument("--survival-episodes", type=int, default=10, help="episodes per survival point and policy")
+    p.add_argument("--processes", type=int, default=1, help="processes of the survival episodes")
     args = p.parse_args(argv)
     try:
         compare(
@@ -279,6 +350,9 @@ def main(argv: list[str] | None = None) -> int:
             n_envs=args.n_envs,
             episodes=args.episodes,
             progress=not args.no_progress,
+            survival_points=args.survival,
+            survival_episodes=args.survival_episodes,
+            processes=args.processes,
         )
     except ConfigError as err:
         print(f"error: {err}", file=sys.stderr)

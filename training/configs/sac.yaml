@@ -41,3 +41,27 @@ wbc/PandaReach-v0:
   eval_freq: 10000
   n_eval_episodes: 10
   checkpoint_freq: 25000
+
+wbc/G1Stand-v0:
+  # The three-mode comparison of issue 13 (python -m training.compare ... --modes wbc joint_pd
+  # torque, docs/environments.md). Not tuned, not yet run: 20k steps per run is what fits the
+  # issue's 1 h for nine runs on the 2-core VM (a WBC-mode env step costs ~10-30 ms there);
+  # docs/environments.md proposes the budget a real comparison needs.
+  n_timesteps: 20000
+  policy: MlpPolicy
+  n_envs: 2
+  vec_env: subproc
+  normalize: {norm_obs: true, norm_reward: false}
+  learning_rate: 3.0e-4
+  buffer_size: 200000
+  learning_starts: 2000
+  batch_size: 256
+  gamma: 0.99
+  tau: 0.005
+  train_freq: 2
+  gradient_steps: 1
+  policy_kwargs:
+    net_arch: [256, 256]
+  eval_freq: 5000
+  n_eval_episodes: 5
+  checkpoint_freq: 10000
