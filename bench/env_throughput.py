@@ -1,12 +1,14 @@
-"""wbc/PandaReach-v0: policy steps per second in WBC mode vs torque mode, side by side.
+"""Policy steps per second in WBC mode vs torque mode, side by side, for a ``wbc_envs`` env.
 
-    OMP_NUM_THREADS=1 .venv/bin/python bench/env_throughput.py [--episodes 5] [--rounds 3]
+    OMP_NUM_THREADS=1 .venv/bin/python bench/env_throughput.py [--env G1Stand] [--steps 500] [--rounds 3]
 
-Same scene (2 obstacles), same frame skip (20 physics steps of 2 ms per policy step), uniformly
-random actions, no rendering. The two modes alternate in rounds of ``--episodes`` episodes
-(100 policy steps each) so that machine noise hits both alike; the median steps/s over the
-rounds is reported, with the ratio WBC / torque (goal: >= 0.3). The WBC solve time per physics
-step (model.set_state + stack.update + iHQP.solve + computed torque, from
+``--env PandaReach`` (default; 2 obstacles, 20 physics steps of 2 ms per policy step) or
+``G1Stand`` (10 physics steps of 2 ms per policy step, the whole-body controller at every
+one). Uniformly random actions, no rendering. The two modes alternate in rounds of ``--steps``
+policy steps (an episode that ends is reset; only ``env.step`` is timed, not the resets) so
+that machine noise hits both alike; the median steps/s over the rounds is reported, with the
+ratio WBC / torque against the env's goal (PandaReach 0.3, G1Stand 0.4). The WBC solve time per
+physics step (model.set_state + stack.update + iHQP.solve + computed torque, from
 ``env.unwrapped.wbc_timing``) is given as p50 / p99 / max over all rounds, with the share of
 physics steps that used a fallback.
 """
@@ -24,37 +26,45 @@ import wbc_envs
 
 gymnasium.register_envs(wbc_envs)
 
+#: Per env: the registered id and the goal of the ratio WBC / torque (issues 7 and 13).
+ENVS = {"PandaReach": ("wbc/PandaReach-v0", 0.3), "G1Stand": ("wbc/G1Stand-v0", 0.4)}
 
-def run(env: gymnasium.Env, episodes: int, seed: int) -> tuple[float, list[np.ndarray], int]:
-    """Steps/s over ``episodes`` episodes, the per-physics-step solve times, fallback steps."""
+
+def run(env: gymnasium.Env, steps: int, seed: int) -> tuple[float, list[np.ndarray], int]:
+    """Steps/s over ``steps`` policy steps, the per-physics-step solve times, fallback steps."""
     env.action_space.seed(seed)
     timings: list[np.ndarray] = []
     fallbacks = 0
-    steps = 0
-    start = time.perf_counter()
-    for episode in range(episodes):
-        env.reset(seed=seed + episode)
-        truncated = False
-        while not truncated:
-            _, _, _, truncated, info = env.step(env.action_space.sample())
-            steps += 1
-            timings.append(env.unwrapped.wbc_timing.copy())
-            fallbacks += info["fallback_steps"]
-    return steps / (time.perf_counter() - start), timings, fallbacks
+    elapsed = 0.0
+    episode = 0
+    env.reset(seed=seed)
+    for _ in range(steps):
+        action = env.action_space.sample()
+        start = time.perf_counter()
+        _, _, terminated, truncated, info = env.step(action)
+        elapsed += time.perf_counter() - start
+        timings.append(env.unwrapped.wbc_timing.copy())
+        fallbacks += info["fallback_steps"]
+        if terminated or truncated:
+            episode += 1
+            env.reset(seed=seed + episode)
+    return steps / elapsed, timings, fallbacks
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--episodes", type=int, default=5, help="episodes per mode and round")
+    parser.add_argument("--env", choices=sorted(ENVS), default="PandaReach")
+    parser.add_argument("--steps", type=int, default=500, help="policy steps per mode and round")
     parser.add_argument("--rounds", type=int, default=3)
     args = parser.parse_args()
-    envs = {mode: gymnasium.make("wbc/PandaReach-v0", action_mode=mode) for mode in ("torque", "wbc")}
+    env_id, goal = ENVS[args.env]
+    envs = {mode: gymnasium.make(env_id, action_mode=mode) for mode in ("torque", "wbc")}
     rates: dict[str, list[float]] = {mode: [] for mode in envs}
     solve_times: list[np.ndarray] = []
     fallback_steps = 0
     for r in range(args.rounds):
         for mode, env in envs.items():
-            rate, timings, fallbacks = run(env, args.episodes, seed=1000 * r)
+            rate, timings, fallbacks = run(env, args.steps, seed=1000 * r)
             rates[mode].append(rate)
             if mode == "wbc":
                 solve_times += timings
@@ -62,11 +72,11 @@ def main() -> None:
     torque, wbc_rate = statistics.median(rates["torque"]), statistics.median(rates["wbc"])
     solve = np.concatenate(solve_times)
     frame_skip = envs["wbc"].unwrapped.frame_skip
-    print(f"wbc/PandaReach-v0, {args.rounds} rounds x {args.episodes} episodes x 100 policy steps per mode")
+    print(f"{env_id}, {args.rounds} rounds x {args.steps} policy steps per mode (random actions)")
     print(f"{'mode':<8}{'policy steps/s (median)':>26}{'physics steps/s':>18}")
     for mode, rate in (("torque", torque), ("wbc", wbc_rate)):
         print(f"{mode:<8}{rate:>26.1f}{rate * frame_skip:>18.0f}")
-    print(f"ratio wbc / torque: {wbc_rate / torque:.2f}  (goal >= 0.3)")
+    print(f"ratio wbc / torque: {wbc_rate / torque:.2f}  (goal >= {goal})")
     print(
         f"WBC solve per physics step (us): p50 {np.percentile(solve, 50):.1f}  "
         f"p99 {np.percentile(solve, 99):.1f}  max {solve.max():.1f}  over {solve.size} steps; "
