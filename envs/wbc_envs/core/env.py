@@ -35,7 +35,7 @@ import numpy as np
 import numpy.typing as npt
 from gymnasium.envs.mujoco import MujocoEnv
 from gymnasium.envs.mujoco.mujoco_env import DEFAULT_SIZE
-from gymnasium.spaces import Space
+from gymnasium.spaces import Box, Space
 
 import wbc
 from wbc_envs.core.scene import build_model, build_spec, compile_scene
@@ -143,6 +143,12 @@ class WbcMujocoEnv(MujocoEnv):
         self._index_robot()
 
     # -- gymnasium.MujocoEnv hooks ---------------------------------------------------------
+
+    def _set_action_space(self) -> Box:
+        """``Box(-1, 1)`` per motor (normalised torques); a task env may set its own after
+        ``__init__`` (e.g. the whole-body controller's references)."""
+        self.action_space = Box(-1.0, 1.0, shape=(self.model.nu,), dtype=np.float32)
+        return self.action_space
 
     def _initialize_simulation(self) -> tuple[mujoco.MjModel, mujoco.MjData]:
         """Compile the scene built from the URDF (instead of reading an XML file)."""

@@ -233,11 +233,6 @@ class G1StandEnv(WbcMujocoEnv, EzPickle):
 
     # -- gymnasium hooks -------------------------------------------------------------------
 
-    def _set_action_space(self) -> spaces.Box:
-        # The real action space is set at the end of __init__ (it depends on action_mode).
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(len(G1.home),), dtype=np.float32)
-        return self.action_space
-
     def reset_model(self) -> FloatArray:
         """The home stance (plus the reset noise), and the episode's push; the observation."""
         rng = self.np_random

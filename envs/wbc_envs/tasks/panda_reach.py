@@ -349,11 +349,6 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
 
     # -- gymnasium hooks -------------------------------------------------------------------
 
-    def _set_action_space(self) -> spaces.Box:
-        # The real action space is set at the end of __init__ (it depends on action_mode).
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(7,), dtype=np.float32)
-        return self.action_space
-
     @property
     def hand_position(self) -> FloatArray:
         """World position of the hand (``panda_hand_tcp``), from the current kinematics."""
