@@ -83,8 +83,9 @@ TIMESTEP = 0.002
 FRAME_SKIP = 10
 EPISODE_STEPS = 500
 ACTION_MODES = ("wbc", "joint_pd", "torque")
-#: Default largest push (N, for 0.1 s on the pelvis). The zero action survives 94 % of 50
-#: seeded episodes at this magnitude (docs/environments.md; tests/envs/test_env_g1_stand.py).
+#: Default largest push (N, for 0.1 s on the pelvis). With magnitudes uniform in [0, 150] N the
+#: zero action survives 94 % (47) of 50 seeded episodes (docs/environments.md;
+#: tests/envs/test_env_g1_stand.py); at a fixed 150 N, 4 of 6.
 MAX_PUSH = 150.0
 PUSH_DURATION = 0.1
 #: The push starts uniformly in this window (s), so that every episode has 2 s left after it.
