@@ -230,6 +230,9 @@ class G1StandEnv(WbcMujocoEnv, EzPickle):
         self.push_force = 0.0
         self.push_vector = np.zeros(3)
         self.push_start = 0
+        self._push_steps = round(PUSH_DURATION / TIMESTEP)
+        self._physics_step = 0
+        self._reset_options: dict[str, Any] = {}
         self.fallen = False
 
     # -- gymnasium hooks -------------------------------------------------------------------
@@ -243,13 +246,11 @@ class G1StandEnv(WbcMujocoEnv, EzPickle):
             q = self.home_joints + rng.uniform(-noise, noise, size=self.home_joints.size)
             qpos[self.qpos_index] = np.clip(q, self.q_min, self.q_max)
         self.set_state(qpos, np.zeros(self.model.nv))
-        options = getattr(self, "_reset_options", None) or {}
-        force = options.get("push_force")
+        force = self._reset_options.get("push_force")
         self.push_force = float(rng.uniform(0.0, self.max_push)) if force is None else float(force)
         angle = rng.uniform(0.0, 2.0 * np.pi)
         self.push_vector = self.push_force * np.array([np.cos(angle), np.sin(angle), 0.0])
         self.push_start = round(rng.uniform(*PUSH_WINDOW) / TIMESTEP)
-        self._push_steps = round(PUSH_DURATION / TIMESTEP)
         self._physics_step = 0
         self.data.xfrc_applied[:] = 0.0
         if self.controller is not None:
@@ -275,7 +276,7 @@ class G1StandEnv(WbcMujocoEnv, EzPickle):
         try:
             return super().reset(seed=seed)
         finally:
-            self._reset_options = None
+            self._reset_options = {}
 
     def _get_reset_info(self) -> dict[str, Any]:
         return {"is_success": True, "push_force": self.push_force}
