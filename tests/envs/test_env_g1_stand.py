@@ -1,10 +1,13 @@
 """wbc/G1Stand-v0: registration, Gymnasium's checker in the three action modes, determinism,
 bad input, push recovery of the zero action, safety of the WBC action space, torque-mode falls.
 
-The 50-episode survival test runs its episodes in two processes (the machine has two cores).
+The 50-episode survival test and the random and adversarial WBC-mode runs share their
+episodes out to two processes (the machine has two cores).
 """
 
 from __future__ import annotations
+
+import multiprocessing
 
 import gymnasium
 import numpy as np
@@ -160,9 +163,10 @@ def test_a_push_beyond_the_recovery_limit_makes_it_fall():
     assert terminated and info["violations"]["fall"] == 1 and not info["is_success"]
 
 
-def run_wbc_policy(actions: np.ndarray, seed: int) -> tuple[dict[str, int], int, int]:
-    """Step the WBC-mode env through ``actions`` (resetting on falls): violations per kind,
-    fallback physics steps, non-finite observations or rewards."""
+def run_wbc_policy(job: tuple[np.ndarray, int]) -> tuple[dict[str, int], int, int]:
+    """Step the WBC-mode env through ``actions`` (resetting on falls and after 500 steps) from
+    ``seed``: violations per kind, fallback physics steps, non-finite observations or rewards."""
+    actions, seed = job
     env = G1StandEnv()
     env.reset(seed=seed)
     totals = {"joint_position": 0, "joint_velocity": 0, "torque": 0}
@@ -179,12 +183,23 @@ def run_wbc_policy(actions: np.ndarray, seed: int) -> tuple[dict[str, int], int,
     return totals, fallbacks, non_finite
 
 
+def run_in_two_processes(actions: np.ndarray, seed: int) -> tuple[dict[str, int], int, int]:
+    """:func:`run_wbc_policy` on the two halves of ``actions`` (seeds ``seed``, ``seed + 1000``)
+    in two processes; the sums."""
+    half = len(actions) // 2
+    jobs = [(actions[:half], seed), (actions[half:], seed + 1000)]
+    with multiprocessing.get_context("spawn").Pool(2) as pool:
+        results = pool.map(run_wbc_policy, jobs)
+    totals = {kind: sum(r[0][kind] for r in results) for kind in results[0][0]}
+    return totals, sum(r[1] for r in results), sum(r[2] for r in results)
+
+
 def test_random_wbc_actions_are_safe():
     actions = np.random.default_rng(0).uniform(-1.0, 1.0, size=(2000, 10))
-    totals, fallbacks, non_finite = run_wbc_policy(actions, seed=100)
+    totals, fallbacks, non_finite = run_in_two_processes(actions, seed=100)
     print(f"2000 random WBC steps: violations {totals}, fallback physics steps {fallbacks}")
-    assert totals == {"joint_position": 0, "joint_velocity": 0, "torque": 0}
     assert non_finite == 0
+    assert totals == {"joint_position": 0, "joint_velocity": 0, "torque": 0}
 
 
 def adversarial_actions(steps: int, seed: int) -> np.ndarray:
@@ -207,10 +222,10 @@ def adversarial_actions(steps: int, seed: int) -> np.ndarray:
 
 
 def test_adversarial_wbc_actions_are_safe():
-    totals, fallbacks, non_finite = run_wbc_policy(adversarial_actions(1000, 1), seed=200)
+    totals, fallbacks, non_finite = run_in_two_processes(adversarial_actions(1000, 1), seed=200)
     print(f"1000 adversarial WBC steps: violations {totals}, fallback physics steps {fallbacks}")
-    assert totals == {"joint_position": 0, "joint_velocity": 0, "torque": 0}
     assert non_finite == 0
+    assert totals == {"joint_position": 0, "joint_velocity": 0, "torque": 0}
 
 
 def test_random_torque_actions_fall_within_a_second():
