@@ -1,10 +1,10 @@
 //! The distance routines of collision avoidance against brute-force sampling.
 
-mod velocity_common;
+mod support;
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
-use velocity_common::Rng;
-use wbc::constraints::velocity::distance::{
+use support::velocity::Rng;
+use wbc::geometry::distance::{
     capsule_box, capsule_capsule, closest_on_segment, point_box, segment_box, segment_segment,
     Capsule,
 };

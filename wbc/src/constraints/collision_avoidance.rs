@@ -10,15 +10,14 @@
 //! [`velocity::CollisionAvoidance`](crate::constraints::velocity::CollisionAvoidance) and
 //! [`acceleration::CollisionAvoidance`](crate::constraints::acceleration::CollisionAvoidance).
 
-use std::any::Any;
 use std::fmt::Debug;
 
 use nalgebra::{DMatrix, Isometry3};
 
-use crate::constraints::collision_pairs::{CollisionPairs, Obstacle};
-use crate::constraints::velocity::distance::{Capsule, Closest};
 use crate::constraints::{ConstraintKernel, ConstraintRows};
 use crate::error::WbcError;
+use crate::geometry::collision_pairs::{CollisionPairs, Obstacle};
+use crate::geometry::distance::{Capsule, Closest};
 use crate::model::{Data, Model};
 
 /// The lower bound a collision-avoidance level puts on the rate row of a pair.
@@ -165,9 +164,5 @@ impl<D: Damper> ConstraintKernel for DampedCollisionAvoidance<D> {
                 .lower_bound(&self.pairs, model, data, i, &closest, rows.c);
         }
         Ok(())
-    }
-
-    fn as_any_mut(&mut self) -> &mut dyn Any {
-        self
     }
 }

@@ -17,6 +17,8 @@
 use nalgebra::{DMatrix, DVector};
 use thiserror::Error;
 
+pub use crate::problem::SecondOrderCone;
+
 /// A dense QP of fixed sizes (`n` variables, `m` general rows), updated in place each step.
 #[derive(Clone, Debug)]
 pub struct QpProblem {
@@ -36,17 +38,6 @@ pub struct QpProblem {
     pub ub: DVector<f64>,
     /// Second-order cone rows (only the `clarabel` back-end accepts them).
     pub cones: Vec<SecondOrderCone>,
-}
-
-/// `‖y₁..ₖ‖ ≤ μ·y₀` on the affine map `y = F x + f` (`F` is `(k+1) x n`; row 0 is `y₀`).
-#[derive(Clone, Debug)]
-pub struct SecondOrderCone {
-    /// Map from the variables, `(k+1) x n`.
-    pub f: DMatrix<f64>,
-    /// Offset, length `k+1`.
-    pub f0: DVector<f64>,
-    /// Aperture `μ > 0` (a friction coefficient for friction cones).
-    pub mu: f64,
 }
 
 impl QpProblem {

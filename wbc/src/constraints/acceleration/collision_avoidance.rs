@@ -4,9 +4,9 @@
 use nalgebra::DMatrix;
 
 use crate::constraints::collision_avoidance::{DampedCollisionAvoidance, Damper};
-use crate::constraints::collision_pairs::CollisionPairs;
-use crate::constraints::velocity::distance::Closest;
 use crate::error::WbcError;
+use crate::geometry::collision_pairs::CollisionPairs;
+use crate::geometry::distance::Closest;
 use crate::model::{Data, Model};
 
 /// The second-order damper `d̈ ≥ −Kd ḋ − Kp (d − d_s)`, active when `d < d_i`, and the

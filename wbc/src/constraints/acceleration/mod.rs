@@ -16,8 +16,8 @@ pub mod joint_limits;
 pub mod torque_limits;
 pub mod velocity_limits;
 
-pub use crate::constraints::collision_pairs::{Obstacle, Shape};
-pub use crate::constraints::velocity::distance::Capsule;
+pub use crate::geometry::collision_pairs::{Obstacle, Shape};
+pub use crate::geometry::distance::Capsule;
 pub use collision_avoidance::{AccelerationDamper, CollisionAvoidance};
 pub use dynamic_feasibility::DynamicFeasibility;
 pub use equations_of_motion::EquationsOfMotion;

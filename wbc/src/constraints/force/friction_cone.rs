@@ -1,15 +1,15 @@
 //! Coulomb friction cone of a contact force: `‖f − (n·f) n‖ ≤ μ n·f`.
 
-use std::any::Any;
 use std::f64::consts::PI;
 
 use nalgebra::{Unit, Vector3};
 
-use super::{check_parameter, force_kind, tangents, unit_normal};
+use super::{force_kind, tangents, unit_normal};
+use crate::checks::check_parameter;
 use crate::constraints::{ConstraintKernel, ConstraintRows};
 use crate::error::WbcError;
 use crate::model::{Data, Model};
-use crate::solvers::backend::SecondOrderCone;
+use crate::problem::SecondOrderCone;
 
 /// How the cone is imposed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -160,9 +160,5 @@ impl ConstraintKernel for FrictionCone {
             cone.mu = self.mu;
         }
         Ok(())
-    }
-
-    fn as_any_mut(&mut self) -> &mut dyn Any {
-        self
     }
 }

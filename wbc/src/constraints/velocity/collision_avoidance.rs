@@ -3,11 +3,11 @@
 
 use nalgebra::DMatrix;
 
-use super::distance::Closest;
 use crate::constraints::collision_avoidance::{DampedCollisionAvoidance, Damper};
-use crate::constraints::collision_pairs::CollisionPairs;
-pub use crate::constraints::collision_pairs::{Obstacle, Shape};
 use crate::error::WbcError;
+use crate::geometry::collision_pairs::CollisionPairs;
+pub use crate::geometry::collision_pairs::{Obstacle, Shape};
+use crate::geometry::distance::Closest;
 use crate::model::{Data, Model};
 
 /// The velocity damper `ḋ ≥ −gain (d − d_s) / (d_i − d_s)` active when `d < d_i`.

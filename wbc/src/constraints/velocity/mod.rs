@@ -8,12 +8,11 @@
 
 pub mod cartesian_position;
 pub mod collision_avoidance;
-pub mod distance;
 pub mod joint_limits;
 pub mod velocity_limits;
 
+pub use crate::geometry::Capsule;
 pub use cartesian_position::CartesianPosition;
 pub use collision_avoidance::{CollisionAvoidance, DamperParameters, Obstacle, Shape};
-pub use distance::Capsule;
 pub use joint_limits::JointLimits;
 pub use velocity_limits::VelocityLimits;

@@ -11,10 +11,10 @@
 
 use nalgebra::{DMatrix, Isometry3, Point3, Vector3};
 
-use crate::constraints::velocity::distance::{capsule_box, capsule_capsule, Capsule, Closest};
+use crate::checks::check_finite;
 use crate::error::WbcError;
+use crate::geometry::distance::{capsule_box, capsule_capsule, Capsule, Closest};
 use crate::model::{frame_jacobian_at, frame_jdot_v_at, Data, FrameId, Model};
-use crate::variables::check_finite;
 
 /// The geometry of an environment object, in its own frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -353,9 +353,11 @@ impl CollisionPairs {
         let taken = self.links.iter().any(|l| l.name == name)
             || self.obstacles.iter().any(|(n, _)| n == name);
         if taken {
-            return Err(WbcError::InvalidArgument(format!(
-                "CollisionAvoidance: the name '{name}' is already used"
-            )));
+            return Err(WbcError::DuplicateName {
+                what: "CollisionAvoidance",
+                kind: "name",
+                name: name.into(),
+            });
         }
         Ok(())
     }
