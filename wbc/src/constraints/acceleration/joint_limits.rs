@@ -1,15 +1,12 @@
 //! Joint position limits at acceleration level that stay feasible: the viability bounds of
 //! Del Prete (RA-L 2018) for MuJoCo's semi-implicit Euler integrator.
 
-use std::any::Any;
-
 use nalgebra::DVector;
 
-use crate::constraints::velocity::joint_limits::check_limits;
-use crate::constraints::{ConstraintKernel, ConstraintRows};
+use crate::checks::{check_limits, check_non_negative, check_positive};
+use crate::constraints::joint_bounds::{BoundRule, JointBounds};
 use crate::error::WbcError;
 use crate::model::{mass_matrix, Data, Model};
-use crate::tasks::velocity::{check_positive, joint_v_indices};
 
 /// Fraction of `τ_max / M_jj` taken as the default maximum deceleration `a_max` of joint `j`
 /// (the rest of the torque is left for gravity and the coupling with the other joints).
@@ -45,15 +42,30 @@ pub const DEFAULT_ACCELERATION_FRACTION: f64 = 0.5;
 /// [`JointLimits::new`] (`inf` for joints without an effort limit); set measured values
 /// with [`JointLimits::set_acceleration_limits`]. `a_max = inf` keeps only conditions 1 and 2.
 /// Unlimited joints get infinite position bounds; the floating base is unbounded.
-pub struct JointLimits {
-    nv: usize,
-    q_index: Vec<usize>,
-    v_index: Vec<usize>,
+pub type JointLimits = JointBounds<Viability>;
+
+/// The rule of [`JointLimits`]: [`viable_acceleration_bounds`] from the joint's limits.
+pub struct Viability {
     q_min: DVector<f64>,
     q_max: DVector<f64>,
     v_max: DVector<f64>,
     a_max: DVector<f64>,
     dt: f64,
+}
+
+impl BoundRule for Viability {
+    const KIND: &'static str = "JointLimits";
+
+    fn bounds(&self, j: usize, q: f64, v: f64) -> (f64, f64) {
+        viable_acceleration_bounds(
+            q,
+            v,
+            (self.q_min[j], self.q_max[j]),
+            self.v_max[j],
+            self.a_max[j],
+            self.dt,
+        )
+    }
 }
 
 /// The largest next velocity `w` from which a joint at gap `gap = q_max − q` to its limit
@@ -98,13 +110,13 @@ pub fn viable_acceleration_bounds(
     (lo, hi)
 }
 
-impl JointLimits {
+impl JointBounds<Viability> {
     /// The URDF position and velocity limits of `model`, control period `dt` (`> 0`), and
     /// the default `a_max` from the effort limits and the mass matrix at the state of `data`.
     pub fn new(model: &Model, data: &mut Data, dt: f64) -> Result<Self, WbcError> {
         check_positive("JointLimits dt", dt)?;
         let nj = model.joint_names().len();
-        let v_index = joint_v_indices(model);
+        let v_index = model.joint_v_indices();
         let m = mass_matrix(model, data);
         let a_max = DVector::from_fn(nj, |j, _| {
             let (effort, inertia) = (model.effort_max()[j], m[(v_index[j], v_index[j])]);
@@ -114,83 +126,83 @@ impl JointLimits {
                 f64::INFINITY
             }
         });
-        Ok(Self {
-            nv: model.nv(),
-            q_index: (0..nj).map(|j| model.joint_q_index(j)).collect(),
-            v_index,
+        let rule = Viability {
             q_min: model.q_min().clone(),
             q_max: model.q_max().clone(),
             v_max: model.v_max().clone(),
             a_max,
             dt,
-        })
+        };
+        Ok(Self::with_rule(model, rule))
     }
 
     /// Replace the position limits (one per movable joint, `q_min ≤ q_max`, no NaN; ±inf for
     /// none), e.g. to keep a margin inside the URDF limits.
     pub fn set_limits(&mut self, q_min: &[f64], q_max: &[f64]) -> Result<(), WbcError> {
-        check_limits("JointLimits", q_min, q_max, self.q_index.len())?;
-        self.q_min.copy_from_slice(q_min);
-        self.q_max.copy_from_slice(q_max);
+        check_limits("JointLimits", q_min, q_max, self.joint_count())?;
+        self.rule.q_min.copy_from_slice(q_min);
+        self.rule.q_max.copy_from_slice(q_max);
         Ok(())
     }
 
     /// Replace the velocity limits (one per movable joint, each `≥ 0`, `+inf` for none).
     pub fn set_velocity_limits(&mut self, v_max: &[f64]) -> Result<(), WbcError> {
-        check_non_negative("JointLimits velocity limits", v_max, self.q_index.len())?;
-        self.v_max.copy_from_slice(v_max);
+        check_non_negative("JointLimits velocity limits", v_max, self.joint_count())?;
+        self.rule.v_max.copy_from_slice(v_max);
         Ok(())
     }
 
     /// Replace the maximum decelerations `a_max` (one per movable joint, each `> 0`, `+inf`
     /// for none).
     pub fn set_acceleration_limits(&mut self, a_max: &[f64]) -> Result<(), WbcError> {
-        check_non_negative("JointLimits acceleration limits", a_max, self.q_index.len())?;
+        check_non_negative("JointLimits acceleration limits", a_max, self.joint_count())?;
         if let Some(j) = a_max.iter().position(|&a| a == 0.0) {
-            return Err(WbcError::InvalidArgument(format!(
-                "JointLimits: acceleration limit of joint {j} must be > 0"
-            )));
+            return Err(WbcError::InvalidParameter {
+                what: format!("JointLimits acceleration limit of joint {j}"),
+                value: 0.0,
+                requirement: "> 0",
+            });
         }
-        self.a_max.copy_from_slice(a_max);
+        self.rule.a_max.copy_from_slice(a_max);
         Ok(())
     }
 
     /// Set the control period `dt` (`> 0`).
     pub fn set_dt(&mut self, dt: f64) -> Result<(), WbcError> {
         check_positive("JointLimits dt", dt)?;
-        self.dt = dt;
+        self.rule.dt = dt;
         Ok(())
     }
 
     /// The control period.
     pub fn dt(&self) -> f64 {
-        self.dt
+        self.rule.dt
     }
 
     /// The lower position limits.
     pub fn q_min(&self) -> &DVector<f64> {
-        &self.q_min
+        &self.rule.q_min
     }
 
     /// The upper position limits.
     pub fn q_max(&self) -> &DVector<f64> {
-        &self.q_max
+        &self.rule.q_max
     }
 
     /// The velocity limits.
     pub fn v_max(&self) -> &DVector<f64> {
-        &self.v_max
+        &self.rule.v_max
     }
 
     /// The maximum decelerations `a_max`.
     pub fn a_max(&self) -> &DVector<f64> {
-        &self.a_max
+        &self.rule.a_max
     }
 
     /// Whether joint `j` (movable-joint index) at `(q, v)` is viable: within its velocity
     /// limit and able to stop before both position limits (conditions 2 and 3).
     pub fn is_viable(&self, j: usize, q: f64, v: f64) -> bool {
-        let a = self.a_max[j];
+        let a = self.rule.a_max[j];
         let brake = |s: f64| {
             if a.is_finite() {
                 s * s / (2.0 * a)
@@ -198,71 +210,8 @@ impl JointLimits {
                 0.0
             }
         };
-        v.abs() <= self.v_max[j]
-            && q + brake(v.max(0.0)) <= self.q_max[j]
-            && q - brake(v.min(0.0)) >= self.q_min[j]
-    }
-}
-
-/// Error unless `values` has `n` entries, each `≥ 0` (inf allowed, NaN not).
-pub(crate) fn check_non_negative(what: &str, values: &[f64], n: usize) -> Result<(), WbcError> {
-    if values.len() != n {
-        return Err(WbcError::Dimension {
-            what: what.into(),
-            got: values.len().to_string(),
-            expected: format!("{n} (movable joints)"),
-        });
-    }
-    if let Some(j) = values.iter().position(|v| v.is_nan() || *v < 0.0) {
-        return Err(WbcError::InvalidArgument(format!(
-            "{what}: entry {} of joint {j} must be >= 0",
-            values[j]
-        )));
-    }
-    Ok(())
-}
-
-impl ConstraintKernel for JointLimits {
-    fn kind(&self) -> &'static str {
-        "JointLimits"
-    }
-
-    fn rows(&self) -> usize {
-        self.nv
-    }
-
-    fn variable_size(&self) -> usize {
-        self.nv
-    }
-
-    fn is_bound(&self) -> bool {
-        true
-    }
-
-    fn compute(
-        &mut self,
-        _model: &Model,
-        data: &mut Data,
-        rows: ConstraintRows<'_>,
-    ) -> Result<(), WbcError> {
-        rows.l.fill(f64::NEG_INFINITY);
-        rows.u.fill(f64::INFINITY);
-        for (j, (&qi, &vi)) in self.q_index.iter().zip(&self.v_index).enumerate() {
-            let (l, u) = viable_acceleration_bounds(
-                data.q()[qi],
-                data.v()[vi],
-                (self.q_min[j], self.q_max[j]),
-                self.v_max[j],
-                self.a_max[j],
-                self.dt,
-            );
-            rows.l[vi] = l;
-            rows.u[vi] = u;
-        }
-        Ok(())
-    }
-
-    fn as_any_mut(&mut self) -> &mut dyn Any {
-        self
+        v.abs() <= self.rule.v_max[j]
+            && q + brake(v.max(0.0)) <= self.rule.q_max[j]
+            && q - brake(v.min(0.0)) >= self.rule.q_min[j]
     }
 }
