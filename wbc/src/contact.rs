@@ -14,9 +14,9 @@
 
 use nalgebra::{DMatrix, Matrix3, UnitQuaternion, Vector3, Vector6};
 
+use crate::checks::check_finite;
 use crate::error::WbcError;
 use crate::model::{frame_jdot_v_at, frame_velocity_at, point_jacobian, Data, FrameId, Model};
-use crate::variables::check_finite;
 
 /// What a contact transmits.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

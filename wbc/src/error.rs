@@ -86,6 +86,38 @@ pub enum WbcError {
         /// The admissible range, in words.
         requirement: &'static str,
     },
+    /// Lower limits above upper limits (`kind` is `"limit"` or `"bound"`; `at` says where).
+    #[error("{what}: lower {kind} {lower} > upper {kind} {upper} at {at}")]
+    InvertedLimits {
+        /// What was given.
+        what: String,
+        /// What the two values are called.
+        kind: &'static str,
+        /// The lower value.
+        lower: f64,
+        /// The upper value.
+        upper: f64,
+        /// Where (`"joint 3"`, `"row 0"`).
+        at: String,
+    },
+    /// A matrix without a property it needs (symmetry, definiteness).
+    #[error("{what} must be {requirement}")]
+    InvalidMatrix {
+        /// The matrix.
+        what: String,
+        /// The property it lacks, with the measure of how far it is from it.
+        requirement: String,
+    },
+    /// A name given twice where names must be unique.
+    #[error("{what}: the {kind} '{name}' is already used")]
+    DuplicateName {
+        /// Where the name was given.
+        what: &'static str,
+        /// What kind of name.
+        kind: &'static str,
+        /// The name.
+        name: String,
+    },
     /// Any other invalid argument, with its explanation.
     #[error("{0}")]
     InvalidArgument(String),

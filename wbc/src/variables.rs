@@ -7,6 +7,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::checks::check_finite;
 use crate::error::WbcError;
 
 /// An affine map `y = M x + p` of the QP variable `x`.
@@ -292,18 +293,6 @@ fn detect_slice(m: &DMatrix<f64>, p: &DVector<f64>) -> Option<usize> {
     is_slice.then_some(offset)
 }
 
-/// Error naming the first non-finite entry of `values`.
-pub(crate) fn check_finite(what: &str, values: &[f64]) -> Result<(), WbcError> {
-    match values.iter().position(|v| !v.is_finite()) {
-        Some(index) => Err(WbcError::NotFinite {
-            what: what.into(),
-            index,
-            value: values[index],
-        }),
-        None => Ok(()),
-    }
-}
-
 /// Named, ordered slices of the QP variable `x` (OpenSoT's `OptvarHelper`).
 ///
 /// `OptvarHelper::new(&[("qddot", 35), ("left_foot", 3)])` gives `x = [qddot; left_foot]`
@@ -328,9 +317,11 @@ impl OptvarHelper {
         for (name, len) in variables {
             let name = name.as_ref();
             if names.iter().any(|n: &String| n == name) {
-                return Err(WbcError::InvalidArgument(format!(
-                    "OptvarHelper: variable '{name}' is defined twice"
-                )));
+                return Err(WbcError::DuplicateName {
+                    what: "OptvarHelper",
+                    kind: "variable",
+                    name: name.to_string(),
+                });
             }
             if *len == 0 {
                 return Err(WbcError::InvalidArgument(format!(

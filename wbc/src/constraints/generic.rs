@@ -1,14 +1,12 @@
 //! Constraints with constant rows set by the user: general rows `l ≤ C_y y ≤ u`
 //! ([`GenericConstraint`]) and bounds `l ≤ y ≤ u` ([`Bounds`]).
 
-use std::any::Any;
-
 use nalgebra::{DMatrix, DVector};
 
 use super::{ConstraintKernel, ConstraintRows};
+use crate::checks::check_finite;
 use crate::error::WbcError;
 use crate::model::{Data, Model};
-use crate::variables::check_finite;
 
 /// Check `l ≤ u` entry-wise, no NaN, sizes `rows`.
 fn check_interval(
@@ -33,9 +31,13 @@ fn check_interval(
             });
         }
         if lo > hi {
-            return Err(WbcError::InvalidArgument(format!(
-                "{what}: lower bound {lo} > upper bound {hi} at row {i}"
-            )));
+            return Err(WbcError::InvertedLimits {
+                what: what.into(),
+                kind: "bound",
+                lower: *lo,
+                upper: *hi,
+                at: format!("row {i}"),
+            });
         }
     }
     Ok(())
@@ -90,10 +92,6 @@ impl ConstraintKernel for GenericConstraint {
         rows.u.copy_from(&self.u);
         Ok(())
     }
-
-    fn as_any_mut(&mut self) -> &mut dyn Any {
-        self
-    }
 }
 
 /// Constant bounds `l ≤ y ≤ u`.
@@ -145,9 +143,5 @@ impl ConstraintKernel for Bounds {
         rows.l.copy_from(&self.l);
         rows.u.copy_from(&self.u);
         Ok(())
-    }
-
-    fn as_any_mut(&mut self) -> &mut dyn Any {
-        self
     }
 }

@@ -8,20 +8,20 @@
 
 pub mod acceleration;
 pub mod collision_avoidance;
-pub mod collision_pairs;
 pub mod force;
 pub mod generic;
+pub mod joint_bounds;
 pub mod task_to_constraint;
 pub mod velocity;
 
-use std::any::Any;
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::downcast::AsAny;
 use crate::error::WbcError;
 use crate::model::{Data, Model};
-use crate::solvers::backend::SecondOrderCone;
+use crate::problem::SecondOrderCone;
 use crate::variables::AffineHelper;
 
 /// The rows a constraint kernel writes each update, in the space of its variable `y`.
@@ -35,7 +35,7 @@ pub struct ConstraintRows<'a> {
 }
 
 /// What a concrete constraint computes: its rows on its own variable `y`.
-pub trait ConstraintKernel: Send + Any {
+pub trait ConstraintKernel: Send + AsAny {
     /// A short name of the constraint type (`"JointLimits"`, …).
     fn kind(&self) -> &'static str;
     /// Number of rows.
@@ -69,8 +69,6 @@ pub trait ConstraintKernel: Send + Any {
     ) -> Result<(), WbcError> {
         Ok(())
     }
-    /// The kernel as `Any`, to reach type-specific setters.
-    fn as_any_mut(&mut self) -> &mut dyn Any;
 }
 
 /// `l ≤ C x ≤ u` on the QP variable `x`, or bounds `lb ≤ x[offset..] ≤ ub`.
@@ -260,7 +258,7 @@ impl Constraint {
 
     /// The kernel downcast to its concrete type, or `None`.
     pub fn kernel_as<K: ConstraintKernel>(&mut self) -> Option<&mut K> {
-        self.kernel.as_any_mut().downcast_mut::<K>()
+        self.kernel.as_mut().as_any_mut().downcast_mut::<K>()
     }
 
     /// The current rows on `x`.

@@ -14,8 +14,6 @@
 //! The constraint updates the task (every node below it, parts first) in its own update, so
 //! the task need not be in any stack; if it is also in one it is simply computed twice.
 
-use std::any::Any;
-
 use super::{Constraint, ConstraintKernel, ConstraintRows};
 use crate::error::WbcError;
 use crate::model::{Data, Model};
@@ -92,9 +90,5 @@ impl ConstraintKernel for TaskToConstraint {
             rows.u.as_mut_slice().copy_from_slice(o.b.as_slice());
         });
         Ok(())
-    }
-
-    fn as_any_mut(&mut self) -> &mut dyn Any {
-        self
     }
 }

@@ -147,6 +147,20 @@ impl Model {
         j + self.base_nv()
     }
 
+    /// Index in `q` of every movable joint, in joint order.
+    pub(crate) fn joint_q_indices(&self) -> Vec<usize> {
+        (0..self.joint_names.len())
+            .map(|j| self.joint_q_index(j))
+            .collect()
+    }
+
+    /// Index in `v` of every movable joint, in joint order.
+    pub(crate) fn joint_v_indices(&self) -> Vec<usize> {
+        (0..self.joint_names.len())
+            .map(|j| self.joint_v_index(j))
+            .collect()
+    }
+
     /// Index of a movable joint by name.
     pub fn joint_id(&self, name: &str) -> Result<usize, ModelError> {
         self.joint_names
@@ -273,12 +287,8 @@ pub(crate) fn check_length(
 
 /// Reject a vector with a NaN or infinite entry.
 pub(crate) fn check_finite(what: &'static str, x: &[f64]) -> Result<(), ModelError> {
-    match x.iter().position(|e| !e.is_finite()) {
-        Some(index) => Err(ModelError::NonFinite {
-            what,
-            index,
-            value: x[index],
-        }),
+    match crate::checks::first_non_finite(x) {
+        Some((index, value)) => Err(ModelError::NonFinite { what, index, value }),
         None => Ok(()),
     }
 }

@@ -1,7 +1,5 @@
 //! Floating-base dynamics: the six un-actuated rows of `M qddot + h = Sᵀ τ + Σᵢ Jᵢᵀ wᵢ`.
 
-use std::any::Any;
-
 use nalgebra::DVector;
 
 use super::equations_of_motion::EquationsOfMotion;
@@ -126,9 +124,5 @@ impl ConstraintKernel for DynamicFeasibility {
             rows.u[r] = -self.offset[r];
         }
         Ok(())
-    }
-
-    fn as_any_mut(&mut self) -> &mut dyn Any {
-        self
     }
 }

@@ -10,7 +10,6 @@ use nalgebra::{DMatrix, DVector};
 use crate::contact::ContactPoint;
 use crate::error::WbcError;
 use crate::model::{bias_forces, mass_matrix, Data, Model};
-use crate::tasks::velocity::joint_v_indices;
 
 /// `g(y) = (M qddot + h − Σᵢ Jᵢᵀ wᵢ)[rows] = C y + d`, with `M` (armature included) and
 /// `h = C v + g` at the current state and `Jᵢ` the rows of contact `i`'s Jacobian its variable
@@ -30,7 +29,7 @@ impl EquationsOfMotion {
     /// The rows of the movable joints (`joint_names` order: the motor torques), with the
     /// contacts `contacts` (in that order after `qddot` in `y`).
     pub fn joints(model: &Model, contacts: Vec<ContactPoint>) -> Self {
-        Self::with_rows(model, joint_v_indices(model), contacts)
+        Self::with_rows(model, model.joint_v_indices(), contacts)
     }
 
     /// The six rows of the floating base (`v` indices `0..6`, no actuator there), with the
@@ -121,7 +120,7 @@ impl EquationsOfMotion {
         y: &[f64],
         out: &mut [f64],
     ) -> Result<(), WbcError> {
-        crate::tasks::velocity::check_vector("[qddot; contact forces]", y, self.variable_size())?;
+        crate::checks::check_vector("[qddot; contact forces]", y, self.variable_size())?;
         if out.len() != self.rows() {
             return Err(WbcError::Dimension {
                 what: "equations-of-motion output".into(),

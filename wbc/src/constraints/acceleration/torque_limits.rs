@@ -1,11 +1,9 @@
 //! Joint torque limits on the joint accelerations (and contact forces): `|M qddot + h − Σ Jᵢᵀ fᵢ| ≤ τ_max`.
 
-use std::any::Any;
-
 use nalgebra::DVector;
 
 use super::equations_of_motion::EquationsOfMotion;
-use super::joint_limits::check_non_negative;
+use crate::checks::check_non_negative;
 use crate::constraints::{Constraint, ConstraintKernel, ConstraintRows};
 use crate::contact::ContactPoint;
 use crate::error::WbcError;
@@ -161,9 +159,5 @@ impl ConstraintKernel for TorqueLimits {
             rows.u[r] = t - h;
         }
         Ok(())
-    }
-
-    fn as_any_mut(&mut self) -> &mut dyn Any {
-        self
     }
 }

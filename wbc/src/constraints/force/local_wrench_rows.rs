@@ -1,7 +1,5 @@
 //! Rows `a·w_local ≤ 0` on a surface contact's wrench, written in the contact frame's axes.
 
-use std::any::Any;
-
 use nalgebra::{Matrix3, Vector3};
 
 use crate::constraints::{ConstraintKernel, ConstraintRows};
@@ -96,9 +94,5 @@ impl ConstraintKernel for LocalWrenchRows {
             rows.u[i] = 0.0;
         }
         Ok(())
-    }
-
-    fn as_any_mut(&mut self) -> &mut dyn Any {
-        self
     }
 }

@@ -27,9 +27,9 @@ pub use wrench_limits::WrenchLimits;
 
 use nalgebra::{Unit, Vector3};
 
+use crate::checks::check_finite;
 use crate::contact::ContactKind;
 use crate::error::WbcError;
-use crate::variables::check_finite;
 
 /// The contact kind of a force variable of `dim` entries (3 or 6), for the error message of
 /// the constraint `what`.
@@ -56,21 +56,4 @@ pub(crate) fn tangents(n: &Unit<Vector3<f64>>) -> (Vector3<f64>, Vector3<f64>) {
     let t1 = (e - n.as_ref() * n.dot(&e)).normalize();
     let t2 = n.cross(&t1);
     (t1, t2)
-}
-
-/// Error unless `value` is finite and `> 0` (or `≥ 0` when `zero_ok`).
-pub(crate) fn check_parameter(what: &str, value: f64, zero_ok: bool) -> Result<(), WbcError> {
-    let ok = value.is_finite() && (value > 0.0 || (zero_ok && value == 0.0));
-    if ok {
-        return Ok(());
-    }
-    Err(WbcError::InvalidParameter {
-        what: what.into(),
-        value,
-        requirement: if zero_ok {
-            "finite and >= 0"
-        } else {
-            "finite and > 0"
-        },
-    })
 }

@@ -1,7 +1,7 @@
 //! The moment about the normal that a rectangular surface contact can transmit.
 
-use super::check_parameter;
 use super::local_wrench_rows::{LocalRow, LocalWrenchRows};
+use crate::checks::check_parameter;
 use crate::contact::ContactPoint;
 use crate::error::WbcError;
 

@@ -1,7 +1,5 @@
 //! Limits on a contact's normal force, and zero wrench for a contact that is switched off.
 
-use std::any::Any;
-
 use nalgebra::{Unit, Vector3};
 
 use super::{force_kind, unit_normal};
@@ -114,9 +112,5 @@ impl ConstraintKernel for WrenchLimits {
         rows.l[0] = self.f_min;
         rows.u[0] = self.f_max;
         Ok(())
-    }
-
-    fn as_any_mut(&mut self) -> &mut dyn Any {
-        self
     }
 }

@@ -1,14 +1,12 @@
 //! Keep a point of a frame inside a convex polytope of half-spaces.
 
-use std::any::Any;
-
 use nalgebra::{DMatrix, DVector, Point3, Vector3};
 
+use crate::checks::check_finite;
+use crate::checks::check_positive;
 use crate::constraints::{ConstraintKernel, ConstraintRows};
 use crate::error::WbcError;
 use crate::model::{frame_jacobian_at, Data, FrameId, Model};
-use crate::tasks::velocity::check_positive;
-use crate::variables::check_finite;
 
 /// `n_iᵀ J_p qdot ≤ gain (d_i − n_iᵀ p) / dt` for every half-space `{p : n_iᵀ p ≤ d_i}`
 /// (world axes), `p` the point at `offset` in the frame and `J_p` its linear Jacobian.
@@ -71,9 +69,11 @@ impl CartesianPosition {
     /// Set the gain (`0 < gain ≤ 1`).
     pub fn set_gain(&mut self, gain: f64) -> Result<(), WbcError> {
         if !(gain > 0.0 && gain <= 1.0) {
-            return Err(WbcError::InvalidArgument(format!(
-                "CartesianPosition gain must be in (0, 1], got {gain}"
-            )));
+            return Err(WbcError::InvalidParameter {
+                what: "CartesianPosition gain".into(),
+                value: gain,
+                requirement: "in (0, 1]",
+            });
         }
         self.gain = gain;
         Ok(())
@@ -158,9 +158,5 @@ impl ConstraintKernel for CartesianPosition {
             rows.u[i] = scale * (self.d[i] - n.dot(&p));
         }
         Ok(())
-    }
-
-    fn as_any_mut(&mut self) -> &mut dyn Any {
-        self
     }
 }
