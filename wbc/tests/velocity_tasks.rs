@@ -1,10 +1,12 @@
-//! Velocity-level tasks: `A` and `b` against finite differences of each task's error along
-//! the model, analytic answers on a planar chain, and a closed loop through eHQP.
+//! Velocity-level tasks: `b` from each task's error and gain, analytic answers on a planar
+//! chain, gradients and rotation rates against finite differences, and a closed loop through
+//! eHQP (every kernel's `A` against finite differences of its error: `task_kernels.rs`).
 
-mod velocity_common;
+mod support;
 
 use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion, Vector3, Vector6};
-use velocity_common::*;
+use support::velocity::*;
+use support::{data_at_rest, integrate, set_q};
 use wbc::model::{centroidal_momentum, set_state, Data, Model};
 use wbc::solvers::ehqp::EHqp;
 use wbc::stack::AutoStack;
@@ -16,39 +18,18 @@ use wbc::tasks::TaskRef;
 
 const H: f64 = 1e-6;
 
-/// `(e(q + hδ) − e(q − hδ)) / 2h` for an error read from the task after an update.
-fn fd_of_error(
-    model: &Model,
-    task: &TaskRef,
-    q: &DVector<f64>,
-    dir: &DVector<f64>,
-    h: f64,
-    error: impl Fn(&TaskRef) -> DVector<f64>,
-) -> DVector<f64> {
-    let mut data = Data::new(model);
-    let mut at = |sign: f64| {
-        set_q(model, &mut data, &integrate(model, q, dir, sign * h));
-        task.update(model, &mut data).expect("update");
-        error(task)
-    };
-    (at(1.0) - at(-1.0)) / (2.0 * h)
+/// The task's error `e` at its last update.
+fn error(task: &TaskRef) -> DVector<f64> {
+    task.with_leaf(|t| t.error().clone()).unwrap()
 }
 
-fn cartesian_error(task: &TaskRef) -> DVector<f64> {
-    task.with_leaf(|t| {
-        let e: Vector6<f64> = *t.kernel_as::<Cartesian>().unwrap().error();
-        DVector::from_column_slice(e.as_slice())
-    })
-    .unwrap()
-}
-
-/// Cartesian on `distal` w.r.t. `base`: position error exact anywhere, orientation at zero
-/// orientation error; `b = lambda e + twist`.
+/// Cartesian on `distal` w.r.t. `base`: the error is the kernel's, `b = lambda e + twist`
+/// (`A` against finite differences: `task_kernels.rs`).
 fn check_cartesian(model: &Model, distal: &str, base: &str, seed: u64) {
     let mut rng = Rng::new(seed);
     for _ in 0..5 {
         let q = rng.configuration(model);
-        let mut data = data_at(model, &q);
+        let mut data = data_at_rest(model, &q);
         let kernel = Cartesian::new(model, &data, distal, base).unwrap();
         let t = task(model, "cart", kernel);
         t.with_leaf(|t| t.set_lambda(2.0).unwrap()).unwrap();
@@ -65,20 +46,21 @@ fn check_cartesian(model: &Model, distal: &str, base: &str, seed: u64) {
         })
         .unwrap();
         let out = task_rows(&t, model, &mut data);
-        let e = cartesian_error(&t);
+        let e = error(&t);
+        let kernel_error = t
+            .with_leaf(|t| *t.kernel_as::<Cartesian>().unwrap().error())
+            .unwrap();
+        assert_close(
+            &e,
+            &DVector::from_column_slice(kernel_error.as_slice()),
+            0.0,
+            "error",
+        );
         assert_close(
             &out.b,
             &(&e * 2.0 + DVector::from_column_slice(twist.as_slice())),
             1e-12,
-            "b",
-        );
-        let dir = rng.vector(model.nv(), -1.0, 1.0);
-        let fd = fd_of_error(model, &t, &q, &dir, H, cartesian_error);
-        assert_close(
-            &fd,
-            &(-(&out.a * &dir)),
-            1e-6,
-            &format!("Cartesian {distal}/{base}"),
+            &format!("Cartesian {distal}/{base} b"),
         );
     }
 }
@@ -90,17 +72,17 @@ fn cartesian_pose(t: &TaskRef, model: &Model, data: &mut Data) -> Isometry3<f64>
 }
 
 #[test]
-fn cartesian_world_matches_finite_differences() {
+fn cartesian_world_b_is_lambda_error_plus_twist() {
     check_cartesian(&spatial(false), "tool", "world", 1);
 }
 
 #[test]
-fn cartesian_relative_to_a_link_matches_finite_differences() {
+fn cartesian_relative_to_a_link_b_is_lambda_error_plus_twist() {
     check_cartesian(&spatial(false), "tool", "l2", 2);
 }
 
 #[test]
-fn cartesian_on_a_floating_base_matches_finite_differences() {
+fn cartesian_on_a_floating_base_b_is_lambda_error_plus_twist() {
     let model = spatial(true);
     check_cartesian(&model, "tool", "world", 3);
     check_cartesian(&model, "tool", "l3", 4);
@@ -113,7 +95,7 @@ fn cartesian_angular_rows_are_the_rotation_rate() {
     let model = spatial(false);
     let mut rng = Rng::new(5);
     let q = rng.configuration(&model);
-    let mut data = data_at(&model, &q);
+    let mut data = data_at_rest(&model, &q);
     let t = task(
         &model,
         "cart",
@@ -121,8 +103,8 @@ fn cartesian_angular_rows_are_the_rotation_rate() {
     );
     let out = task_rows(&t, &model, &mut data);
     let dir = rng.vector(model.nv(), -1.0, 1.0);
-    let plus = cartesian_pose(&t, &model, &mut data_at(&model, &(&q + &dir * H))).rotation;
-    let minus = cartesian_pose(&t, &model, &mut data_at(&model, &(&q - &dir * H))).rotation;
+    let plus = cartesian_pose(&t, &model, &mut data_at_rest(&model, &(&q + &dir * H))).rotation;
+    let minus = cartesian_pose(&t, &model, &mut data_at_rest(&model, &(&q - &dir * H))).rotation;
     let rate = orientation_error(&plus, &minus) / (2.0 * H);
     let predicted = (&out.a * &dir).rows(3, 3).into_owned();
     assert_close(
@@ -151,7 +133,7 @@ fn orientation_error_is_the_rotation_vector() {
 fn cartesian_on_the_planar_chain_has_the_analytic_pose_and_jacobian() {
     let model = planar();
     let q = DVector::from_vec(vec![0.3, -0.7, 1.1]);
-    let mut data = data_at(&model, &q);
+    let mut data = data_at_rest(&model, &q);
     let t = task(
         &model,
         "ee",
@@ -171,12 +153,12 @@ fn cartesian_on_the_planar_chain_has_the_analytic_pose_and_jacobian() {
 }
 
 #[test]
-fn postural_matches_finite_differences_and_ignores_the_base() {
+fn postural_b_is_the_joint_error_and_the_base_is_free() {
     for floating in [false, true] {
         let model = spatial(floating);
         let mut rng = Rng::new(6);
         let q = rng.configuration(&model);
-        let mut data = data_at(&model, &q);
+        let mut data = data_at_rest(&model, &q);
         let t = task(&model, "post", Postural::new(&model, &data));
         let q_ref = rng.vector(7, -1.0, 1.0);
         t.with_leaf(|t| {
@@ -188,13 +170,10 @@ fn postural_matches_finite_differences_and_ignores_the_base() {
         .unwrap();
         let out = task_rows(&t, &model, &mut data);
         assert_eq!(out.a.shape(), (7, model.nv()));
-        let error = |t: &TaskRef| {
-            t.with_leaf(|t| t.kernel_as::<Postural>().unwrap().error().clone())
-                .unwrap()
-        };
-        let dir = rng.vector(model.nv(), -1.0, 1.0);
-        let fd = fd_of_error(&model, &t, &q, &dir, H, error);
-        assert_close(&fd, &(-(&out.a * &dir)), 1e-8, "Postural");
+        let kernel_error = t
+            .with_leaf(|t| t.kernel_as::<Postural>().unwrap().error().clone())
+            .unwrap();
+        assert_close(&error(&t), &kernel_error, 0.0, "error");
         let joints = DVector::from_fn(7, |j, _| q[model.joint_q_index(j)]);
         assert_close(&out.b, &(&q_ref - joints), 1e-12, "b = lambda (q_ref - q)");
         if floating {
@@ -219,12 +198,12 @@ fn postural_accepts_a_whole_configuration_as_reference() {
 }
 
 #[test]
-fn com_matches_finite_differences() {
+fn com_b_is_lambda_error() {
     for floating in [false, true] {
         let model = spatial(floating);
         let mut rng = Rng::new(7);
         let q = rng.configuration(&model);
-        let mut data = data_at(&model, &q);
+        let mut data = data_at_rest(&model, &q);
         let t = task(&model, "com", CoM::new(&model, &data));
         let reference = rng.vec3(-0.5, 0.5);
         t.with_leaf(|t| {
@@ -235,27 +214,23 @@ fn com_matches_finite_differences() {
         })
         .unwrap();
         let out = task_rows(&t, &model, &mut data);
-        let error = |t: &TaskRef| {
-            let e = t
-                .with_leaf(|t| t.kernel_as::<CoM>().unwrap().error())
-                .unwrap();
-            DVector::from_column_slice(e.as_slice())
-        };
-        assert_close(&out.b, &error(&t), 1e-12, "b = lambda e");
-        let dir = rng.vector(model.nv(), -1.0, 1.0);
-        let fd = fd_of_error(&model, &t, &q, &dir, H, error);
-        assert_close(&fd, &(-(&out.a * &dir)), 1e-6, "CoM");
+        let e = t
+            .with_leaf(|t| t.kernel_as::<CoM>().unwrap().error())
+            .unwrap();
+        let e = DVector::from_column_slice(e.as_slice());
+        assert_close(&error(&t), &e, 0.0, "error");
+        assert_close(&out.b, &e, 1e-12, "b = lambda e");
     }
 }
 
 #[test]
-fn gaze_matches_finite_differences() {
+fn gaze_b_is_minus_lambda_pointing_error() {
     for floating in [false, true] {
         let model = spatial(floating);
         let mut rng = Rng::new(8);
         for _ in 0..5 {
             let q = rng.configuration(&model);
-            let mut data = data_at(&model, &q);
+            let mut data = data_at_rest(&model, &q);
             let axis = Vector3::new(1.0, 0.2, -0.3);
             let t = task(
                 &model,
@@ -267,16 +242,12 @@ fn gaze_matches_finite_differences() {
                 .unwrap();
             t.with_leaf(|t| t.set_lambda(3.0).unwrap()).unwrap();
             let out = task_rows(&t, &model, &mut data);
-            let s = |t: &TaskRef| {
-                let s = t
-                    .with_leaf(|t| *t.kernel_as::<Gaze>().unwrap().pointing_error())
-                    .unwrap();
-                DVector::from_column_slice(s.as_slice())
-            };
-            assert_close(&out.b, &(s(&t) * -3.0), 1e-12, "b = -lambda s");
-            let dir = rng.vector(model.nv(), -1.0, 1.0);
-            let fd = fd_of_error(&model, &t, &q, &dir, H, s);
-            assert_close(&fd, &(&out.a * &dir), 1e-6, "Gaze");
+            let s = t
+                .with_leaf(|t| *t.kernel_as::<Gaze>().unwrap().pointing_error())
+                .unwrap();
+            let s = DVector::from_column_slice(s.as_slice());
+            assert_close(&error(&t), &(-&s), 0.0, "e = -s");
+            assert_close(&out.b, &(s * -3.0), 1e-12, "b = -lambda s");
         }
     }
 }
@@ -284,7 +255,7 @@ fn gaze_matches_finite_differences() {
 #[test]
 fn a_new_gaze_task_holds_the_line_of_sight() {
     let model = spatial(false);
-    let mut data = data_at(&model, &Rng::new(9).configuration(&model));
+    let mut data = data_at_rest(&model, &Rng::new(9).configuration(&model));
     let t = task(
         &model,
         "gaze",
@@ -330,18 +301,18 @@ fn angular_momentum_matrix_follows_the_state() {
     let q = rng.configuration(&model);
     let dir = rng.vector(model.nv(), -1.0, 1.0);
     let t = task(&model, "am", AngularMomentum::new(&model));
-    let mut data = data_at(&model, &q);
+    let mut data = data_at_rest(&model, &q);
     let a0 = task_rows(&t, &model, &mut data).a;
     let plus = task_rows(
         &t,
         &model,
-        &mut data_at(&model, &integrate(&model, &q, &dir, H)),
+        &mut data_at_rest(&model, &integrate(&model, &q, &dir, H)),
     )
     .a;
     let minus = task_rows(
         &t,
         &model,
-        &mut data_at(&model, &integrate(&model, &q, &dir, -H)),
+        &mut data_at_rest(&model, &integrate(&model, &q, &dir, -H)),
     )
     .a;
     // A smooth matrix function: the central difference matches the mean of both sides.
@@ -355,15 +326,15 @@ fn minimum_effort_gradient_matches_finite_differences_of_the_effort() {
     let mut rng = Rng::new(12);
     for _ in 0..3 {
         let q = rng.configuration(&model);
-        let mut data = data_at(&model, &q);
+        let mut data = data_at_rest(&model, &q);
         let t = task(&model, "effort", MinimumEffort::new(&model).unwrap());
         t.with_leaf(|t| t.set_lambda(0.5).unwrap()).unwrap();
         let out = task_rows(&t, &model, &mut data);
         let probe = MinimumEffort::new(&model).unwrap();
         let dir = rng.vector(model.nv(), -1.0, 1.0);
         let h = 1e-4;
-        let e_plus = probe.effort(&model, &mut data_at(&model, &(&q + &dir * h)));
-        let e_minus = probe.effort(&model, &mut data_at(&model, &(&q - &dir * h)));
+        let e_plus = probe.effort(&model, &mut data_at_rest(&model, &(&q + &dir * h)));
+        let e_minus = probe.effort(&model, &mut data_at_rest(&model, &(&q - &dir * h)));
         let fd = (e_plus - e_minus) / (2.0 * h);
         let grad = -out.b.dot(&dir) / 0.5;
         assert!(
@@ -379,7 +350,7 @@ fn manipulability_of_the_planar_chain_is_analytic() {
     let model = planar();
     for q2 in [0.4, -1.2, 2.0] {
         let q = DVector::from_vec(vec![0.3, q2, -0.5]);
-        let mut data = data_at(&model, &q);
+        let mut data = data_at_rest(&model, &q);
         let mut m = Manipulability::new(&model, "ee").unwrap();
         let w = m.manipulability(&model, &data);
         assert!((w - L[0] * L[1] * q2.sin().abs()).abs() < 1e-12, "w = {w}");
@@ -400,7 +371,7 @@ fn manipulability_gradient_matches_finite_differences() {
     let model = spatial(false);
     let mut rng = Rng::new(13);
     let q = rng.configuration(&model);
-    let mut data = data_at(&model, &q);
+    let mut data = data_at_rest(&model, &q);
     let t = task(
         &model,
         "manip",
@@ -410,8 +381,8 @@ fn manipulability_gradient_matches_finite_differences() {
     let mut probe = Manipulability::new(&model, "tool").unwrap();
     let dir = rng.vector(model.nv(), -1.0, 1.0);
     let h = 1e-4;
-    let w_plus = probe.manipulability(&model, &data_at(&model, &(&q + &dir * h)));
-    let w_minus = probe.manipulability(&model, &data_at(&model, &(&q - &dir * h)));
+    let w_plus = probe.manipulability(&model, &data_at_rest(&model, &(&q + &dir * h)));
+    let w_minus = probe.manipulability(&model, &data_at_rest(&model, &(&q - &dir * h)));
     let fd = (w_plus - w_minus) / (2.0 * h);
     assert!(
         (out.b.dot(&dir) - fd).abs() < 1e-6 * (1.0 + fd.abs()),
@@ -427,11 +398,11 @@ fn cartesian_over_postural_converges_in_closed_loop() {
     let model = spatial(false);
     let mut rng = Rng::new(14);
     let q_goal = rng.configuration(&model);
-    let goal = data_at(&model, &q_goal)
+    let goal = data_at_rest(&model, &q_goal)
         .frame_pose(model.frame_id("tool").unwrap())
         .to_owned();
     let mut q = rng.configuration(&model) * 0.2 + &q_goal * 0.8;
-    let mut data = data_at(&model, &q);
+    let mut data = data_at_rest(&model, &q);
     let cart = task(
         &model,
         "cart",
@@ -458,6 +429,6 @@ fn cartesian_over_postural_converges_in_closed_loop() {
         set_q(&model, &mut data, &q);
     }
     cart.update(&model, &mut data).unwrap();
-    let e = cartesian_error(&cart);
+    let e = error(&cart);
     assert!(e.norm() < 1e-6, "residual error {e}");
 }

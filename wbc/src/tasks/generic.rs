@@ -3,14 +3,12 @@
 //! `b_y` is used as given (`lambda` does not scale it): it is a plain least-squares objective,
 //! e.g. to minimise a variable (`A_y = I`, `b_y = 0`) or to test the algebra.
 
-use std::any::Any;
-
 use nalgebra::{DMatrix, DVector};
 
-use super::{TaskKernel, TaskRows};
+use super::{Law, TaskKernel};
+use crate::checks::check_finite;
 use crate::error::WbcError;
 use crate::model::{Data, Model};
-use crate::variables::check_finite;
 
 /// Constant rows `A_y`, `b_y` and linear term `c_y`.
 #[derive(Clone, Debug)]
@@ -77,20 +75,31 @@ impl TaskKernel for GenericTask {
         self.a.ncols()
     }
 
-    fn compute(
+    fn compute_error(
         &mut self,
         _model: &Model,
         _data: &mut Data,
-        _lambda: f64,
-        rows: TaskRows<'_>,
+        error: &mut DVector<f64>,
     ) -> Result<(), WbcError> {
-        rows.a.copy_from(&self.a);
-        rows.b.copy_from(&self.b);
-        rows.c.copy_from(&self.c);
+        error.copy_from(&self.b);
         Ok(())
     }
 
-    fn as_any_mut(&mut self) -> &mut dyn Any {
-        self
+    fn compute_jacobian(
+        &mut self,
+        _model: &Model,
+        _data: &mut Data,
+        jacobian: &mut DMatrix<f64>,
+    ) -> Result<(), WbcError> {
+        jacobian.copy_from(&self.a);
+        Ok(())
+    }
+
+    fn law(&mut self, _model: &Model, _data: &mut Data) -> Result<Law<'_>, WbcError> {
+        Ok(Law::Exact)
+    }
+
+    fn compute_linear(&mut self, c: &mut DVector<f64>) {
+        c.copy_from(&self.c);
     }
 }

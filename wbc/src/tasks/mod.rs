@@ -1,59 +1,91 @@
 //! Tasks: `T = {A, b, W, c}`, the cost `‖A x − b‖²_W + cᵀx` on the QP variable `x`.
 //!
 //! A concrete task (Cartesian, Postural, CoM, …) is a [`TaskKernel`]: each update it writes its
-//! rows `A_y`, `b_y` on a variable `y` of its own. [`Task`] wraps a kernel with what every task
+//! error and Jacobian `A_y` on a variable `y` of its own, and the wrapper applies the gains of
+//! its level's [`Law`] to make `b_y`. [`Task`] wraps a kernel with what every task
 //! has — a name, a weight, a gain `lambda`, an active-joint mask, the affine variable
 //! `y = M x + p` it acts on — and writes `A = A_y M`, `b = b_y − A_y p`.
 //!
 //! Tasks are shared through [`TaskRef`] handles, so that a user keeps setting references and
-//! weights on a task after putting it into stacks (OpenSoT's shared pointers). The algebra
-//! that combines them lives in [`crate::stack`].
+//! weights on a task after putting it into stacks (OpenSoT's shared pointers). Soft priorities
+//! and sub-tasks are in [`composite`], hard priorities and stacks in [`crate::stack`].
 
 pub mod acceleration;
+pub mod composite;
 pub mod generic;
 pub mod velocity;
 
-use std::any::Any;
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::checks::{check_finite, check_parameter};
 use crate::constraints::ConstraintRef;
+use crate::downcast::AsAny;
 use crate::error::WbcError;
 use crate::model::{Data, Model};
-use crate::stack::{Aggregated, SubTask};
-use crate::variables::{check_finite, AffineHelper};
+use crate::variables::AffineHelper;
+use acceleration::Gains;
+use composite::{Aggregated, SubTask};
 
-/// The rows a task kernel writes each update, in the space of its variable `y`.
-pub struct TaskRows<'a> {
-    /// `A_y`, `rows x size(y)`. On entry it holds the kernel's `A_y` of the last update (zero
-    /// before the first) with the columns an active-joint mask excludes zeroed: a kernel whose
-    /// zero entries never change may write its other entries only.
-    pub a: &'a mut DMatrix<f64>,
-    /// `b_y`, `rows`.
-    pub b: &'a mut DVector<f64>,
-    /// Linear term `c_y`, `size(y)`; zero on entry.
-    pub c: &'a mut DVector<f64>,
+/// How a task's `b_y` follows from its error `e` and gain `λ` (the task's `lambda`): the law
+/// of its level. The [`Task`] wrapper builds `b_y` from it.
+pub enum Law<'a> {
+    /// Velocity level: `b = λ e + ṡ_ref` (`feed_forward` is `ṡ_ref`; `None` for zero).
+    Velocity {
+        /// The feed-forward `ṡ_ref`, `rows` entries.
+        feed_forward: Option<&'a [f64]>,
+    },
+    /// Acceleration level: `b = s̈_ref − J̇ v + Kd (ṡ_ref − ṡ) + λ Kp e`.
+    Acceleration {
+        /// `Kp` and `Kd`.
+        gains: &'a Gains,
+        /// `ṡ_ref − ṡ`, `rows` entries.
+        velocity_error: &'a [f64],
+        /// `s̈_ref − J̇ v`, `rows` entries.
+        feed_forward: &'a [f64],
+    },
+    /// `b = e`: the error is the right-hand side itself (no gain).
+    Exact,
 }
 
-/// What a concrete task computes: its rows on its own variable `y`.
-pub trait TaskKernel: Send + Any {
+/// What a concrete task computes on its own variable `y`: the error `e` of its task quantity
+/// `s` and the Jacobian `A_y` of `s` (mink's `compute_error` / `compute_jacobian`), and the
+/// law of its level that makes `b_y` of them.
+///
+/// For a task on a quantity `s(q)` the error is `e = s_ref − s`, so along a motion `v` it
+/// changes as `ė = −A_y v` (exactly where `e = 0` for orientations). Gradient tasks
+/// ([`velocity::MinimumEffort`], [`velocity::Manipulability`]) write the step `∓∇f` on the
+/// joints as their error; the angular-momentum tasks, whose quantity is a rate of no function
+/// of `q`, have `e = 0`.
+pub trait TaskKernel: Send + AsAny {
     /// A short name of the task type (`"Cartesian"`, `"Postural"`, …).
     fn kind(&self) -> &'static str;
     /// Number of rows of `A_y`.
     fn rows(&self) -> usize;
     /// Size of the variable `y` the task is written on.
     fn variable_size(&self) -> usize;
-    /// Write `A_y`, `b_y` (and optionally `c_y`) at the current state, with gain `lambda`.
-    fn compute(
+    /// Read the state and write the error `e` (`rows` entries). Called first each update.
+    fn compute_error(
         &mut self,
         model: &Model,
         data: &mut Data,
-        lambda: f64,
-        rows: TaskRows<'_>,
+        error: &mut DVector<f64>,
     ) -> Result<(), WbcError>;
-    /// The kernel as `Any`, to reach type-specific setters (references, gains).
-    fn as_any_mut(&mut self) -> &mut dyn Any;
+    /// Write `A_y` (`rows x size(y)`) at the state of the last [`TaskKernel::compute_error`].
+    /// On entry it holds the kernel's `A_y` of the last update (zero before the first) with
+    /// the columns an active-joint mask excludes zeroed: a kernel whose zero entries never
+    /// change may write its other entries only.
+    fn compute_jacobian(
+        &mut self,
+        model: &Model,
+        data: &mut Data,
+        jacobian: &mut DMatrix<f64>,
+    ) -> Result<(), WbcError>;
+    /// The law of `b_y`, at the state of the last [`TaskKernel::compute_jacobian`].
+    fn law(&mut self, model: &Model, data: &mut Data) -> Result<Law<'_>, WbcError>;
+    /// Write the linear term `c_y` (`size(y)`, zero on entry); none by default.
+    fn compute_linear(&mut self, _c: &mut DVector<f64>) {}
 }
 
 /// A leaf task: a kernel plus weight, gain, mask and variable.
@@ -63,6 +95,7 @@ pub struct Task {
     variable: AffineHelper,
     lambda: f64,
     mask: Option<Vec<bool>>,
+    e_y: DVector<f64>,
     a_y: DMatrix<f64>,
     b_y: DVector<f64>,
     c_y: DVector<f64>,
@@ -122,6 +155,7 @@ impl Task {
             variable,
             lambda: 1.0,
             mask: None,
+            e_y: DVector::zeros(rows),
             a_y: DMatrix::zeros(rows, ny),
             b_y: DVector::zeros(rows),
             c_y: DVector::zeros(ny),
@@ -131,13 +165,35 @@ impl Task {
 
     /// Re-read the model and recompute `A`, `b`, `c`.
     pub fn update(&mut self, model: &Model, data: &mut Data) -> Result<(), WbcError> {
+        let kernel = self.kernel.as_mut();
+        kernel.compute_error(model, data, &mut self.e_y)?;
+        kernel.compute_jacobian(model, data, &mut self.a_y)?;
+        let (lambda, e, b) = (self.lambda, self.e_y.as_slice(), self.b_y.as_mut_slice());
+        match kernel.law(model, data)? {
+            Law::Velocity { feed_forward } => match feed_forward {
+                Some(ff) => {
+                    for ((bi, ei), fi) in b.iter_mut().zip(e).zip(ff) {
+                        *bi = lambda * ei + fi;
+                    }
+                }
+                None => {
+                    for (bi, ei) in b.iter_mut().zip(e) {
+                        *bi = lambda * ei;
+                    }
+                }
+            },
+            Law::Acceleration {
+                gains,
+                velocity_error,
+                feed_forward,
+            } => {
+                b.copy_from_slice(feed_forward);
+                gains.add_feedback(lambda, e, velocity_error, b);
+            }
+            Law::Exact => b.copy_from_slice(e),
+        }
         self.c_y.fill(0.0);
-        let rows = TaskRows {
-            a: &mut self.a_y,
-            b: &mut self.b_y,
-            c: &mut self.c_y,
-        };
-        self.kernel.compute(model, data, self.lambda, rows)?;
+        kernel.compute_linear(&mut self.c_y);
         if let Some(mask) = &self.mask {
             for (j, _) in mask.iter().enumerate().filter(|(_, active)| !**active) {
                 self.a_y.column_mut(j).fill(0.0);
@@ -153,6 +209,11 @@ impl Task {
         Ok(())
     }
 
+    /// The error `e` of the task quantity at the last update (see [`TaskKernel`]).
+    pub fn error(&self) -> &DVector<f64> {
+        &self.e_y
+    }
+
     /// The kernel, to reach type-specific setters.
     pub fn kernel_mut(&mut self) -> &mut dyn TaskKernel {
         self.kernel.as_mut()
@@ -160,7 +221,7 @@ impl Task {
 
     /// The kernel downcast to its concrete type, or `None`.
     pub fn kernel_as<K: TaskKernel>(&mut self) -> Option<&mut K> {
-        self.kernel.as_any_mut().downcast_mut::<K>()
+        self.kernel.as_mut().as_any_mut().downcast_mut::<K>()
     }
 
     /// The gain `lambda`.
@@ -170,12 +231,7 @@ impl Task {
 
     /// Set the gain `lambda` (finite, `≥ 0`).
     pub fn set_lambda(&mut self, lambda: f64) -> Result<(), WbcError> {
-        if !(lambda.is_finite() && lambda >= 0.0) {
-            return Err(WbcError::InvalidArgument(format!(
-                "lambda of task '{}' must be finite and >= 0, got {lambda}",
-                self.name
-            )));
-        }
+        check_parameter(&format!("lambda of task '{}'", self.name), lambda, true)?;
         self.lambda = lambda;
         Ok(())
     }
@@ -411,7 +467,7 @@ impl TaskRef {
         for node in &order {
             node.update_node(model, data)?;
         }
-        for c in crate::stack::local_constraints(std::slice::from_ref(self)) {
+        for c in composite::local_constraints(std::slice::from_ref(self)) {
             c.update(model, data)?;
         }
         Ok(())

@@ -1,14 +1,12 @@
 //! Centroidal angular-momentum task at acceleration level.
 
-use std::any::Any;
-
-use nalgebra::{DMatrix, Vector3};
+use nalgebra::{DMatrix, DVector, Vector3};
 
 use super::gains::Gains;
+use crate::checks::check_finite;
 use crate::error::WbcError;
-use crate::model::{centroidal_momentum_jdot_v, centroidal_momentum_matrix, Data, Model};
-use crate::tasks::{TaskKernel, TaskRows};
-use crate::variables::check_finite;
+use crate::model::{centroidal_momentum_jdot_v, Data, Model};
+use crate::tasks::{velocity, Law, TaskKernel};
 
 /// Default damping `Kd` of the angular-momentum error (`s⁻¹`).
 pub const DEFAULT_MOMENTUM_KD: f64 = 10.0;
@@ -20,12 +18,13 @@ pub const DEFAULT_MOMENTUM_KD: f64 = 10.0;
 /// `Kd` of [`Gains`] only (`Kd = 10 s⁻¹` by default; `Kp` and `lambda` are not used):
 /// `A qddot = b` makes `L̇ − L̇_ref = Kd (L_ref − L)`. A new task tracks zero momentum.
 pub struct AngularMomentum {
-    nv: usize,
+    /// The velocity-level task: reference momentum and rows.
+    momentum_task: velocity::AngularMomentum,
     gains: Gains,
-    reference: Vector3<f64>,
     rate_ref: Vector3<f64>,
     momentum: Vector3<f64>,
-    cmm: DMatrix<f64>,
+    velocity_error: Vector3<f64>,
+    feed_forward: Vector3<f64>,
 }
 
 impl AngularMomentum {
@@ -34,12 +33,12 @@ impl AngularMomentum {
         let mut gains = Gains::new(3, 0.0)?;
         gains.set_kd(DEFAULT_MOMENTUM_KD)?;
         Ok(Self {
-            nv: model.nv(),
+            momentum_task: velocity::AngularMomentum::new(model),
             gains,
-            reference: Vector3::zeros(),
             rate_ref: Vector3::zeros(),
             momentum: Vector3::zeros(),
-            cmm: DMatrix::zeros(6, model.nv()),
+            velocity_error: Vector3::zeros(),
+            feed_forward: Vector3::zeros(),
         })
     }
 
@@ -51,14 +50,14 @@ impl AngularMomentum {
     ) -> Result<(), WbcError> {
         check_finite("AngularMomentum reference", momentum.as_slice())?;
         check_finite("AngularMomentum reference rate", rate.as_slice())?;
-        self.reference = *momentum;
+        self.momentum_task.set_reference(momentum)?;
         self.rate_ref = *rate;
         Ok(())
     }
 
     /// The reference angular momentum.
     pub fn reference(&self) -> &Vector3<f64> {
-        &self.reference
+        self.momentum_task.reference()
     }
 
     /// The angular momentum at the last update.
@@ -87,30 +86,38 @@ impl TaskKernel for AngularMomentum {
     }
 
     fn variable_size(&self) -> usize {
-        self.nv
+        self.momentum_task.variable_size()
     }
 
-    fn compute(
+    fn compute_error(
         &mut self,
         model: &Model,
         data: &mut Data,
-        _lambda: f64,
-        rows: TaskRows<'_>,
+        error: &mut DVector<f64>,
     ) -> Result<(), WbcError> {
-        centroidal_momentum_matrix(model, data, &mut self.cmm);
-        rows.a.copy_from(&self.cmm.rows(3, 3));
-        self.momentum = rows.a.fixed_rows::<3>(0) * data.v();
-        let drift = centroidal_momentum_jdot_v(model, data);
-        let error = self.reference - self.momentum;
-        for r in 0..3 {
-            rows.b[r] = self.rate_ref[r] - drift[3 + r];
-        }
-        self.gains
-            .add_feedback(0.0, &[0.0; 3], error.as_slice(), rows.b.as_mut_slice());
-        Ok(())
+        self.momentum_task.compute_error(model, data, error)
     }
 
-    fn as_any_mut(&mut self) -> &mut dyn Any {
-        self
+    fn compute_jacobian(
+        &mut self,
+        model: &Model,
+        data: &mut Data,
+        jacobian: &mut DMatrix<f64>,
+    ) -> Result<(), WbcError> {
+        self.momentum_task.compute_jacobian(model, data, jacobian)
+    }
+
+    fn law(&mut self, model: &Model, data: &mut Data) -> Result<Law<'_>, WbcError> {
+        self.momentum = self.momentum_task.momentum_matrix().fixed_rows::<3>(3) * data.v();
+        let drift = centroidal_momentum_jdot_v(model, data);
+        self.velocity_error = self.momentum_task.reference() - self.momentum;
+        for r in 0..3 {
+            self.feed_forward[r] = self.rate_ref[r] - drift[3 + r];
+        }
+        Ok(Law::Acceleration {
+            gains: &self.gains,
+            velocity_error: self.velocity_error.as_slice(),
+            feed_forward: self.feed_forward.as_slice(),
+        })
     }
 }

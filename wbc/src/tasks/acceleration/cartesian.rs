@@ -1,16 +1,14 @@
 //! Cartesian task at acceleration level: the 6D pose of a distal frame relative to a base
 //! frame (or the world), driven by a PD law with feed-forward twist and acceleration.
 
-use std::any::Any;
-
-use nalgebra::{DVector, Isometry3, Vector3, Vector6};
+use nalgebra::{DMatrix, DVector, Isometry3, Vector3, Vector6};
 
 use super::gains::{Gains, DEFAULT_KP};
+use crate::checks::check_finite;
 use crate::error::WbcError;
 use crate::model::{frame_jdot_v, frame_velocity, Data, FrameId, Model};
 use crate::tasks::velocity;
-use crate::tasks::{TaskKernel, TaskRows};
-use crate::variables::check_finite;
+use crate::tasks::{Law, TaskKernel};
 
 pub use crate::tasks::velocity::cartesian::WORLD;
 
@@ -42,8 +40,8 @@ pub struct Cartesian {
     acc_ref: Vector6<f64>,
     twist: Vector6<f64>,
     drift: Vector6<f64>,
-    error: DVector<f64>,
-    unused_c: DVector<f64>,
+    velocity_error: Vector6<f64>,
+    feed_forward: Vector6<f64>,
 }
 
 impl Cartesian {
@@ -59,8 +57,8 @@ impl Cartesian {
             acc_ref: Vector6::zeros(),
             twist: Vector6::zeros(),
             drift: Vector6::zeros(),
-            error: DVector::zeros(6),
-            unused_c: DVector::zeros(nv),
+            velocity_error: Vector6::zeros(),
+            feed_forward: Vector6::zeros(),
         })
     }
 
@@ -183,32 +181,32 @@ impl TaskKernel for Cartesian {
         self.nv
     }
 
-    fn compute(
+    fn compute_error(
         &mut self,
         model: &Model,
         data: &mut Data,
-        lambda: f64,
-        rows: TaskRows<'_>,
+        error: &mut DVector<f64>,
     ) -> Result<(), WbcError> {
-        // The velocity task with gain 1 and no feed-forward writes A = J and b = e.
-        let pose_rows = TaskRows {
-            a: rows.a,
-            b: &mut self.error,
-            c: &mut self.unused_c,
-        };
-        self.pose_task.compute(model, data, 1.0, pose_rows)?;
-        self.relative_motion(model, data);
-        let velocity_error = self.twist_ref - self.twist;
-        let b = rows.b.as_mut_slice();
-        for (bi, (a, d)) in b.iter_mut().zip(self.acc_ref.iter().zip(self.drift.iter())) {
-            *bi = a - d;
-        }
-        self.gains
-            .add_feedback(lambda, self.error.as_slice(), velocity_error.as_slice(), b);
-        Ok(())
+        self.pose_task.compute_error(model, data, error)
     }
 
-    fn as_any_mut(&mut self) -> &mut dyn Any {
-        self
+    fn compute_jacobian(
+        &mut self,
+        model: &Model,
+        data: &mut Data,
+        jacobian: &mut DMatrix<f64>,
+    ) -> Result<(), WbcError> {
+        self.pose_task.compute_jacobian(model, data, jacobian)
+    }
+
+    fn law(&mut self, model: &Model, data: &mut Data) -> Result<Law<'_>, WbcError> {
+        self.relative_motion(model, data);
+        self.velocity_error = self.twist_ref - self.twist;
+        self.feed_forward = self.acc_ref - self.drift;
+        Ok(Law::Acceleration {
+            gains: &self.gains,
+            velocity_error: self.velocity_error.as_slice(),
+            feed_forward: self.feed_forward.as_slice(),
+        })
     }
 }

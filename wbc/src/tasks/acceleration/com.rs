@@ -1,14 +1,12 @@
 //! Centre-of-mass task at acceleration level.
 
-use std::any::Any;
-
-use nalgebra::{DMatrix, Vector3};
+use nalgebra::{DMatrix, DVector, Vector3};
 
 use super::gains::{Gains, DEFAULT_KP};
+use crate::checks::check_finite;
 use crate::error::WbcError;
-use crate::model::{center_of_mass, com_jacobian, com_jdot_v, Data, Model};
-use crate::tasks::{TaskKernel, TaskRows};
-use crate::variables::check_finite;
+use crate::model::{com_jdot_v, Data, Model};
+use crate::tasks::{velocity, Law, TaskKernel};
 
 /// `J_c qddot ≈ a_ref + Kd (v_ref − ċ) + λ Kp (c_ref − c) − J̇_c v` (3 rows, world axes),
 /// with `ċ = J_c v`.
@@ -18,32 +16,29 @@ use crate::variables::check_finite;
 /// multiplies `Kp`. A new task holds the CoM of `data` with zero reference velocity and
 /// acceleration.
 pub struct CoM {
-    nv: usize,
+    /// The velocity-level task: reference position and velocity, CoM, Jacobian.
+    position: velocity::CoM,
     gains: Gains,
-    reference: Vector3<f64>,
-    velocity_ref: Vector3<f64>,
     acceleration_ref: Vector3<f64>,
-    com: Vector3<f64>,
     velocity: Vector3<f64>,
-    jacobian: DMatrix<f64>,
+    velocity_error: Vector3<f64>,
+    feed_forward: Vector3<f64>,
 }
 
 impl CoM {
     /// Task holding the CoM of `data`.
     pub fn new(model: &Model, data: &Data) -> Result<Self, WbcError> {
         Ok(Self {
-            nv: model.nv(),
+            position: velocity::CoM::new(model, data),
             gains: Gains::new(3, DEFAULT_KP)?,
-            reference: center_of_mass(model, data),
-            velocity_ref: Vector3::zeros(),
             acceleration_ref: Vector3::zeros(),
-            com: center_of_mass(model, data),
             velocity: Vector3::zeros(),
-            jacobian: DMatrix::zeros(3, model.nv()),
+            velocity_error: Vector3::zeros(),
+            feed_forward: Vector3::zeros(),
         })
     }
 
-    /// Set the reference position, velocity and acceleration (world).
+    /// Set the reference position, velocity and acceleration (world axes).
     pub fn set_reference(
         &mut self,
         com: &Vector3<f64>,
@@ -53,8 +48,7 @@ impl CoM {
         check_finite("CoM reference", com.as_slice())?;
         check_finite("CoM reference velocity", velocity.as_slice())?;
         check_finite("CoM reference acceleration", acceleration.as_slice())?;
-        self.reference = *com;
-        self.velocity_ref = *velocity;
+        self.position.set_reference_with_velocity(com, velocity)?;
         self.acceleration_ref = *acceleration;
         Ok(())
     }
@@ -66,7 +60,7 @@ impl CoM {
 
     /// The reference position.
     pub fn reference(&self) -> &Vector3<f64> {
-        &self.reference
+        self.position.reference()
     }
 
     /// The gains.
@@ -81,7 +75,7 @@ impl CoM {
 
     /// The CoM at the last update.
     pub fn actual_position(&self) -> &Vector3<f64> {
-        &self.com
+        self.position.actual_position()
     }
 
     /// The CoM velocity `J_c v` at the last update.
@@ -91,7 +85,7 @@ impl CoM {
 
     /// `c_ref − c` at the last update.
     pub fn error(&self) -> Vector3<f64> {
-        self.reference - self.com
+        self.position.error()
     }
 }
 
@@ -105,39 +99,40 @@ impl TaskKernel for CoM {
     }
 
     fn variable_size(&self) -> usize {
-        self.nv
+        self.position.variable_size()
     }
 
-    fn compute(
+    fn compute_error(
         &mut self,
         model: &Model,
         data: &mut Data,
-        lambda: f64,
-        rows: TaskRows<'_>,
+        error: &mut DVector<f64>,
     ) -> Result<(), WbcError> {
-        self.com = center_of_mass(model, data);
-        com_jacobian(model, data, &mut self.jacobian);
-        rows.a.copy_from(&self.jacobian);
-        self.velocity = Vector3::zeros();
-        for (j, vj) in data.v().iter().enumerate() {
-            self.velocity += self.jacobian.fixed_view::<3, 1>(0, j) * *vj;
-        }
-        let drift = com_jdot_v(model, data);
-        let e = self.reference - self.com;
-        let e_dot = self.velocity_ref - self.velocity;
-        let b = rows.b.as_mut_slice();
-        for (bi, (a, d)) in b
-            .iter_mut()
-            .zip(self.acceleration_ref.iter().zip(drift.iter()))
-        {
-            *bi = a - d;
-        }
-        self.gains
-            .add_feedback(lambda, e.as_slice(), e_dot.as_slice(), b);
-        Ok(())
+        self.position.compute_error(model, data, error)
     }
 
-    fn as_any_mut(&mut self) -> &mut dyn Any {
-        self
+    fn compute_jacobian(
+        &mut self,
+        model: &Model,
+        data: &mut Data,
+        jacobian: &mut DMatrix<f64>,
+    ) -> Result<(), WbcError> {
+        self.position.compute_jacobian(model, data, jacobian)
+    }
+
+    fn law(&mut self, model: &Model, data: &mut Data) -> Result<Law<'_>, WbcError> {
+        let jacobian = self.position.jacobian();
+        self.velocity = Vector3::zeros();
+        for (j, vj) in data.v().iter().enumerate() {
+            self.velocity += jacobian.fixed_view::<3, 1>(0, j) * *vj;
+        }
+        let drift = com_jdot_v(model, data);
+        self.velocity_error = self.position.reference_velocity() - self.velocity;
+        self.feed_forward = self.acceleration_ref - drift;
+        Ok(Law::Acceleration {
+            gains: &self.gains,
+            velocity_error: self.velocity_error.as_slice(),
+            feed_forward: self.feed_forward.as_slice(),
+        })
     }
 }

@@ -1,15 +1,13 @@
 //! Contact task at acceleration level: a contact point (or surface) does not accelerate.
 
-use std::any::Any;
-
-use nalgebra::{UnitQuaternion, Vector3, Vector6};
+use nalgebra::{DMatrix, DVector, UnitQuaternion, Vector3, Vector6};
 
 use super::gains::Gains;
 use crate::contact::{ContactKind, ContactPoint};
 use crate::error::WbcError;
 use crate::model::{Data, Model};
 use crate::tasks::velocity::orientation_error;
-use crate::tasks::{TaskKernel, TaskRows};
+use crate::tasks::{Law, TaskKernel};
 
 /// `J_c qddot ≈ −J̇_c v + Kd (0 − J_c v) + λ Kp e` on the rows of the contact (3 for a point
 /// contact: the point's linear acceleration; 6 for a surface contact: `[linear; angular]`),
@@ -28,6 +26,8 @@ pub struct Contact {
     rotation_ref: UnitQuaternion<f64>,
     velocity: Vector6<f64>,
     error: Vector6<f64>,
+    velocity_error: Vector6<f64>,
+    feed_forward: Vector6<f64>,
 }
 
 impl Contact {
@@ -41,6 +41,8 @@ impl Contact {
             rotation_ref: UnitQuaternion::identity(),
             velocity: Vector6::zeros(),
             error: Vector6::zeros(),
+            velocity_error: Vector6::zeros(),
+            feed_forward: Vector6::zeros(),
         };
         task.reset_reference(data);
         Ok(task)
@@ -91,18 +93,12 @@ impl TaskKernel for Contact {
         self.nv
     }
 
-    fn compute(
+    fn compute_error(
         &mut self,
-        model: &Model,
+        _model: &Model,
         data: &mut Data,
-        lambda: f64,
-        rows: TaskRows<'_>,
+        error: &mut DVector<f64>,
     ) -> Result<(), WbcError> {
-        let dim = self.point.dim();
-        rows.a
-            .copy_from(&self.point.jacobian(model, data).rows(0, dim));
-        self.velocity = self.point.velocity(model, data);
-        let drift = self.point.jdot_v(model, data);
         self.error.fill(0.0);
         let position_error = self.position_ref - self.point.position(data);
         self.error.fixed_rows_mut::<3>(0).copy_from(&position_error);
@@ -111,21 +107,33 @@ impl TaskKernel for Contact {
             let e = orientation_error(&self.rotation_ref, &actual);
             self.error.fixed_rows_mut::<3>(3).copy_from(&e);
         }
-        let mut minus_velocity = [0.0; 6];
-        for r in 0..dim {
-            rows.b[r] = -drift[r];
-            minus_velocity[r] = -self.velocity[r];
-        }
-        self.gains.add_feedback(
-            lambda,
-            &self.error.as_slice()[..dim],
-            &minus_velocity[..dim],
-            rows.b.as_mut_slice(),
-        );
+        error.copy_from(&self.error.rows(0, self.point.dim()));
         Ok(())
     }
 
-    fn as_any_mut(&mut self) -> &mut dyn Any {
-        self
+    fn compute_jacobian(
+        &mut self,
+        model: &Model,
+        data: &mut Data,
+        jacobian: &mut DMatrix<f64>,
+    ) -> Result<(), WbcError> {
+        let dim = self.point.dim();
+        jacobian.copy_from(&self.point.jacobian(model, data).rows(0, dim));
+        Ok(())
+    }
+
+    fn law(&mut self, model: &Model, data: &mut Data) -> Result<Law<'_>, WbcError> {
+        self.velocity = self.point.velocity(model, data);
+        let drift = self.point.jdot_v(model, data);
+        for r in 0..self.point.dim() {
+            self.feed_forward[r] = -drift[r];
+            self.velocity_error[r] = -self.velocity[r];
+        }
+        let dim = self.point.dim();
+        Ok(Law::Acceleration {
+            gains: &self.gains,
+            velocity_error: &self.velocity_error.as_slice()[..dim],
+            feed_forward: &self.feed_forward.as_slice()[..dim],
+        })
     }
 }

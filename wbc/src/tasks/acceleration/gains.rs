@@ -2,9 +2,9 @@
 
 use nalgebra::DMatrix;
 
+use crate::checks::{check_finite, check_parameter, check_vector};
 use crate::error::WbcError;
 use crate::matrix::is_diagonal;
-use crate::variables::check_finite;
 
 /// Default stiffness `Kp` of the acceleration tasks (`s⁻²`): a natural frequency of 10 rad/s.
 pub const DEFAULT_KP: f64 = 100.0;
@@ -141,21 +141,18 @@ impl Gains {
     }
 
     fn scalar(&self, what: &str, k: f64) -> Result<DMatrix<f64>, WbcError> {
-        if !(k.is_finite() && k >= 0.0) {
-            return Err(WbcError::InvalidArgument(format!(
-                "{what} must be finite and >= 0, got {k}"
-            )));
-        }
+        check_parameter(what, k, true)?;
         Ok(DMatrix::from_diagonal_element(self.dim(), self.dim(), k))
     }
 
     fn diagonal(&self, what: &str, k: &[f64]) -> Result<DMatrix<f64>, WbcError> {
-        crate::tasks::velocity::check_vector(&format!("{what} diagonal"), k, self.dim())?;
+        check_vector(&format!("{what} diagonal"), k, self.dim())?;
         if let Some(i) = k.iter().position(|&x| x < 0.0) {
-            return Err(WbcError::InvalidArgument(format!(
-                "{what} diagonal entry {i} must be >= 0, got {}",
-                k[i]
-            )));
+            return Err(WbcError::InvalidParameter {
+                what: format!("{what} diagonal entry {i}"),
+                value: k[i],
+                requirement: ">= 0",
+            });
         }
         Ok(DMatrix::from_diagonal(
             &nalgebra::DVector::from_column_slice(k),
@@ -176,16 +173,20 @@ impl Gains {
         let scale = k.amax().max(1.0);
         let asym = (k - k.transpose()).amax();
         if asym > 1e-12 * scale {
-            return Err(WbcError::InvalidArgument(format!(
-                "{what} must be symmetric (max |K - Kᵀ| = {asym:e})"
-            )));
+            return Err(WbcError::InvalidMatrix {
+                what: what.into(),
+                requirement: format!("symmetric (max |K - Kᵀ| = {asym:e})"),
+            });
         }
         if is_diagonal(k) {
             if let Some(i) = (0..n).find(|&i| k[(i, i)] < 0.0) {
-                return Err(WbcError::InvalidArgument(format!(
-                    "{what} must be positive semidefinite (diagonal entry {i} is {})",
-                    k[(i, i)]
-                )));
+                return Err(WbcError::InvalidMatrix {
+                    what: what.into(),
+                    requirement: format!(
+                        "positive semidefinite (diagonal entry {i} is {})",
+                        k[(i, i)]
+                    ),
+                });
             }
             return Ok(DMatrix::from_fn(n, n, |i, j| {
                 if i == j {
@@ -198,9 +199,10 @@ impl Gains {
         let eig = k.clone().symmetric_eigen();
         let min = eig.eigenvalues.min();
         if min < -1e-12 * scale {
-            return Err(WbcError::InvalidArgument(format!(
-                "{what} must be positive semidefinite (smallest eigenvalue {min:e})"
-            )));
+            return Err(WbcError::InvalidMatrix {
+                what: what.into(),
+                requirement: format!("positive semidefinite (smallest eigenvalue {min:e})"),
+            });
         }
         let roots = eig.eigenvalues.map(|l| l.max(0.0).sqrt());
         let v = &eig.eigenvectors;

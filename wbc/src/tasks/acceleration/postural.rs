@@ -1,14 +1,12 @@
 //! Postural task at acceleration level: the movable joints towards a reference trajectory.
 
-use std::any::Any;
-
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector};
 
 use super::gains::{Gains, DEFAULT_KP};
+use crate::checks::check_vector;
 use crate::error::WbcError;
 use crate::model::{Data, Model};
-use crate::tasks::velocity::{check_vector, joint_v_indices};
-use crate::tasks::{TaskKernel, TaskRows};
+use crate::tasks::{velocity, Law, TaskKernel};
 
 /// `qddot_j ≈ qdd_ref + Kd (qd_ref − qd) + λ Kp (q_ref − q)` on the movable joints.
 ///
@@ -18,15 +16,10 @@ use crate::tasks::{TaskKernel, TaskRows};
 /// `Kd = 2 √Kp` until set); `λ` (the task's `lambda`) multiplies `Kp`. A new task holds the
 /// joint positions of `data` with zero reference velocity and acceleration.
 pub struct Postural {
-    nq: usize,
-    nv: usize,
-    q_index: Vec<usize>,
-    v_index: Vec<usize>,
+    /// The velocity-level task: reference positions and velocities, error and rows.
+    joints: velocity::Postural,
     gains: Gains,
-    reference: DVector<f64>,
-    velocity_ref: DVector<f64>,
     acceleration_ref: DVector<f64>,
-    error: DVector<f64>,
     velocity_error: DVector<f64>,
 }
 
@@ -34,18 +27,10 @@ impl Postural {
     /// Task on every movable joint, holding the joint positions of `data`.
     pub fn new(model: &Model, data: &Data) -> Result<Self, WbcError> {
         let nj = model.joint_names().len();
-        let q_index: Vec<usize> = (0..nj).map(|j| model.joint_q_index(j)).collect();
-        let reference = DVector::from_iterator(nj, q_index.iter().map(|&i| data.q()[i]));
         Ok(Self {
-            nq: model.nq(),
-            nv: model.nv(),
-            v_index: joint_v_indices(model),
-            q_index,
+            joints: velocity::Postural::new(model, data),
             gains: Gains::new(nj, DEFAULT_KP)?,
-            reference,
-            velocity_ref: DVector::zeros(nj),
             acceleration_ref: DVector::zeros(nj),
-            error: DVector::zeros(nj),
             velocity_error: DVector::zeros(nj),
         })
     }
@@ -61,46 +46,31 @@ impl Postural {
         qd_ref: &[f64],
         qdd_ref: &[f64],
     ) -> Result<(), WbcError> {
-        let nj = self.reference.len();
-        let joints = self.joint_part(q_ref)?;
-        check_vector("Postural reference", joints, nj)?;
-        check_vector("Postural reference velocity", qd_ref, nj)?;
-        check_vector("Postural reference acceleration", qdd_ref, nj)?;
-        self.reference.copy_from_slice(joints);
-        self.velocity_ref.copy_from_slice(qd_ref);
+        self.joints.checked_reference(q_ref, qd_ref)?;
+        check_vector(
+            "Postural reference acceleration",
+            qdd_ref,
+            self.acceleration_ref.len(),
+        )?;
+        self.joints.set_reference_with_velocity(q_ref, qd_ref)?;
         self.acceleration_ref.copy_from_slice(qdd_ref);
         Ok(())
     }
 
     /// Set the reference positions with zero reference velocity and acceleration.
     pub fn set_position_reference(&mut self, q_ref: &[f64]) -> Result<(), WbcError> {
-        let zeros = vec![0.0; self.reference.len()];
+        let zeros = vec![0.0; self.acceleration_ref.len()];
         self.set_reference(q_ref, &zeros, &zeros)
-    }
-
-    /// The joint part of a reference given as joints only or as a whole configuration.
-    fn joint_part<'a>(&self, q_ref: &'a [f64]) -> Result<&'a [f64], WbcError> {
-        let nj = self.reference.len();
-        let nq = self.nq;
-        match q_ref.len() {
-            n if n == nj => Ok(q_ref),
-            n if n == nq => Ok(&q_ref[nq - nj..]),
-            n => Err(crate::error::WbcError::Dimension {
-                what: "Postural reference".into(),
-                got: n.to_string(),
-                expected: format!("{nj} (movable joints) or {nq} (nq)"),
-            }),
-        }
     }
 
     /// The reference joint positions.
     pub fn reference(&self) -> &DVector<f64> {
-        &self.reference
+        self.joints.reference()
     }
 
     /// The reference joint velocities.
     pub fn reference_velocity(&self) -> &DVector<f64> {
-        &self.velocity_ref
+        self.joints.reference_velocity()
     }
 
     /// The reference joint accelerations.
@@ -120,7 +90,7 @@ impl Postural {
 
     /// `q_ref − q` on the movable joints at the last update.
     pub fn error(&self) -> &DVector<f64> {
-        &self.error
+        self.joints.error()
     }
 
     /// `qd_ref − qd` on the movable joints at the last update.
@@ -135,37 +105,40 @@ impl TaskKernel for Postural {
     }
 
     fn rows(&self) -> usize {
-        self.reference.len()
+        self.joints.rows()
     }
 
     fn variable_size(&self) -> usize {
-        self.nv
+        self.joints.variable_size()
     }
 
-    fn compute(
+    fn compute_error(
         &mut self,
-        _model: &Model,
+        model: &Model,
         data: &mut Data,
-        lambda: f64,
-        rows: TaskRows<'_>,
+        error: &mut DVector<f64>,
     ) -> Result<(), WbcError> {
-        // A selects the joints: its zeros are there from the last update (see `TaskRows`).
-        for (row, (&qi, &vi)) in self.q_index.iter().zip(&self.v_index).enumerate() {
-            rows.a[(row, vi)] = 1.0;
-            self.error[row] = self.reference[row] - data.q()[qi];
-            self.velocity_error[row] = self.velocity_ref[row] - data.v()[vi];
-            rows.b[row] = self.acceleration_ref[row];
-        }
-        self.gains.add_feedback(
-            lambda,
-            self.error.as_slice(),
-            self.velocity_error.as_slice(),
-            rows.b.as_mut_slice(),
-        );
-        Ok(())
+        self.joints.compute_error(model, data, error)
     }
 
-    fn as_any_mut(&mut self) -> &mut dyn Any {
-        self
+    fn compute_jacobian(
+        &mut self,
+        model: &Model,
+        data: &mut Data,
+        jacobian: &mut DMatrix<f64>,
+    ) -> Result<(), WbcError> {
+        self.joints.compute_jacobian(model, data, jacobian)
+    }
+
+    fn law(&mut self, _model: &Model, data: &mut Data) -> Result<Law<'_>, WbcError> {
+        let velocity_ref = self.joints.reference_velocity();
+        for (row, &vi) in self.joints.v_index().iter().enumerate() {
+            self.velocity_error[row] = velocity_ref[row] - data.v()[vi];
+        }
+        Ok(Law::Acceleration {
+            gains: &self.gains,
+            velocity_error: self.velocity_error.as_slice(),
+            feed_forward: self.acceleration_ref.as_slice(),
+        })
     }
 }

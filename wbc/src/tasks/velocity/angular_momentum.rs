@@ -1,13 +1,11 @@
 //! Angular-momentum task: the centroidal angular momentum towards a reference.
 
-use std::any::Any;
+use nalgebra::{DMatrix, DVector, Vector3};
 
-use nalgebra::{DMatrix, Vector3};
-
+use crate::checks::check_finite;
 use crate::error::WbcError;
 use crate::model::{centroidal_momentum_matrix, Data, Model};
-use crate::tasks::{TaskKernel, TaskRows};
-use crate::variables::check_finite;
+use crate::tasks::{Law, TaskKernel};
 
 /// `A_G,ang qdot ≈ L_ref`: the angular rows of the centroidal momentum matrix (angular
 /// momentum about the CoM, world axes) and the reference angular momentum (default zero).
@@ -41,6 +39,11 @@ impl AngularMomentum {
     pub fn reference(&self) -> &Vector3<f64> {
         &self.reference
     }
+
+    /// The centroidal momentum matrix `A_G` (`[linear; angular]` rows) at the last update.
+    pub(crate) fn momentum_matrix(&self) -> &DMatrix<f64> {
+        &self.cmm
+    }
 }
 
 impl TaskKernel for AngularMomentum {
@@ -56,20 +59,30 @@ impl TaskKernel for AngularMomentum {
         self.nv
     }
 
-    fn compute(
+    fn compute_error(
         &mut self,
-        model: &Model,
-        data: &mut Data,
-        _lambda: f64,
-        rows: TaskRows<'_>,
+        _model: &Model,
+        _data: &mut Data,
+        error: &mut DVector<f64>,
     ) -> Result<(), WbcError> {
-        centroidal_momentum_matrix(model, data, &mut self.cmm);
-        rows.a.copy_from(&self.cmm.rows(3, 3));
-        rows.b.copy_from(&self.reference);
+        error.fill(0.0);
         Ok(())
     }
 
-    fn as_any_mut(&mut self) -> &mut dyn Any {
-        self
+    fn compute_jacobian(
+        &mut self,
+        model: &Model,
+        data: &mut Data,
+        jacobian: &mut DMatrix<f64>,
+    ) -> Result<(), WbcError> {
+        centroidal_momentum_matrix(model, data, &mut self.cmm);
+        jacobian.copy_from(&self.cmm.rows(3, 3));
+        Ok(())
+    }
+
+    fn law(&mut self, _model: &Model, _data: &mut Data) -> Result<Law<'_>, WbcError> {
+        Ok(Law::Velocity {
+            feed_forward: Some(self.reference.as_slice()),
+        })
     }
 }

@@ -1,14 +1,12 @@
 //! Cartesian task: the 6D pose of a distal frame relative to a base frame (or the world).
 
-use std::any::Any;
-
-use nalgebra::{DMatrix, Isometry3, Matrix3, Vector3, Vector6};
+use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Vector3, Vector6};
 
 use super::orientation::orientation_error;
+use crate::checks::check_finite;
 use crate::error::WbcError;
 use crate::model::{frame_jacobian, Data, FrameId, Model};
-use crate::tasks::{TaskKernel, TaskRows};
-use crate::variables::check_finite;
+use crate::tasks::{Law, TaskKernel};
 
 /// The base frame name that means "the world".
 pub const WORLD: &str = "world";
@@ -173,26 +171,34 @@ impl TaskKernel for Cartesian {
         self.nv
     }
 
-    fn compute(
+    fn compute_error(
         &mut self,
-        model: &Model,
+        _model: &Model,
         data: &mut Data,
-        lambda: f64,
-        rows: TaskRows<'_>,
+        error: &mut DVector<f64>,
     ) -> Result<(), WbcError> {
         self.pose = self.relative_pose(data);
         let e_p = self.reference.translation.vector - self.pose.translation.vector;
         let e_o = orientation_error(&self.reference.rotation, &self.pose.rotation);
         self.error.fixed_rows_mut::<3>(0).copy_from(&e_p);
         self.error.fixed_rows_mut::<3>(3).copy_from(&e_o);
-        self.relative_jacobian(model, data, rows.a);
-        for i in 0..6 {
-            rows.b[i] = lambda * self.error[i] + self.twist_ref[i];
-        }
+        error.copy_from(&self.error);
         Ok(())
     }
 
-    fn as_any_mut(&mut self) -> &mut dyn Any {
-        self
+    fn compute_jacobian(
+        &mut self,
+        model: &Model,
+        data: &mut Data,
+        jacobian: &mut DMatrix<f64>,
+    ) -> Result<(), WbcError> {
+        self.relative_jacobian(model, data, jacobian);
+        Ok(())
+    }
+
+    fn law(&mut self, _model: &Model, _data: &mut Data) -> Result<Law<'_>, WbcError> {
+        Ok(Law::Velocity {
+            feed_forward: Some(self.twist_ref.as_slice()),
+        })
     }
 }

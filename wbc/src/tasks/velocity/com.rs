@@ -1,13 +1,11 @@
 //! Centre-of-mass task.
 
-use std::any::Any;
+use nalgebra::{DMatrix, DVector, Vector3};
 
-use nalgebra::{DMatrix, Vector3};
-
+use crate::checks::check_finite;
 use crate::error::WbcError;
 use crate::model::{center_of_mass, com_jacobian, Data, Model};
-use crate::tasks::{TaskKernel, TaskRows};
-use crate::variables::check_finite;
+use crate::tasks::{Law, TaskKernel};
 
 /// `J_com qdot ≈ lambda (c_ref − c) + ċ_ref` (3 rows, world axes).
 ///
@@ -65,6 +63,16 @@ impl CoM {
     pub fn error(&self) -> Vector3<f64> {
         self.reference - self.com
     }
+
+    /// The reference velocity (the feed-forward).
+    pub fn reference_velocity(&self) -> &Vector3<f64> {
+        &self.velocity_ref
+    }
+
+    /// The CoM Jacobian `J_c` at the last update.
+    pub(crate) fn jacobian(&self) -> &DMatrix<f64> {
+        &self.jacobian
+    }
 }
 
 impl TaskKernel for CoM {
@@ -80,22 +88,31 @@ impl TaskKernel for CoM {
         self.nv
     }
 
-    fn compute(
+    fn compute_error(
         &mut self,
         model: &Model,
         data: &mut Data,
-        lambda: f64,
-        rows: TaskRows<'_>,
+        error: &mut DVector<f64>,
     ) -> Result<(), WbcError> {
         self.com = center_of_mass(model, data);
-        com_jacobian(model, data, &mut self.jacobian);
-        rows.a.copy_from(&self.jacobian);
-        let b = lambda * (self.reference - self.com) + self.velocity_ref;
-        rows.b.copy_from(&b);
+        error.copy_from(&(self.reference - self.com));
         Ok(())
     }
 
-    fn as_any_mut(&mut self) -> &mut dyn Any {
-        self
+    fn compute_jacobian(
+        &mut self,
+        model: &Model,
+        data: &mut Data,
+        jacobian: &mut DMatrix<f64>,
+    ) -> Result<(), WbcError> {
+        com_jacobian(model, data, &mut self.jacobian);
+        jacobian.copy_from(&self.jacobian);
+        Ok(())
+    }
+
+    fn law(&mut self, _model: &Model, _data: &mut Data) -> Result<Law<'_>, WbcError> {
+        Ok(Law::Velocity {
+            feed_forward: Some(self.velocity_ref.as_slice()),
+        })
     }
 }

@@ -1,13 +1,11 @@
 //! Gaze task: point an axis of a frame (a camera, a head) at a target point.
 
-use std::any::Any;
+use nalgebra::{DMatrix, DVector, Matrix2x3, Vector2, Vector3};
 
-use nalgebra::{DMatrix, Matrix2x3, Vector2, Vector3};
-
+use crate::checks::check_finite;
 use crate::error::WbcError;
 use crate::model::{frame_jacobian, Data, FrameId, Model};
-use crate::tasks::{TaskKernel, TaskRows};
-use crate::variables::check_finite;
+use crate::tasks::{Law, TaskKernel};
 
 /// Two rows that turn the axis `a` of a frame towards a target point `t` (world).
 ///
@@ -28,6 +26,11 @@ pub struct Gaze {
     perpendicular: Matrix2x3<f64>,
     target: Vector3<f64>,
     s: Vector2<f64>,
+    /// Target minus frame origin (world axes), its distance `ρ` and its direction `ĝ` in
+    /// frame axes, at the last update.
+    r: Vector3<f64>,
+    rho: f64,
+    g_hat: Vector3<f64>,
     jacobian: DMatrix<f64>,
 }
 
@@ -57,6 +60,9 @@ impl Gaze {
             perpendicular: perpendicular_pair(&axis),
             target: pose.translation.vector + pose.rotation * axis,
             s: Vector2::zeros(),
+            r: Vector3::zeros(),
+            rho: 0.0,
+            g_hat: Vector3::zeros(),
             jacobian: DMatrix::zeros(6, model.nv()),
         })
     }
@@ -111,41 +117,52 @@ impl TaskKernel for Gaze {
         self.nv
     }
 
-    fn compute(
+    fn compute_error(
+        &mut self,
+        _model: &Model,
+        data: &mut Data,
+        error: &mut DVector<f64>,
+    ) -> Result<(), WbcError> {
+        let pose = data.frame_pose(self.frame);
+        self.r = self.target - pose.translation.vector;
+        let g = pose.rotation.inverse_transform_vector(&self.r);
+        self.rho = g.norm();
+        if self.rho < 1e-9 {
+            self.s.fill(0.0);
+        } else {
+            self.g_hat = g / self.rho;
+            self.s = self.perpendicular * self.g_hat;
+        }
+        error[0] = -self.s[0];
+        error[1] = -self.s[1];
+        Ok(())
+    }
+
+    fn compute_jacobian(
         &mut self,
         model: &Model,
         data: &mut Data,
-        lambda: f64,
-        rows: TaskRows<'_>,
+        jacobian: &mut DMatrix<f64>,
     ) -> Result<(), WbcError> {
-        let pose = data.frame_pose(self.frame);
-        let r = self.target - pose.translation.vector;
-        let g = pose.rotation.inverse_transform_vector(&r);
-        let rho = g.norm();
-        rows.a.fill(0.0);
-        if rho < 1e-9 {
-            self.s.fill(0.0);
-            rows.b.fill(0.0);
+        jacobian.fill(0.0);
+        if self.rho < 1e-9 {
             return Ok(());
         }
-        let g_hat = g / rho;
-        self.s = self.perpendicular * g_hat;
         // ds = (E − s ĝᵀ)/ρ · dg, with dg = Rᵀ (r × ω − v) for the frame's twist (v, ω).
+        let pose = data.frame_pose(self.frame);
         let rt = pose.rotation.to_rotation_matrix().matrix().transpose();
-        let m = (self.perpendicular - self.s * g_hat.transpose()) / rho * rt;
+        let m = (self.perpendicular - self.s * self.g_hat.transpose()) / self.rho * rt;
         frame_jacobian(model, data, self.frame, &mut self.jacobian);
         for j in 0..self.nv {
             let lin = self.jacobian.fixed_view::<3, 1>(0, j);
             let ang = self.jacobian.fixed_view::<3, 1>(3, j);
-            let col = m * (r.cross(&ang) - lin);
-            rows.a.fixed_view_mut::<2, 1>(0, j).copy_from(&col);
+            let col = m * (self.r.cross(&ang) - lin);
+            jacobian.fixed_view_mut::<2, 1>(0, j).copy_from(&col);
         }
-        rows.b[0] = -lambda * self.s[0];
-        rows.b[1] = -lambda * self.s[1];
         Ok(())
     }
 
-    fn as_any_mut(&mut self) -> &mut dyn Any {
-        self
+    fn law(&mut self, _model: &Model, _data: &mut Data) -> Result<Law<'_>, WbcError> {
+        Ok(Law::Velocity { feed_forward: None })
     }
 }

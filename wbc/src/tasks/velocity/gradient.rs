@@ -30,14 +30,13 @@ pub struct JointGradient {
 impl JointGradient {
     /// A gradient of functions of `model`'s joints with step `step` (finite, `> 0`).
     pub fn new(model: &Model, step: f64) -> Result<Self, WbcError> {
-        super::check_positive("finite-difference step", step)?;
-        let nj = model.joint_names().len();
+        crate::checks::check_positive("finite-difference step", step)?;
         Ok(Self {
             data: Data::new(model),
             q: model.neutral_configuration(),
             v: DVector::zeros(model.nv()),
-            q_index: (0..nj).map(|j| model.joint_q_index(j)).collect(),
-            v_index: super::joint_v_indices(model),
+            q_index: model.joint_q_indices(),
+            v_index: model.joint_v_indices(),
             step,
         })
     }

@@ -1,14 +1,12 @@
 //! Manipulability task: move the joints up the gradient of a frame's manipulability.
 
-use std::any::Any;
-
 use nalgebra::{DMatrix, DVector};
 
 use super::gradient::{JointGradient, DEFAULT_STEP};
-use super::joint_v_indices;
+use super::select_joints;
 use crate::error::WbcError;
 use crate::model::{frame_jacobian, Data, FrameId, Model};
-use crate::tasks::{TaskKernel, TaskRows};
+use crate::tasks::{Law, TaskKernel};
 
 /// `qdot_j ≈ lambda ∂w/∂q_j` for every movable joint, with Yoshikawa's manipulability
 /// `w(q) = sqrt(det(J Jᵀ))` of the frame's Jacobian `J` (6 rows, the movable joints' columns).
@@ -43,7 +41,7 @@ impl Manipulability {
         Ok(Self {
             frame,
             nv: model.nv(),
-            v_index: joint_v_indices(model),
+            v_index: model.joint_v_indices(),
             gradient: JointGradient::new(model, DEFAULT_STEP)?,
             grad: DVector::zeros(model.nv()),
             buffers: Buffers {
@@ -129,12 +127,11 @@ impl TaskKernel for Manipulability {
         self.nv
     }
 
-    fn compute(
+    fn compute_error(
         &mut self,
         model: &Model,
         data: &mut Data,
-        lambda: f64,
-        rows: TaskRows<'_>,
+        error: &mut DVector<f64>,
     ) -> Result<(), WbcError> {
         let (frame, v_index, buffers) = (self.frame, &self.v_index, &mut self.buffers);
         self.value = buffers.value(model, data, frame, v_index);
@@ -144,15 +141,23 @@ impl TaskKernel for Manipulability {
             |m, d| buffers.value(m, d, frame, v_index),
             &mut self.grad,
         )?;
-        rows.a.fill(0.0);
         for (row, &vi) in v_index.iter().enumerate() {
-            rows.a[(row, vi)] = 1.0;
-            rows.b[row] = lambda * self.grad[vi];
+            error[row] = self.grad[vi];
         }
         Ok(())
     }
 
-    fn as_any_mut(&mut self) -> &mut dyn Any {
-        self
+    fn compute_jacobian(
+        &mut self,
+        _model: &Model,
+        _data: &mut Data,
+        jacobian: &mut DMatrix<f64>,
+    ) -> Result<(), WbcError> {
+        select_joints(&self.v_index, jacobian);
+        Ok(())
+    }
+
+    fn law(&mut self, _model: &Model, _data: &mut Data) -> Result<Law<'_>, WbcError> {
+        Ok(Law::Velocity { feed_forward: None })
     }
 }

@@ -1,14 +1,12 @@
 //! Minimum-effort task: move the joints down the gradient of the gravity-torque effort.
 
-use std::any::Any;
-
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector};
 
 use super::gradient::{JointGradient, DEFAULT_STEP};
-use super::joint_v_indices;
+use super::select_joints;
 use crate::error::WbcError;
 use crate::model::{gravity_forces, Data, Model};
-use crate::tasks::{TaskKernel, TaskRows};
+use crate::tasks::{Law, TaskKernel};
 
 /// `qdot_j ≈ −lambda ∂E/∂q_j` for every movable joint, with the effort
 /// `E(q) = Σ_j (g_j(q) / τmax_j)²` of the gravity torques `g(q)` (OpenSoT's MinimumEffort).
@@ -39,7 +37,7 @@ impl MinimumEffort {
         });
         Ok(Self {
             nv: model.nv(),
-            v_index: joint_v_indices(model),
+            v_index: model.joint_v_indices(),
             weights,
             gradient: JointGradient::new(model, DEFAULT_STEP)?,
             grad: DVector::zeros(model.nv()),
@@ -86,12 +84,11 @@ impl TaskKernel for MinimumEffort {
         self.nv
     }
 
-    fn compute(
+    fn compute_error(
         &mut self,
         model: &Model,
         data: &mut Data,
-        lambda: f64,
-        rows: TaskRows<'_>,
+        error: &mut DVector<f64>,
     ) -> Result<(), WbcError> {
         let (weights, v_index) = (&self.weights, &self.v_index);
         self.effort = effort(model, data, weights, v_index);
@@ -101,15 +98,23 @@ impl TaskKernel for MinimumEffort {
             |m, d| effort(m, d, weights, v_index),
             &mut self.grad,
         )?;
-        rows.a.fill(0.0);
         for (row, &vi) in v_index.iter().enumerate() {
-            rows.a[(row, vi)] = 1.0;
-            rows.b[row] = -lambda * self.grad[vi];
+            error[row] = -self.grad[vi];
         }
         Ok(())
     }
 
-    fn as_any_mut(&mut self) -> &mut dyn Any {
-        self
+    fn compute_jacobian(
+        &mut self,
+        _model: &Model,
+        _data: &mut Data,
+        jacobian: &mut DMatrix<f64>,
+    ) -> Result<(), WbcError> {
+        select_joints(&self.v_index, jacobian);
+        Ok(())
+    }
+
+    fn law(&mut self, _model: &Model, _data: &mut Data) -> Result<Law<'_>, WbcError> {
+        Ok(Law::Velocity { feed_forward: None })
     }
 }

@@ -33,36 +33,13 @@ pub use minimum_effort::MinimumEffort;
 pub use orientation::orientation_error;
 pub use postural::Postural;
 
-use crate::error::WbcError;
-use crate::model::Model;
-use crate::variables::check_finite;
+use nalgebra::DMatrix;
 
-/// Error unless `values` has `len` finite entries.
-pub(crate) fn check_vector(what: &str, values: &[f64], len: usize) -> Result<(), WbcError> {
-    if values.len() != len {
-        return Err(WbcError::Dimension {
-            what: what.into(),
-            got: values.len().to_string(),
-            expected: len.to_string(),
-        });
+/// `A_y` of a task with one row per movable joint: row `j` selects the velocity index
+/// `v_index[j]` of joint `j`.
+pub(crate) fn select_joints(v_index: &[usize], jacobian: &mut DMatrix<f64>) {
+    jacobian.fill(0.0);
+    for (row, &vi) in v_index.iter().enumerate() {
+        jacobian[(row, vi)] = 1.0;
     }
-    check_finite(what, values)
-}
-
-/// Error unless `value` is finite and `> 0`.
-pub(crate) fn check_positive(what: &str, value: f64) -> Result<(), WbcError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(WbcError::InvalidArgument(format!(
-            "{what} must be finite and > 0, got {value}"
-        )))
-    }
-}
-
-/// Velocity index of every movable joint (`joint_v_index(j)` for `j` in joint order).
-pub(crate) fn joint_v_indices(model: &Model) -> Vec<usize> {
-    (0..model.joint_names().len())
-        .map(|j| model.joint_v_index(j))
-        .collect()
 }

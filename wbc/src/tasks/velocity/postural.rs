@@ -1,13 +1,12 @@
 //! Postural task: the movable joints towards a reference configuration.
 
-use std::any::Any;
+use nalgebra::{DMatrix, DVector};
 
-use nalgebra::DVector;
-
-use super::{check_vector, joint_v_indices};
+use super::select_joints;
+use crate::checks::check_vector;
 use crate::error::WbcError;
 use crate::model::{Data, Model};
-use crate::tasks::{TaskKernel, TaskRows};
+use crate::tasks::{Law, TaskKernel};
 
 /// `qdot_j ≈ lambda (q_ref,j − q_j) + qdot_ref,j` for every movable joint `j`.
 ///
@@ -29,12 +28,12 @@ impl Postural {
     /// Task on every movable joint, holding the joint positions of `data`.
     pub fn new(model: &Model, data: &Data) -> Self {
         let nj = model.joint_names().len();
-        let q_index: Vec<usize> = (0..nj).map(|j| model.joint_q_index(j)).collect();
+        let q_index: Vec<usize> = model.joint_q_indices();
         let reference = DVector::from_iterator(nj, q_index.iter().map(|&i| data.q()[i]));
         Self {
             nq: model.nq(),
             nv: model.nv(),
-            v_index: joint_v_indices(model),
+            v_index: model.joint_v_indices(),
             q_index,
             reference,
             velocity_ref: DVector::zeros(nj),
@@ -56,16 +55,25 @@ impl Postural {
         q_ref: &[f64],
         qdot_ref: &[f64],
     ) -> Result<(), WbcError> {
-        let nj = self.reference.len();
-        let joints = self.joint_part(q_ref)?;
-        check_vector("Postural reference", joints, nj)?;
-        check_vector("Postural reference velocity", qdot_ref, nj)?;
+        let joints = self.checked_reference(q_ref, qdot_ref)?;
         self.reference.copy_from_slice(joints);
         self.velocity_ref.copy_from_slice(qdot_ref);
         Ok(())
     }
 
-    /// The joint part of a reference given as joints only or as a whole configuration.
+    /// The joint part of `q_ref` once it and `qdot_ref` are checked (sizes, finiteness).
+    pub(crate) fn checked_reference<'a>(
+        &self,
+        q_ref: &'a [f64],
+        qdot_ref: &[f64],
+    ) -> Result<&'a [f64], WbcError> {
+        let nj = self.reference.len();
+        let joints = self.joint_part(q_ref)?;
+        check_vector("Postural reference", joints, nj)?;
+        check_vector("Postural reference velocity", qdot_ref, nj)?;
+        Ok(joints)
+    }
+
     fn joint_part<'a>(&self, q_ref: &'a [f64]) -> Result<&'a [f64], WbcError> {
         let nj = self.reference.len();
         let nq = self.nq;
@@ -89,6 +97,16 @@ impl Postural {
     pub fn error(&self) -> &DVector<f64> {
         &self.error
     }
+
+    /// The reference joint velocities (the feed-forward).
+    pub fn reference_velocity(&self) -> &DVector<f64> {
+        &self.velocity_ref
+    }
+
+    /// Velocity index of each movable joint (the rows' columns).
+    pub(crate) fn v_index(&self) -> &[usize] {
+        &self.v_index
+    }
 }
 
 impl TaskKernel for Postural {
@@ -104,23 +122,32 @@ impl TaskKernel for Postural {
         self.nv
     }
 
-    fn compute(
+    fn compute_error(
         &mut self,
         _model: &Model,
         data: &mut Data,
-        lambda: f64,
-        rows: TaskRows<'_>,
+        error: &mut DVector<f64>,
     ) -> Result<(), WbcError> {
-        rows.a.fill(0.0);
-        for (row, (&qi, &vi)) in self.q_index.iter().zip(&self.v_index).enumerate() {
-            rows.a[(row, vi)] = 1.0;
+        for (row, &qi) in self.q_index.iter().enumerate() {
             self.error[row] = self.reference[row] - data.q()[qi];
-            rows.b[row] = lambda * self.error[row] + self.velocity_ref[row];
         }
+        error.copy_from(&self.error);
         Ok(())
     }
 
-    fn as_any_mut(&mut self) -> &mut dyn Any {
-        self
+    fn compute_jacobian(
+        &mut self,
+        _model: &Model,
+        _data: &mut Data,
+        jacobian: &mut DMatrix<f64>,
+    ) -> Result<(), WbcError> {
+        select_joints(&self.v_index, jacobian);
+        Ok(())
+    }
+
+    fn law(&mut self, _model: &Model, _data: &mut Data) -> Result<Law<'_>, WbcError> {
+        Ok(Law::Velocity {
+            feed_forward: Some(self.velocity_ref.as_slice()),
+        })
     }
 }
