@@ -10,7 +10,8 @@ use wbc::solvers::active_set::ActiveSet;
 use wbc::solvers::backend::{QpBackend, QpProblem};
 use wbc::solvers::clarabel_backend::ClarabelBackend;
 
-#[path = "../tests/qp_common/mod.rs"]
+#[path = "../tests/support/qp.rs"]
+#[allow(dead_code)] // the bench uses the QP family only
 mod qp_common;
 
 const STEPS: usize = 500;

@@ -3,12 +3,11 @@
 //! along a trajectory (finite differences); `Ȧ v` of the model against finite differences;
 //! the damping feedback.
 
-mod acceleration_common;
-mod velocity_common;
+mod support;
 
-use acceleration_common::*;
 use nalgebra::{DMatrix, DVector, Vector3};
-use velocity_common::*;
+use support::acceleration::*;
+use support::velocity::*;
 use wbc::model::{
     centroidal_momentum, centroidal_momentum_jdot_v, centroidal_momentum_matrix, set_state, Data,
 };

@@ -1,12 +1,12 @@
 //! Bad input to the acceleration-level tasks and constraints: clear `WbcError`s, never a panic
 //! or a silently wrong answer.
 
-mod acceleration_common;
-mod velocity_common;
+mod support;
 
-use acceleration_common::*;
 use nalgebra::{DMatrix, DVector, Isometry3, Translation3, UnitQuaternion, Vector3, Vector6};
-use velocity_common::*;
+use support::acceleration::*;
+use support::data_at_rest;
+use support::velocity::*;
 use wbc::constraints::acceleration::{
     AccelerationDamper, CollisionAvoidance, JointLimits, Obstacle, TorqueLimits, VelocityLimits,
 };
@@ -136,7 +136,7 @@ fn unknown_frames_and_wrong_variable_sizes_are_refused() {
 #[test]
 fn non_positive_dt_and_bad_limits_are_refused() {
     let model = arm();
-    let mut data = data_at(&model, &arm_home());
+    let mut data = data_at_rest(&model, &arm_home());
     for dt in [0.0, -0.002, f64::NAN, f64::INFINITY] {
         let e = JointLimits::new(&model, &mut data, dt).err().unwrap();
         assert!(message(e).contains("dt"));
@@ -176,7 +176,7 @@ fn non_positive_dt_and_bad_limits_are_refused() {
 #[test]
 fn pairs_added_after_building_the_constraint_are_an_error() {
     let model = arm();
-    let mut data = data_at(&model, &arm_home());
+    let mut data = data_at_rest(&model, &arm_home());
     let ca = CollisionAvoidance::new(&model, AccelerationDamper::with_dt(0.002)).unwrap();
     let mut c = constraint(&model, "ca", ca);
     let k = c.kernel_as::<CollisionAvoidance>().unwrap();

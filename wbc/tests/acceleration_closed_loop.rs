@@ -16,12 +16,12 @@
 //! (step 23 with the 6 hand rows, step 138 with the 3 position rows, seed 21, ε = 1e-9), so it
 //! runs the soft loop only.
 
-mod acceleration_common;
-mod velocity_common;
+mod support;
 
-use acceleration_common::*;
 use nalgebra::{DVector, Isometry3, Vector3};
-use velocity_common::*;
+use support::acceleration::*;
+use support::velocity::*;
+use support::{data_at_rest, set_qv};
 use wbc::constraints::acceleration::{
     AccelerationDamper, Capsule, CollisionAvoidance, JointLimits, Obstacle, TorqueLimits,
     VelocityLimits,
@@ -68,7 +68,7 @@ enum Priority {
 
 fn build(extra: Option<ConstraintRef>, priority: Priority) -> Loop {
     let model = arm();
-    let mut data = data_at(&model, &arm_home());
+    let mut data = data_at_rest(&model, &arm_home());
     let cart = task(
         &model,
         "cart",

@@ -2,12 +2,12 @@
 //! within their limits under semi-implicit Euler; velocity limits; torque rows against inverse
 //! dynamics and through iHQP; collision rows against finite differences of the distances.
 
-mod acceleration_common;
-mod velocity_common;
+mod support;
 
-use acceleration_common::*;
 use nalgebra::{DMatrix, DVector, Vector3};
-use velocity_common::*;
+use support::acceleration::*;
+use support::velocity::*;
+use support::{data_at_rest, set_qv};
 use wbc::constraints::acceleration::{
     viable_acceleration_bounds, AccelerationDamper, Capsule, CollisionAvoidance, JointLimits,
     Obstacle, TorqueLimits, VelocityLimits,
@@ -138,7 +138,7 @@ fn extreme_admissible_accelerations_keep_the_joint_within_its_limits() {
 fn joint_limits_kernel_gives_the_viability_bounds_of_each_joint() {
     let model = arm();
     let mut rng = Rng::new(12);
-    let mut data = data_at(&model, &arm_home());
+    let mut data = data_at_rest(&model, &arm_home());
     let mut c = constraint(
         &model,
         "jl",
@@ -261,7 +261,7 @@ fn torque_rows_with_contact_forces_on_a_floating_base_keep_the_actuated_rows() {
 fn an_ihqp_solve_respects_the_torque_limits() {
     let model = arm();
     let mut rng = Rng::new(16);
-    let mut data = data_at(&model, &arm_home());
+    let mut data = data_at_rest(&model, &arm_home());
     let post = task(&model, "post", Postural::new(&model, &data).unwrap());
     post.with_leaf(|t| {
         t.kernel_as::<Postural>()
@@ -404,7 +404,7 @@ fn collision_rows_are_those_of_the_velocity_constraint_and_the_sphere_accelerati
         let h = 1e-4;
         let distance_at = |t: f64| {
             let qt = &q + &v * t + &a * (t * t / 2.0);
-            let d = data_at(&model, &qt);
+            let d = data_at_rest(&model, &qt);
             ca.closest_points(&d, 0).unwrap().distance
         };
         let fd = (distance_at(h) - 2.0 * distance_at(0.0) + distance_at(-h)) / (h * h);
@@ -422,7 +422,7 @@ fn collision_rows_beyond_the_influence_distance_are_inactive() {
         ..AccelerationDamper::with_dt(0.002)
     };
     let mut c = constraint(&model, "ca", collision(&model, params));
-    let mut data = data_at(&model, &arm_home());
+    let mut data = data_at_rest(&model, &arm_home());
     let out = constraint_rows(&mut c, &model, &mut data);
     let distances = c
         .kernel_as::<CollisionAvoidance>()

@@ -3,12 +3,12 @@
 //! its position and orientation), `A q̈ − b` with zero gains its acceleration along a
 //! trajectory (finite differences of `A v`), and the gains' feedback.
 
-mod acceleration_common;
-mod velocity_common;
+mod support;
 
-use acceleration_common::*;
 use nalgebra::{DVector, UnitQuaternion, Vector3};
-use velocity_common::*;
+use support::acceleration::*;
+use support::integrate;
+use support::velocity::*;
 use wbc::contact::{ContactKind, ContactPoint};
 use wbc::model::{set_state, Data, Model};
 use wbc::tasks::acceleration::Contact;

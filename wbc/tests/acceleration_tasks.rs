@@ -2,12 +2,12 @@
 //! velocities, finite differences of the velocity-level rows along a trajectory for `J̇ v`),
 //! the gains' conventions, and closed loops on a double integrator `q̈ = x`.
 
-mod acceleration_common;
-mod velocity_common;
+mod support;
 
-use acceleration_common::*;
 use nalgebra::{DMatrix, DVector, Isometry3, Vector3, Vector6};
-use velocity_common::*;
+use support::acceleration::*;
+use support::velocity::*;
+use support::{data_at_rest, set_qv};
 use wbc::model::{com_jacobian, frame_jacobian, frame_velocity, set_state, Data, Model};
 use wbc::stack::AutoStack;
 use wbc::tasks::acceleration::{Cartesian, CoM, Gains, Postural};
@@ -277,10 +277,10 @@ fn cartesian_over_postural_converges_on_a_double_integrator() {
     let model = spatial(false);
     let mut rng = Rng::new(8);
     let q_goal = rng.configuration(&model);
-    let goal = *data_at(&model, &q_goal).frame_pose(model.frame_id("tool").unwrap());
+    let goal = *data_at_rest(&model, &q_goal).frame_pose(model.frame_id("tool").unwrap());
     let mut q = rng.configuration(&model) * 0.2 + &q_goal * 0.8;
     let mut v = DVector::zeros(7);
-    let data = data_at(&model, &q);
+    let data = data_at_rest(&model, &q);
     let cart = task(
         &model,
         "cart",
@@ -303,7 +303,7 @@ fn postural_and_com_converge_on_a_double_integrator() {
     let mut rng = Rng::new(9);
     let mut q = rng.configuration(&model);
     let mut v = rng.vector(7, -1.0, 1.0);
-    let data = data_at(&model, &q);
+    let data = data_at_rest(&model, &q);
     let q_ref = rng.configuration(&model);
     let post = task(&model, "post", Postural::new(&model, &data).unwrap());
     post.with_leaf(|t| {
@@ -323,7 +323,7 @@ fn postural_and_com_converge_on_a_double_integrator() {
     );
     assert!((&q - &q_ref).amax() < 1e-6 && v.amax() < 1e-5, "q = {q}");
 
-    let com_goal = wbc::model::center_of_mass(&model, &data_at(&model, &(&q_ref * 0.9)));
+    let com_goal = wbc::model::center_of_mass(&model, &data_at_rest(&model, &(&q_ref * 0.9)));
     let com = task(&model, "com", CoM::new(&model, &data).unwrap());
     com.with_leaf(|t| {
         t.kernel_as::<CoM>()
@@ -335,7 +335,7 @@ fn postural_and_com_converge_on_a_double_integrator() {
     let post2 = task(
         &model,
         "post2",
-        Postural::new(&model, &data_at(&model, &q)).unwrap(),
+        Postural::new(&model, &data_at_rest(&model, &q)).unwrap(),
     );
     let stack = AutoStack::new(com.clone())
         .hard(AutoStack::new(post2))
@@ -351,7 +351,7 @@ fn postural_and_com_converge_on_a_double_integrator() {
 fn the_arm_frames_have_jacobians() {
     // The test arm is well formed: its hand Jacobian has full rank at home.
     let model = arm();
-    let data = data_at(&model, &arm_home());
+    let data = data_at_rest(&model, &arm_home());
     let mut j = DMatrix::zeros(6, 7);
     frame_jacobian(&model, &data, model.frame_id("hand").unwrap(), &mut j);
     assert_eq!(j.rank(1e-9), 6);

@@ -3,12 +3,11 @@
 //! rows with contact points, an iHQP inverse-dynamics solve, and bad input. The MuJoCo oracle
 //! (`mj_inverse`) is `tests/test_dynamic_feasibility.py`.
 
-mod acceleration_common;
-mod velocity_common;
+mod support;
 
-use acceleration_common::*;
 use nalgebra::{DMatrix, DVector, Vector3};
-use velocity_common::*;
+use support::acceleration::*;
+use support::velocity::*;
 use wbc::constraints::acceleration::{dynamic_feasibility, DynamicFeasibility, TorqueLimits};
 use wbc::constraints::{Constraint, ConstraintRef};
 use wbc::contact::{ContactKind, ContactPoint};

@@ -1,12 +1,11 @@
 //! CoP: a wrench of forces pressing at points inside the sole rectangle satisfies the rows, a
 //! force at a point outside violates the row of the side it crosses, in a tilted contact frame.
 
-mod force_common;
-mod velocity_common;
+mod support;
 
-use force_common::*;
 use nalgebra::Vector3;
-use velocity_common::Rng;
+use support::force::*;
+use support::velocity::Rng;
 use wbc::constraints::force::{CoP, Rectangle};
 use wbc::contact::ContactPoint;
 use wbc::WbcError;

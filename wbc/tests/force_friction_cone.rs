@@ -3,14 +3,13 @@
 //! feasible for the pyramid and inside the exact cone, the `clarabel` solution with the exact
 //! second-order cone lies on the cone at the analytic projection, and bad input is refused.
 
-mod acceleration_common;
-mod velocity_common;
+mod support;
 
 use std::f64::consts::PI;
 
-use acceleration_common::*;
 use nalgebra::{DMatrix, DVector, Vector3};
-use velocity_common::*;
+use support::acceleration::*;
+use support::velocity::*;
 use wbc::constraints::force::{ConeApproximation, FrictionCone};
 use wbc::constraints::{Constraint, ConstraintRef};
 use wbc::model::Data;

@@ -2,12 +2,11 @@
 //! pyramid) friction cones satisfies the eight rows, the extreme yaw moment of such forces
 //! reaches the bound, and a larger moment violates it.
 
-mod force_common;
-mod velocity_common;
+mod support;
 
-use force_common::*;
 use nalgebra::Vector3;
-use velocity_common::Rng;
+use support::force::*;
+use support::velocity::Rng;
 use wbc::constraints::force::NormalTorque;
 use wbc::WbcError;
 

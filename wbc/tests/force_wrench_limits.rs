@@ -1,12 +1,11 @@
 //! WrenchLimits: the normal-force row and its limits, the released contact (zero wrench), a QP
 //! that respects them, and bad input.
 
-mod acceleration_common;
-mod velocity_common;
+mod support;
 
-use acceleration_common::*;
 use nalgebra::{DMatrix, DVector, Vector3};
-use velocity_common::*;
+use support::acceleration::*;
+use support::velocity::*;
 use wbc::constraints::force::WrenchLimits;
 use wbc::constraints::{Constraint, ConstraintRef};
 use wbc::model::Data;

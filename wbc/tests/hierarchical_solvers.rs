@@ -1,10 +1,10 @@
 //! iHQP checked level by level against the same cascade solved by Clarabel, and eHQP against
 //! iHQP on equality-only stacks.
 
-mod common;
+mod support;
 
-use common::empty_robot;
 use nalgebra::{DMatrix, DVector};
+use support::model_fixtures::empty_robot;
 use wbc::constraints::generic::{Bounds, GenericConstraint};
 use wbc::constraints::{Constraint, ConstraintRef};
 
@@ -20,16 +20,12 @@ use wbc::tasks::{Task, TaskRef};
 use wbc::variables::AffineHelper;
 use wbc::WbcError;
 
-/// A small deterministic generator (splitmix64), so failures replay exactly.
-struct Rng(u64);
+/// The tests' splitmix64 generator with the draws of these tests, so failures replay exactly.
+struct Rng(support::qp::Rng);
 
 impl Rng {
     fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
+        self.0.next_u64()
     }
     fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
         lo + (hi - lo) * (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
@@ -147,7 +143,7 @@ fn level_costs(stack: &AutoStack, x: &DVector<f64>) -> Vec<f64> {
 
 #[test]
 fn ihqp_is_lexicographically_optimal_level_by_level() {
-    let mut rng = Rng(42);
+    let mut rng = Rng(support::qp::Rng::from_state(42));
     let (model, mut data) = empty_robot();
     for case in 0..60 {
         let n = rng.int(3, 12);
@@ -167,7 +163,7 @@ fn ihqp_is_lexicographically_optimal_level_by_level() {
 
 #[test]
 fn a_lower_level_never_degrades_a_higher_one() {
-    let mut rng = Rng(7);
+    let mut rng = Rng(support::qp::Rng::from_state(7));
     let (model, mut data) = empty_robot();
     for _ in 0..30 {
         let n = rng.int(3, 10);
@@ -193,7 +189,7 @@ fn a_lower_level_never_degrades_a_higher_one() {
 
 #[test]
 fn ehqp_equals_ihqp_on_equality_only_stacks() {
-    let mut rng = Rng(3);
+    let mut rng = Rng(support::qp::Rng::from_state(3));
     let (model, mut data) = empty_robot();
     for case in 0..40 {
         let n = rng.int(3, 12);
@@ -249,7 +245,7 @@ fn infeasible_constraints_are_reported_with_the_level() {
 
 #[test]
 fn ehqp_refuses_inequalities() {
-    let mut rng = Rng(5);
+    let mut rng = Rng(support::qp::Rng::from_state(5));
     let (model, mut data) = empty_robot();
     let stack = random_stack(&mut rng, 4, true);
     stack.update(&model, &mut data).unwrap();

@@ -2,13 +2,11 @@
 //! amount (checked against the relaxation QP solved independently by Clarabel) when it is
 //! not, hard rows kept, the relaxation kept by the levels below, clear errors.
 
-mod common;
+mod support;
 
-mod qp_common;
-
-use common::empty_robot;
 use nalgebra::{DMatrix, DVector};
-use qp_common::{clarabel_reference, Rng};
+use support::model_fixtures::empty_robot;
+use support::qp::{clarabel_reference, Rng};
 use wbc::constraints::generic::{Bounds, GenericConstraint};
 use wbc::constraints::{Constraint, ConstraintKernel, ConstraintRef};
 

@@ -2,10 +2,11 @@
 //! bodies, and its change under finite differences (conservation in free flight is tested with
 //! the dynamics in model_rnea.rs).
 
-mod common;
+mod support;
 
-use common::*;
 use nalgebra::{DMatrix, DVector};
+use support::data_at;
+use support::model_fixtures::*;
 use wbc::model::{centroidal_momentum, centroidal_momentum_matrix, com_jacobian, mass_matrix};
 
 #[test]

@@ -1,9 +1,10 @@
 //! Centre of mass, CoM Jacobian and CoM `Jdot v`: analytic planar chain and finite differences.
 
-mod common;
+mod support;
 
-use common::*;
 use nalgebra::{DMatrix, DVector, Vector3};
+use support::data_at;
+use support::model_fixtures::*;
 use wbc::model::{center_of_mass, com_jacobian, com_jdot_v, Data, Model};
 
 fn com_vector(model: &Model, data: &Data) -> DVector<f64> {

@@ -1,9 +1,10 @@
 //! The mass matrix: analytic on the planar chain, symmetric positive definite, armature.
 
-mod common;
+mod support;
 
-use common::*;
 use nalgebra::{DMatrix, DVector};
+use support::data_at;
+use support::model_fixtures::*;
 use wbc::model::{mass_matrix, set_state};
 
 #[test]

@@ -1,9 +1,10 @@
 //! Frame Jacobians and `Jdot v` against the analytic planar chain and finite differences.
 
-mod common;
+mod support;
 
-use common::*;
 use nalgebra::{DMatrix, DVector, Matrix6xX, Point3, Vector3};
+use support::model_fixtures::*;
+use support::{data_at, integrate};
 use wbc::model::{
     frame_jacobian, frame_jacobian_at, frame_jdot_v, frame_jdot_v_at, frame_velocity,
     frame_velocity_at, point_jacobian, set_state, Data, Model,

@@ -1,10 +1,11 @@
 //! Forward kinematics and set_state: analytic poses of the planar chain, frame velocities by
 //! finite differences, and the validation of q and v.
 
-mod common;
+mod support;
 
-use common::*;
 use nalgebra::{DVector, Vector3};
+use support::model_fixtures::*;
+use support::{data_at, integrate};
 use wbc::model::{frame_velocity, set_state, Data, ModelError};
 
 #[test]

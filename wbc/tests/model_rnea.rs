@@ -1,10 +1,11 @@
 //! Bias forces, gravity forces and inverse dynamics: analytic planar chain, consistency with
 //! the mass matrix, and energy along short integrations.
 
-mod common;
+mod support;
 
-use common::*;
 use nalgebra::{DMatrix, DVector};
+use support::model_fixtures::*;
+use support::{data_at, integrate};
 use wbc::model::{
     bias_forces, center_of_mass, centroidal_momentum, gravity_forces, inverse_dynamics,
     mass_matrix, Data, Model, ModelError,

@@ -1,10 +1,11 @@
 //! Building a model from URDF: joint order, frames, limits, locked and mimic joints, and every
 //! kind of bad input with its error.
 
-mod common;
+mod support;
 
-use common::*;
 use nalgebra::DVector;
+use support::data_at;
+use support::model_fixtures::*;
 use wbc::model::{mass_matrix, Data, Model, ModelError, ModelOptions};
 
 const INERTIAL: &str = r#"<inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>"#;

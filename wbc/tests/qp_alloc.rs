@@ -1,13 +1,13 @@
 //! `active_set` does not allocate inside `solve` after construction (counted with a global
 //! allocator wrapper), for strictly convex and semidefinite problems, warm and cold.
 
-mod qp_common;
+mod support;
 
 use std::alloc::System;
 
 use nalgebra::DMatrix;
-use qp_common::Family;
 use stats_alloc::{Region, StatsAlloc, INSTRUMENTED_SYSTEM};
+use support::qp::Family;
 use wbc::solvers::active_set::ActiveSet;
 use wbc::solvers::backend::{QpBackend, QpProblem, QpStatus};
 

@@ -1,9 +1,9 @@
 //! The warm-start sequence of shared/bench/qp_family.py (ported; seeded Rust RNG): every step
 //! is optimal and within 1e-7 of Clarabel at tight tolerance.
 
-mod qp_common;
+mod support;
 
-use qp_common::{clarabel_reference, kkt, Family};
+use support::qp::{clarabel_reference, kkt, Family};
 use wbc::solvers::active_set::ActiveSet;
 use wbc::solvers::backend::{QpBackend, QpProblem, QpStatus};
 

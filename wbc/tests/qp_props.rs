@@ -2,11 +2,11 @@
 //! back-end meets the KKT conditions to 1e-8, agrees with Clarabel where the optimum is
 //! unique, and both report infeasible problems as infeasible.
 
-mod qp_common;
+mod support;
 
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
-use qp_common::{clarabel_reference, kkt, objective, polished, Rng};
+use support::qp::{clarabel_reference, kkt, objective, polished, Rng};
 use wbc::solvers::active_set::ActiveSet;
 use wbc::solvers::backend::{QpBackend, QpProblem, QpStatus};
 

@@ -5,10 +5,10 @@
 //! The problems are dumps of the QPs iHQP handed to the back-end (`H`, `A` column-major, as
 //! printed by `{:?}` of nalgebra's slices), kept as text so that the data stay exact.
 
-mod qp_common;
+mod support;
 
 use nalgebra::{DMatrix, DVector};
-use qp_common::{clarabel_reference, kkt};
+use support::qp::{clarabel_reference, kkt};
 use wbc::solvers::active_set::ActiveSet;
 use wbc::solvers::backend::{QpBackend, QpProblem, QpSolution, QpStatus};
 use wbc::solvers::clarabel_backend::ClarabelBackend;

@@ -1,9 +1,9 @@
 //! The operator table of OpenSoT, asserted on A, b, W (and on the constraints each level sees).
 
-mod common;
+mod support;
 
-use common::empty_robot;
 use nalgebra::{DMatrix, DVector};
+use support::model_fixtures::empty_robot;
 use wbc::constraints::generic::GenericConstraint;
 use wbc::constraints::{Constraint, ConstraintRef};
 

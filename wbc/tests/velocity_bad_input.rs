@@ -1,10 +1,10 @@
 //! Bad input to the velocity-level tasks and constraints: clear `WbcError`s, never a panic or
 //! a silently wrong answer.
 
-mod velocity_common;
+mod support;
 
 use nalgebra::{DMatrix, DVector, Isometry3, Vector3, Vector6};
-use velocity_common::*;
+use support::velocity::*;
 use wbc::constraints::velocity::{
     Capsule, CartesianPosition, CollisionAvoidance, DamperParameters, JointLimits, Obstacle,
     VelocityLimits,

@@ -1,10 +1,11 @@
 //! Velocity-level constraints: joint and velocity limits as bounds, Cartesian half-spaces and
 //! collision avoidance rows against finite differences, and closed loops through iHQP.
 
-mod velocity_common;
+mod support;
 
 use nalgebra::{DMatrix, DVector, Isometry3, Vector3};
-use velocity_common::*;
+use support::velocity::*;
+use support::{data_at_rest, integrate, set_q};
 use wbc::constraints::velocity::{
     Capsule, CartesianPosition, CollisionAvoidance, DamperParameters, JointLimits, Obstacle,
     VelocityLimits,
@@ -33,7 +34,7 @@ fn joint_limits_stop_the_joint_exactly_at_the_limit_after_one_step() {
     let mut q = DVector::zeros(7);
     q[2] = q_max[2] - 1e-3;
     q[4] = q_min[4] + 2e-3;
-    let mut data = data_at(&model, &q);
+    let mut data = data_at_rest(&model, &q);
     // A postural task that pulls both joints far beyond their limits.
     let post = task(&model, "post", Postural::new(&model, &data));
     let mut q_ref = q.clone();
@@ -78,7 +79,7 @@ fn joint_limit_bounds_scale_with_the_gain_and_leave_the_base_free() {
     let model = spatial(true);
     let dt = 0.002;
     let q = Rng::new(31).configuration(&model);
-    let mut data = data_at(&model, &q);
+    let mut data = data_at_rest(&model, &q);
     let mut kernel = JointLimits::new(&model, dt).unwrap();
     kernel.set_gain(0.5).unwrap();
     let mut c = constraint(&model, "limits", kernel);
@@ -97,7 +98,7 @@ fn joint_limit_bounds_scale_with_the_gain_and_leave_the_base_free() {
 #[test]
 fn velocity_limits_are_the_urdf_limits_on_the_joints() {
     let model = spatial(true);
-    let mut data = data_at(&model, &model.neutral_configuration());
+    let mut data = data_at_rest(&model, &model.neutral_configuration());
     let mut kernel = VelocityLimits::new(&model);
     kernel.scale_limits(0.5).unwrap();
     let mut c = constraint(&model, "vlim", kernel);
@@ -123,7 +124,7 @@ fn cartesian_position_rows_are_the_rate_of_the_plane_distances() {
         let model = spatial(floating);
         let mut rng = Rng::new(32);
         let q = rng.configuration(&model);
-        let mut data = data_at(&model, &q);
+        let mut data = data_at_rest(&model, &q);
         let a = DMatrix::from_row_slice(3, 3, &[1.0, 0.0, 0.0, 0.0, 2.0, 1.0, -0.5, 0.3, 1.0]);
         let d = DVector::from_vec(vec![0.5, 1.0, 0.2]);
         let dt = 0.01;
@@ -132,7 +133,7 @@ fn cartesian_position_rows_are_the_rate_of_the_plane_distances() {
         let mut c = constraint(&model, "box", kernel);
         let out = constraint_rows(&mut c, &model, &mut data);
         let slack = |c: &mut Constraint, q: &DVector<f64>| {
-            let data = data_at(&model, q);
+            let data = data_at_rest(&model, q);
             c.kernel_as::<CartesianPosition>().unwrap().slack(&data)
         };
         let dir = rng.vector(model.nv(), -1.0, 1.0);
@@ -195,7 +196,7 @@ fn collision_model(model: &Model, params: DamperParameters) -> CollisionAvoidanc
 }
 
 fn pair_distances(c: &mut Constraint, model: &Model, q: &DVector<f64>) -> DVector<f64> {
-    let data = data_at(model, q);
+    let data = data_at_rest(model, q);
     let ca = c.kernel_as::<CollisionAvoidance>().unwrap();
     let n = ca.pairs().len();
     DVector::from_fn(n, |i, _| ca.closest_points(&data, i).unwrap().distance)
@@ -214,7 +215,7 @@ fn collision_rows_are_the_rate_of_the_distances() {
         let mut rng = Rng::new(33);
         for _ in 0..10 {
             let q = rng.configuration(&model);
-            let mut data = data_at(&model, &q);
+            let mut data = data_at_rest(&model, &q);
             let out = constraint_rows(&mut c, &model, &mut data);
             let dir = rng.vector(model.nv(), -1.0, 1.0);
             let plus = pair_distances(&mut c, &model, &integrate(&model, &q, &dir, H));
@@ -246,14 +247,14 @@ fn pairs_beyond_the_influence_distance_are_inactive_rows() {
     let mut kernel = collision_model(&model, params);
     // Far from everything; then bring the ball onto the hand.
     let q = DVector::zeros(7);
-    let data = data_at(&model, &q);
+    let data = data_at_rest(&model, &q);
     kernel
         .set_obstacle_pose("ball", &Isometry3::translation(5.0, 5.0, 5.0))
         .unwrap();
     assert_eq!(kernel.pairs()[0], ("hand".to_string(), "ball".to_string()));
     let hand = kernel.closest_points(&data, 0).unwrap().on_a;
     let mut c = constraint(&model, "collisions", kernel);
-    let mut data = data_at(&model, &q);
+    let mut data = data_at_rest(&model, &q);
     let out = constraint_rows(&mut c, &model, &mut data);
     assert_eq!(out.c.nrows(), 6, "one row per pair");
     assert_eq!(out.l[0], f64::NEG_INFINITY);
@@ -282,7 +283,7 @@ fn adding_a_pair_after_building_the_constraint_is_an_error() {
         .unwrap()
         .add_pair("upper", "ball")
         .unwrap();
-    let mut data = data_at(&model, &DVector::zeros(7));
+    let mut data = data_at_rest(&model, &DVector::zeros(7));
     let err = c.update(&model, &mut data).unwrap_err();
     assert!(err.to_string().contains("pairs cannot be added"), "{err}");
 }
@@ -304,7 +305,7 @@ fn hand_through_a_ball(make_solver: fn(AutoStack) -> IHqp) {
     let model = spatial(false);
     let dt = 0.01;
     let mut q = DVector::from_vec(vec![0.1, 0.5, 0.0, 0.6, 0.0, 0.4, 0.0]);
-    let mut data = data_at(&model, &q);
+    let mut data = data_at_rest(&model, &q);
     let cart = task(
         &model,
         "hand",

@@ -1,7 +1,5 @@
-//! Shared helpers of the acceleration-level tests: a 7-DoF arm with position, velocity and
-//! effort limits, semi-implicit Euler, and iHQP solvers. Builds on `velocity_common` (URDFs,
-//! seeded generator, task plumbing), which every acceleration test file also declares.
-#![allow(dead_code)]
+//! Fixtures of the acceleration-level tests: a 7-DoF arm with position, velocity and effort
+//! limits, semi-implicit Euler, iHQP solvers and finite differences along a trajectory.
 
 use nalgebra::DVector;
 use wbc::model::{set_state, Data, Model, ModelOptions};
@@ -11,7 +9,7 @@ use wbc::solvers::clarabel_backend::ClarabelBackend;
 use wbc::solvers::ihqp::IHqp;
 use wbc::stack::AutoStack;
 
-use crate::velocity_common::integrate;
+use super::integrate;
 
 /// Position limits of the arm's joints (asymmetric, some narrow).
 pub const Q_LIMITS: [(f64, f64); 7] = [
@@ -104,11 +102,6 @@ pub fn arm() -> Model {
 /// A configuration inside the arm's limits.
 pub fn arm_home() -> DVector<f64> {
     DVector::from_column_slice(&[0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8])
-}
-
-/// Move `data` to `(q, v)`.
-pub fn set_qv(model: &Model, data: &mut Data, q: &DVector<f64>, v: &DVector<f64>) {
-    set_state(model, data, q.as_slice(), v.as_slice()).expect("state");
 }
 
 /// One step of MuJoCo's semi-implicit Euler on a fixed base: `v += dt a; q += dt v`.

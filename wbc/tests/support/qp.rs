@@ -1,6 +1,5 @@
-//! Shared helpers of the QP back-end tests: a seeded RNG, problem generators, the
-//! qp_family sequence ported from shared/bench/qp_family.py, and a KKT checker.
-#![allow(dead_code)]
+//! Fixtures of the QP back-end tests: a seeded generator, problem generators, the qp_family
+//! sequence ported from shared/bench/qp_family.py, and a KKT checker.
 
 use nalgebra::{DMatrix, DVector};
 use wbc::solvers::backend::{QpBackend, QpProblem, QpSolution, QpStatus};
@@ -27,6 +26,10 @@ pub struct Rng(u64);
 impl Rng {
     pub fn new(seed: u64) -> Self {
         Rng(seed ^ 0x9E37_79B9_7F4A_7C15)
+    }
+    /// The generator in state `state` (no seed scrambling).
+    pub fn from_state(state: u64) -> Self {
+        Rng(state)
     }
     pub fn next_u64(&mut self) -> u64 {
         self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);

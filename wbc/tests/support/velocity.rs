@@ -1,10 +1,9 @@
-//! Shared helpers of the velocity-level tests: small URDFs with known answers, a seeded random
-//! generator, state perturbation along a velocity direction, and task/constraint plumbing.
-#![allow(dead_code)]
+//! Fixtures of the velocity-level tests: small URDFs with known answers (a planar 3R chain,
+//! a spatial chain), a seeded generator, and task/constraint plumbing on `x = qdot`.
 
-use nalgebra::{DVector, Quaternion, UnitQuaternion, Vector3};
+use nalgebra::{DVector, UnitQuaternion, Vector3};
 use wbc::constraints::{Constraint, ConstraintKernel, ConstraintOutput};
-use wbc::model::{set_state, Data, Model, ModelOptions};
+use wbc::model::{Data, Model, ModelOptions};
 use wbc::tasks::{Task, TaskKernel, TaskOutput, TaskRef};
 use wbc::variables::AffineHelper;
 
@@ -151,42 +150,6 @@ impl Rng {
         }
         q
     }
-}
-
-/// `q ⊕ h·dv`: joints and base position moved by `h·dv`, the base quaternion rotated by the
-/// angular part (base axes), as MuJoCo integrates a free joint.
-pub fn integrate(model: &Model, q: &DVector<f64>, dv: &DVector<f64>, h: f64) -> DVector<f64> {
-    let mut out = q.clone();
-    if !model.is_floating_base() {
-        out += dv * h;
-        return out;
-    }
-    for i in 0..3 {
-        out[i] += h * dv[i];
-    }
-    let quat = UnitQuaternion::from_quaternion(Quaternion::new(q[3], q[4], q[5], q[6]));
-    let w = Vector3::new(dv[3], dv[4], dv[5]) * h;
-    let turned = quat * UnitQuaternion::from_scaled_axis(w);
-    out[3] = turned.w;
-    out[4] = turned.i;
-    out[5] = turned.j;
-    out[6] = turned.k;
-    for j in 0..model.joint_names().len() {
-        out[model.joint_q_index(j)] += h * dv[model.joint_v_index(j)];
-    }
-    out
-}
-
-/// A fresh workspace at `q`, zero velocity.
-pub fn data_at(model: &Model, q: &DVector<f64>) -> Data {
-    let mut data = Data::new(model);
-    set_state(model, &mut data, q.as_slice(), &vec![0.0; model.nv()]).expect("state");
-    data
-}
-
-/// Move `data` to `q` (zero velocity).
-pub fn set_q(model: &Model, data: &mut Data, q: &DVector<f64>) {
-    set_state(model, data, q.as_slice(), &vec![0.0; model.nv()]).expect("state");
 }
 
 /// A shared task on `x = qdot`.

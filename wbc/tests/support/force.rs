@@ -1,6 +1,5 @@
-//! Shared helpers of the force-constraint tests: a surface contact on the floating spatial
-//! chain at a random state, wrenches of point forces, and the rows of a wrench constraint.
-#![allow(dead_code)]
+//! Fixtures of the force-constraint tests: a surface contact on the floating spatial chain at
+//! a random state, wrenches of point forces, and the rows of a wrench constraint.
 
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use wbc::constraints::{Constraint, ConstraintKernel};
@@ -8,7 +7,7 @@ use wbc::contact::{ContactKind, ContactPoint};
 use wbc::model::{set_state, Data, Model};
 use wbc::variables::AffineHelper;
 
-use crate::velocity_common::{spatial, Rng};
+use super::velocity::{spatial, Rng};
 
 /// The floating chain, a surface contact on `l4` (with an offset) and a workspace at a random
 /// configuration (so the contact frame is tilted).

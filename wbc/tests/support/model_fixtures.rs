@@ -1,9 +1,10 @@
-//! Shared helpers of the model tests: URDFs the tests write themselves, random states,
-//! configuration integration in MuJoCo's conventions and finite differences.
-#![allow(dead_code)] // each test file uses a subset of the helpers
+//! Fixtures of the model tests: URDFs the tests write themselves (a planar chain and a
+//! tree), random configurations and finite differences along a motion.
 
 use nalgebra::{DMatrix, DVector, Isometry3, Quaternion, UnitQuaternion, Vector3};
-use wbc::model::{set_state, Data, Model, ModelOptions};
+use wbc::model::{Data, Model, ModelOptions};
+
+use super::{data_at, integrate};
 
 /// A model with no joint (one link), and its data: for the stack and solver tests, whose
 /// generic tasks and constraints read nothing from the model.
@@ -169,38 +170,6 @@ pub fn random_q(model: &Model, rng: &mut Rng) -> DVector<f64> {
         q[model.joint_q_index(j)] = lo + (hi - lo) * 0.5 * (rng.uniform() + 1.0);
     }
     q
-}
-
-/// `q ⊕ v dt` in MuJoCo's convention: base position moves with the world-axes linear velocity,
-/// the base orientation with the body-axes angular velocity (exactly, by the exponential map).
-pub fn integrate(model: &Model, q: &DVector<f64>, v: &DVector<f64>, dt: f64) -> DVector<f64> {
-    let mut out = q.clone();
-    let (qb, vb) = if model.is_floating_base() {
-        (7, 6)
-    } else {
-        (0, 0)
-    };
-    if model.is_floating_base() {
-        for k in 0..3 {
-            out[k] += v[k] * dt;
-        }
-        let quat = UnitQuaternion::from_quaternion(Quaternion::new(q[3], q[4], q[5], q[6]));
-        let turn = UnitQuaternion::from_scaled_axis(Vector3::new(v[3], v[4], v[5]) * dt);
-        let next = quat * turn;
-        out.rows_mut(3, 4)
-            .copy_from_slice(&[next.w, next.i, next.j, next.k]);
-    }
-    for j in 0..model.joint_names().len() {
-        out[qb + j] += v[vb + j] * dt;
-    }
-    out
-}
-
-/// A fresh workspace at `(q, v)`.
-pub fn data_at(model: &Model, q: &DVector<f64>, v: &DVector<f64>) -> Data {
-    let mut data = Data::new(model);
-    set_state(model, &mut data, q.as_slice(), v.as_slice()).expect("valid state");
-    data
 }
 
 /// Central difference along the motion `q ⊕ v t` of a vector function of the workspace.
