@@ -20,15 +20,15 @@ use wbc::variables::AffineHelper;
 
 const H: f64 = 1e-6;
 
+/// A kernel's value `f` at a state.
+type Value = Box<dyn Fn(&Model, &mut Data) -> f64>;
+
 /// What the finite differences check of a kernel.
 enum Oracle {
     /// `ė = −A δ`.
     Tracking,
     /// `e = sign ∇f` with `f` the kernel's value at a state.
-    Gradient {
-        sign: f64,
-        value: Box<dyn Fn(&Model, &mut Data) -> f64>,
-    },
+    Gradient { sign: f64, value: Value },
     /// `e = 0`, `A v = L` (centroidal angular momentum).
     Momentum,
 }

@@ -265,7 +265,7 @@ impl Task {
 /// A node of the task algebra: a leaf task or a composite of the operator table.
 pub enum TaskNode {
     /// A concrete task.
-    Leaf(Task),
+    Leaf(Box<Task>),
     /// `T1 + T2 + …` (soft priority).
     Sum(Aggregated),
     /// `T % [rows]`.
@@ -299,7 +299,7 @@ impl TaskGuard<'_> {
 impl TaskRef {
     /// Share a leaf task.
     pub fn new(task: Task) -> Self {
-        Self::from_node(TaskNode::Leaf(task))
+        Self::from_node(TaskNode::Leaf(Box::new(task)))
     }
 
     pub(crate) fn from_node(node: TaskNode) -> Self {
