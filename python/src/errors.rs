@@ -167,8 +167,13 @@ impl ToPyErr for RustWbcError {
             RustWbcError::UnknownName { .. } => UnknownNameError::new_err(msg),
             RustWbcError::SolverFailed { .. } => SolverError::new_err(msg),
             RustWbcError::RequiresFloatingBase { .. } => FloatingBaseRequiredError::new_err(msg),
-            RustWbcError::InvalidParameter { .. } => InvalidParameterError::new_err(msg),
-            RustWbcError::InvalidArgument(_) => InvalidArgumentError::new_err(msg),
+            RustWbcError::InvalidParameter { .. } | RustWbcError::InvalidMatrix { .. } => {
+                InvalidParameterError::new_err(msg)
+            }
+            RustWbcError::InvertedLimits { .. } => InvertedBoundsError::new_err(msg),
+            RustWbcError::InvalidArgument(_) | RustWbcError::DuplicateName { .. } => {
+                InvalidArgumentError::new_err(msg)
+            }
         }
     }
 }

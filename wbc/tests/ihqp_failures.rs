@@ -1,10 +1,10 @@
 //! What iHQP does when a level cannot be solved: the failure policy (degrade to the levels
 //! above, or raise), the fallback back-end, and the kept rows' basis at nearly dependent rows.
 
-mod common;
+mod support;
 
-use common::empty_robot;
 use nalgebra::{DMatrix, DVector};
+use support::model_fixtures::empty_robot;
 use wbc::constraints::generic::{Bounds, GenericConstraint};
 use wbc::constraints::{Constraint, ConstraintKernel, ConstraintRef};
 use wbc::solvers::backend::{
@@ -161,7 +161,11 @@ fn the_fallback_back_end_solves_the_levels_the_first_one_fails() {
     let mut plain = solver(&stack, BackendKind::ActiveSet);
     let exact = plain.solve().unwrap().clone();
     assert_eq!(plain.fallbacks(), vec![false, false]);
-    assert!((x[0] - exact[0] - OPTIMALITY_BAND).abs() < 1e-12, "{}", x[0] - exact[0]);
+    assert!(
+        (x[0] - exact[0] - OPTIMALITY_BAND).abs() < 1e-12,
+        "{}",
+        x[0] - exact[0]
+    );
     assert!((x[1] - exact[1]).abs() <= OPTIMALITY_BAND + 1e-12);
 }
 
