@@ -24,13 +24,14 @@ reference 2 cm to the side (to 12 µm after 1 s).
 from __future__ import annotations
 
 import numpy as np
-from example_loader import load_example
 
 import wbc
 import wbc.opensot as pysot
 from wbc.opensot.constraints.acceleration import JointLimits, VelocityLimits
 from wbc.opensot.constraints.force import FrictionCone
 from wbc.opensot.tasks.acceleration import Cartesian, CoM, DynamicFeasibility, Postural
+from wbc_envs.core.scene import home_configuration
+from wbc_envs.robots.g1 import G1
 
 #: The slides' sole-corner frames at the G1's sole points (ankle-roll frame; x forward, y left).
 CORNERS = {
@@ -59,7 +60,7 @@ def g1_urdf_with_the_slides_frames() -> str:
 def test_the_slides_inverse_dynamics_runs_on_the_g1() -> None:
     # model lines
     model = wbc.Model.from_urdf_string(g1_urdf_with_the_slides_frames(), floating_base=True)
-    q = load_example("g1_inverse_dynamics").initial_configuration(model)  # [filled in] standing
+    q = home_configuration(G1, model)  # [filled in] standing
     dq = np.zeros(model.nv)  # [filled in]
     model.set_state(q, dq)
 
@@ -144,16 +145,16 @@ def test_the_slides_inverse_dynamics_runs_on_the_g1() -> None:
     com_error = np.linalg.norm(model.com() - com_ref)
     assert com_error < 1e-4, f"CoM {com_error * 1e3:.3f} mm from its reference after {STEPS * dt:.1f} s"
     assert first_x is not None
-    np.testing.assert_array_equal(first_x, native_solution(model, load_example("g1_inverse_dynamics"), contact_frames))
+    np.testing.assert_array_equal(first_x, native_solution(model, contact_frames))
 
 
-def native_solution(model: wbc.Model, g1, contact_frames: list[str]) -> np.ndarray:  # type: ignore[no-untyped-def]
+def native_solution(model: wbc.Model, contact_frames: list[str]) -> np.ndarray:
     """The first solution of the same stack written with wbc's classes, at the first state."""
     from wbc.constraints.acceleration import JointLimits, VelocityLimits
     from wbc.constraints.force import FrictionCone
     from wbc.tasks.acceleration import Cartesian, CoM, DynamicFeasibility, Postural
 
-    q = g1.initial_configuration(model)
+    q = home_configuration(G1, model)
     model.set_state(q, np.zeros(model.nv))
     variables = wbc.OptvarHelper({"qddot": model.nv, **{c: 3 for c in contact_frames}})
     qddot = variables.get_variable("qddot")

@@ -13,7 +13,7 @@ import pytest
 
 import wbc
 
-EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "panda_ik.py"
+EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "panda_ik.py"
 
 # Bound on the TCP error after each step (distance to that step's target). The Cartesian task
 # is the top priority with lambda dt = 1 and the arm is redundant, so the error left after a

@@ -25,7 +25,7 @@ from typing import Any
 
 import pytest
 
-EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "panda_torque_mujoco.py"
+EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "panda_torque_mujoco.py"
 STEPS = 2000
 REL = 1e-6
 #: Influence and safety distances of the controller's collision avoidance (its defaults).

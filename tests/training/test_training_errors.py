@@ -15,11 +15,11 @@ from test_training_env import TOY_ID, TOY_MODULE_ID, tiny_config
 from training.common import ConfigError, checkpoints, parse_overrides, resolve_config
 from training.train import INTERRUPTED_EXIT_CODE, train
 
-REPO = Path(__file__).resolve().parent.parent
+REPO = Path(__file__).resolve().parents[2]
 
 
 def _env() -> dict[str, str]:
-    path = os.pathsep.join([str(REPO), str(REPO / "tests"), os.environ.get("PYTHONPATH", "")])
+    path = os.pathsep.join([str(REPO), str(REPO / "tests" / "training"), os.environ.get("PYTHONPATH", "")])
     return {**os.environ, "PYTHONPATH": path}
 
 

@@ -13,7 +13,7 @@ from training.common import ConfigError
 from training.compare import compare
 from training.sweep import parse_grid, sweep
 
-REPO = Path(__file__).resolve().parent.parent
+REPO = Path(__file__).resolve().parents[2]
 
 
 def test_parse_grid_is_a_cartesian_product() -> None:
@@ -24,7 +24,9 @@ def test_parse_grid_is_a_cartesian_product() -> None:
 
 def test_local_ray_sweep_of_two_trials(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     # Ray workers import the toy env through its module:id and tests/ on PYTHONPATH
-    monkeypatch.setenv("PYTHONPATH", os.pathsep.join([str(REPO / "tests"), os.environ.get("PYTHONPATH", "")]))
+    monkeypatch.setenv(
+        "PYTHONPATH", os.pathsep.join([str(REPO / "tests" / "training"), os.environ.get("PYTHONPATH", "")])
+    )
     rows = sweep(
         TOY_MODULE_ID,
         "sac",
