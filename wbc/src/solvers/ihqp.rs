@@ -23,7 +23,7 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::constraints::{ConstraintNode, ConstraintRef};
 use crate::error::WbcError;
-use crate::matrix::{any_nonzero, is_diagonal};
+use crate::matrix::{any_nonzero, axpy_slice, dot, is_diagonal};
 use crate::solvers::backend::{QpBackend, QpError, QpProblem, QpStatus};
 use crate::solvers::relaxation::Relaxation;
 use crate::stack::AutoStack;
@@ -664,7 +664,7 @@ impl IHqp {
                     for k in 0..*rank {
                         let q = basis.column(k);
                         let c = dot(q.as_slice(), v);
-                        axpy(-c, q.as_slice(), v);
+                        axpy_slice(-c, q.as_slice(), v);
                     }
                 }
             }
@@ -680,7 +680,7 @@ impl IHqp {
                 for k in 0..*rank {
                     let q = basis.column(k);
                     let c = dot(q.as_slice(), v);
-                    axpy(-c, q.as_slice(), v);
+                    axpy_slice(-c, q.as_slice(), v);
                 }
                 let rest = dot(v, v).sqrt();
                 let mut q = basis.column_mut(*rank);
@@ -690,7 +690,7 @@ impl IHqp {
                 *rank += 1;
                 for other in head.chunks_exact_mut(n).chain(tail.chunks_exact_mut(n)) {
                     let c = dot(q.as_slice(), other);
-                    axpy(-c, q.as_slice(), other);
+                    axpy_slice(-c, q.as_slice(), other);
                 }
             }
         });
@@ -712,18 +712,6 @@ fn best_remainder(pending: &[f64], norms: &[f64], n: usize) -> Option<usize> {
         }
     }
     best
-}
-
-/// `Σ aᵢ bᵢ`.
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
-/// `y += alpha · x`.
-fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
-    for (yi, xi) in y.iter_mut().zip(x) {
-        *yi += alpha * xi;
-    }
 }
 
 #[cfg(test)]

@@ -10,7 +10,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::dense::{axpy_slice, dot};
+use crate::matrix::{axpy_slice, dot};
 
 /// Columns per panel of the factorisation.
 const PANEL: usize = 4;

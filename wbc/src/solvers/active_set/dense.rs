@@ -1,7 +1,9 @@
-//! Small allocation-free dense kernels on column-major nalgebra storage: the Gram matrix of a
-//! set of columns, dot products and axpy on slices.
+//! The Gram matrix of a set of columns of column-major nalgebra storage, allocation-free (the
+//! slice kernels it uses, `dot` and `axpy_slice`, are in `crate::matrix`, shared with iHQP).
 
 use nalgebra::DMatrix;
+
+use crate::matrix::dot;
 
 /// `G[..c, ..c] = XᵀX` for the first `c` columns of `x`, in 4x4 register blocks: each pass
 /// over the rows feeds 16 accumulators from 8 loads, instead of 2 loads per product for
@@ -45,33 +47,6 @@ pub fn gram_matrix(x: &DMatrix<f64>, c: usize, g: &mut DMatrix<f64>) {
             ib += 4;
         }
         jb += 4;
-    }
-}
-
-/// Dot product of two equal-length slices: four independent accumulators so that LLVM
-/// vectorises it without reassociating one long sum.
-#[inline]
-pub fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len().min(b.len());
-    let (a, b) = (&a[..n], &b[..n]);
-    let mut acc = [0.0_f64; 4];
-    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
-    let (ra, rb) = (ca.remainder(), cb.remainder());
-    for (x, y) in ca.zip(cb) {
-        acc[0] += x[0] * y[0];
-        acc[1] += x[1] * y[1];
-        acc[2] += x[2] * y[2];
-        acc[3] += x[3] * y[3];
-    }
-    let tail: f64 = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
-    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
-}
-
-/// `y += alpha * x` on equal-length slices.
-#[inline]
-pub fn axpy_slice(alpha: f64, x: &[f64], y: &mut [f64]) {
-    for (yi, xi) in y.iter_mut().zip(x) {
-        *yi += alpha * xi;
     }
 }
 

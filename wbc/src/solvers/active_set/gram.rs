@@ -4,7 +4,7 @@
 
 use nalgebra::DMatrix;
 
-use super::dense::{axpy_slice, dot};
+use crate::matrix::{axpy_slice, dot};
 
 /// `G = L D Lᵀ` with unit lower `L` (strict lower triangle of `ld`) and `D` on its diagonal.
 #[derive(Clone, Debug)]
@@ -140,7 +140,7 @@ mod tests {
 
     fn gram(rows: &[Vec<f64>]) -> DMatrix<f64> {
         let q = rows.len();
-        DMatrix::from_fn(q, q, |i, j| super::super::dense::dot(&rows[i], &rows[j]))
+        DMatrix::from_fn(q, q, |i, j| crate::matrix::dot(&rows[i], &rows[j]))
     }
 
     fn check(f: &GramLdl, rows: &[Vec<f64>]) {
@@ -170,10 +170,10 @@ mod tests {
         let mut f = GramLdl::new(6);
         for k in 0..rows.len() {
             let mut c: Vec<f64> = (0..k)
-                .map(|i| super::super::dense::dot(&rows[i], &rows[k]))
+                .map(|i| crate::matrix::dot(&rows[i], &rows[k]))
                 .collect();
             c.push(0.0);
-            let nn = super::super::dense::dot(&rows[k], &rows[k]);
+            let nn = crate::matrix::dot(&rows[k], &rows[k]);
             let pivot = f.eliminate(&mut c, nn);
             assert!(pivot > 1e-12 * nn);
             f.push(&c, pivot);
@@ -191,9 +191,9 @@ mod tests {
         // A duplicate has a zero pivot, and its coefficients pick out the row it copies.
         let mut c: Vec<f64> = rows
             .iter()
-            .map(|r| super::super::dense::dot(r, &rows[0]))
+            .map(|r| crate::matrix::dot(r, &rows[0]))
             .collect();
-        let nn = super::super::dense::dot(&rows[0], &rows[0]);
+        let nn = crate::matrix::dot(&rows[0], &rows[0]);
         assert!(f.eliminate(&mut c, nn).abs() < 1e-12 * nn);
         f.solve_unit_upper(&mut c);
         assert!((c[0] - 1.0).abs() < 1e-10 && c[1..].iter().all(|v| v.abs() < 1e-10));

@@ -42,8 +42,9 @@ mod gram;
 use nalgebra::{DMatrix, DVector};
 
 use super::backend::{ActiveSide, QpBackend, QpError, QpProblem, QpSolution, QpStatus};
+use crate::matrix::dot;
 use cholesky::ProfileCholesky;
-use dense::{dot, gram_matrix};
+use dense::gram_matrix;
 use gram::GramLdl;
 
 /// Tuning of the `active_set` back-end (the defaults suit problems scaled around 1).
