@@ -73,6 +73,9 @@ class Trial:
     recovered: bool
     statuses: Counter[str] = field(default_factory=Counter)
     fallback_steps: int = 0
+    #: Per retry of ``level_retry`` (``"eliminated"``, ``"banded"``, ``"fallback"``), the
+    #: physics steps whose last retry it was.
+    retries: Counter[str] = field(default_factory=Counter)
     max_torque_ratio: float = 0.0
 
 
@@ -125,6 +128,9 @@ def push(robot: RobotSpec, force: float, direction: float, **solver_options: obj
             trial.statuses[str(e)] += 1
             x = None
         trial.fallback_steps += any(solver.level_fallback)
+        last = [r for r in solver.level_retry if r is not None]
+        if last:
+            trial.retries[last[-1]] += 1
         tau = np.zeros(len(limits)) if x is None else dynamics.computed_torque(x)
         if not np.all(np.isfinite(tau)):
             raise RuntimeError(f"non-finite torque at step {k}")
@@ -146,17 +152,19 @@ class Sweep:
     #: Every non-optimal outcome over the recovered pushes, with its count of physics steps.
     non_optimal: Counter[str]
     fallback_steps: int
+    retries: Counter[str]
 
 
 def sweep(robot: RobotSpec, direction: float, forces: list[float], **solver_options: object) -> Sweep:
     """Push with each of ``forces`` (increasing) until the robot falls."""
-    result = Sweep(0.0, None, Counter(), 0)
+    result = Sweep(0.0, None, Counter(), 0, Counter())
     for f in forces:
         trial = push(robot, f, direction, **solver_options)
         if not trial.recovered:
             break
         result.largest_recovered = f
         result.fallback_steps += trial.fallback_steps
+        result.retries.update(trial.retries)
         bad = {k: v for k, v in trial.statuses.items() if k != "optimal"}
         if bad and result.first_non_optimal is None:
             result.first_non_optimal = f
@@ -180,7 +188,7 @@ def main() -> None:
         "largest recovered push (N)",
         "first non-optimal solve at (N)",
         "non-optimal physics steps up to it",
-        "steps on the fallback",
+        "retried steps: eliminated / banded / fallback",
     ]
     print("| " + " | ".join(columns) + " |")
     print("|---|---|---:|---:|---|---:|")
@@ -189,9 +197,8 @@ def main() -> None:
             r = sweep(specs[name], direction, forces, backend=args.backend)
             first = "-" if r.first_non_optimal is None else f"{r.first_non_optimal:.0f}"
             bad = ", ".join(f"{k}: {v}" for k, v in sorted(r.non_optimal.items())) or "none"
-            print(
-                f"| {name} | {label} | {r.largest_recovered:.0f} | {first} | {bad} | {r.fallback_steps} |", flush=True
-            )
+            retried = " / ".join(str(r.retries[k]) for k in ("eliminated", "banded", "fallback"))
+            print(f"| {name} | {label} | {r.largest_recovered:.0f} | {first} | {bad} | {retried} |", flush=True)
 
 
 if __name__ == "__main__":

@@ -8,7 +8,7 @@ use wbc::solvers::active_set::ActiveSet;
 use wbc::solvers::backend::{create_backend, BackendKind, QpBackend, QpError, QpProblem, QpStatus};
 use wbc::solvers::clarabel_backend::ClarabelBackend;
 use wbc::solvers::ehqp::EHqp;
-use wbc::solvers::ihqp::{BackendFactory, IHqp, OnFailure, DEFAULT_EPS_REGULARISATION};
+use wbc::solvers::ihqp::{BackendFactory, IHqp, OnFailure, Retry, DEFAULT_EPS_REGULARISATION};
 
 use crate::convert::{mat_to_py, vec_to_py};
 use crate::errors::{
@@ -374,13 +374,24 @@ impl PyIHqp {
         }
     }
 
-    /// Per level: whether the last solve could not solve it with the optimum of the levels
-    /// above kept exactly and retried it with that optimum kept to within 1e-6 (relative),
-    /// on the back-end, then on the `fallback=` back-end (by default Clarabel behind
-    /// `active_set`).
+    /// Per level: whether the back-end failed the level in the last solve, so that it was
+    /// retried (``level_retry`` says how).
     #[getter]
     fn level_fallback(&self) -> Vec<bool> {
         self.inner.fallbacks()
+    }
+
+    /// Per level, the last retry of the last solve, whose outcome is the level's status:
+    /// ``None`` (solved at once), ``"eliminated"`` (its equalities eliminated, exact),
+    /// ``"banded"`` (the optimum of the levels above kept to within 1e-6, relative) or
+    /// ``"fallback"`` (the banded QP on the ``fallback=`` back-end).
+    #[getter]
+    fn level_retry(&self) -> Vec<Option<&'static str>> {
+        self.inner
+            .retries()
+            .into_iter()
+            .map(|r| r.map(Retry::name))
+            .collect()
     }
 
     /// The QP level `i` was last handed, as a dict of arrays `h, g, a, l, u, lb, ub`

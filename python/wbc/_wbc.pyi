@@ -400,9 +400,9 @@ class iHQP:
     """``iHQP(stack, backend="active_set", eps_regularisation=1e-9, on_failure="degrade",
     fallback="clarabel")``: one QP per level, levels numbered from 0 (highest priority).
 
-    A level that its back-end cannot solve with the optimum of the levels above kept exactly
-    is solved again with that optimum kept to within 1e-6 (relative), on the back-end, then on
-    ``fallback`` (``None``: none); ``level_fallback`` says where. If it still fails:
+    A level that its back-end cannot solve is retried: with its equalities eliminated (exact),
+    then with the optimum of the levels above kept to within 1e-6 (relative), then that on
+    ``fallback`` (``None``: none); ``level_fallback``/``level_retry`` say where. If it still fails:
     ``on_failure="degrade"`` returns the solution of the levels above (every global constraint
     holds; ``status``/``degraded_level`` say which level degraded), ``"raise"`` raises
     ``SolverError``. A failure of level 0 always raises.
@@ -430,7 +430,11 @@ class iHQP:
     def on_failure(self) -> str: ...
     @property
     def level_fallback(self) -> list[bool]:
-        """Per level: whether the last solve needed the band (and maybe the fallback)."""
+        """Per level: whether the back-end failed it in the last solve, so that it was retried."""
+    @property
+    def level_retry(self) -> list[str | None]:
+        """Per level, the last retry of the last solve: ``None``, ``"eliminated"``, ``"banded"``
+        or ``"fallback"``; its outcome is the level's status."""
     def level_problem(self, i: int) -> dict[str, npt.NDArray[np.float64]]:
         """The QP level ``i`` was last handed: ``h, g, a, l, u, lb, ub`` (``QP.solve(**qp)``)."""
     @property

@@ -28,12 +28,23 @@ def test_every_solve_is_optimal_up_to_a_recovered_push(robot: str, force: float,
         assert trial.max_torque_ratio <= 1.0 + 1e-6
 
 
-def test_before_the_fix_this_push_failed_the_posture_level() -> None:
-    """The G1 at 80 N from the front: the posture level's QP fails with its levels above kept
-    exactly (what every solve was before the band and the fallback), and is solved with them."""
-    trial = push_recovery.push(ROBOTS["g1"], 80.0, 0.0)
+def test_the_posture_level_active_set_fails_is_solved_with_its_equalities_eliminated() -> None:
+    """The G1 at 120 N from the front: on some steps ``active_set`` fails the posture level
+    with the levels above kept exactly (all of them did before issue 21); the elimination of
+    its equalities solves most of those exactly, and every step ends optimal."""
+    trial = push_recovery.push(ROBOTS["g1"], 120.0, 0.0)
     assert trial.fallback_steps > 0
     assert set(trial.statuses) == {"optimal"}
+    assert trial.retries["eliminated"] > trial.retries["banded"] + trial.retries["fallback"], trial.retries
+
+
+def test_with_clarabel_and_exact_cones_the_band_retries_what_clarabel_fails() -> None:
+    """The Clarabel back-end with exact (second-order) friction cones, which the elimination
+    does not take: a failed level is retried in the band on Clarabel itself."""
+    trial = push_recovery.push(ROBOTS["g1"], 80.0, 0.0, backend="clarabel")
+    assert trial.recovered
+    assert set(trial.statuses) == {"optimal"}, dict(trial.statuses)
+    assert set(trial.retries) <= {"banded", "fallback"}, trial.retries
 
 
 def test_past_what_the_robot_holds_no_nan_and_no_torque_beyond_its_limit() -> None:

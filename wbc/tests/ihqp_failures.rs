@@ -10,7 +10,7 @@ use wbc::constraints::{Constraint, ConstraintKernel, ConstraintRef};
 use wbc::solvers::backend::{
     create_backend, BackendKind, QpBackend, QpError, QpProblem, QpSolution, QpStatus,
 };
-use wbc::solvers::ihqp::{IHqp, OnFailure, OPTIMALITY_BAND};
+use wbc::solvers::ihqp::{IHqp, OnFailure, Retry, OPTIMALITY_BAND};
 use wbc::stack::AutoStack;
 use wbc::tasks::generic::GenericTask;
 use wbc::tasks::{Task, TaskRef};
@@ -129,44 +129,108 @@ fn a_failure_of_level_0_is_an_error_under_either_policy() {
     }
 }
 
-/// A back-end that never finds the optimum.
-struct AlwaysFails(QpSolution);
+/// A back-end that fails every problem with an equality row and solves the others with the
+/// active-set back-end.
+struct FailsWithEqualities {
+    inner: Box<dyn QpBackend + Send>,
+    out: QpSolution,
+}
 
-impl QpBackend for AlwaysFails {
+impl QpBackend for FailsWithEqualities {
     fn name(&self) -> &'static str {
-        "always_fails"
+        "fails_with_equalities"
     }
-    fn solve(&mut self, _problem: &QpProblem) -> Result<&QpSolution, QpError> {
-        self.0.status = QpStatus::NumericalFailure;
-        Ok(&self.0)
+    fn solve(&mut self, problem: &QpProblem) -> Result<&QpSolution, QpError> {
+        self.out = self.inner.solve(problem)?.clone();
+        if (0..problem.m()).any(|i| problem.l[i] == problem.u[i]) {
+            self.out.status = QpStatus::NumericalFailure;
+        }
+        Ok(&self.out)
+    }
+    fn reset(&mut self) {}
+}
+
+/// A back-end that counts its solves and delegates to the active-set back-end.
+struct Counting(
+    Box<dyn QpBackend + Send>,
+    std::sync::Arc<std::sync::atomic::AtomicUsize>,
+);
+
+impl QpBackend for Counting {
+    fn name(&self) -> &'static str {
+        "counting"
+    }
+    fn solve(&mut self, problem: &QpProblem) -> Result<&QpSolution, QpError> {
+        self.1.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        self.0.solve(problem)
     }
     fn reset(&mut self) {}
 }
 
 #[test]
-fn the_fallback_back_end_solves_the_levels_the_first_one_fails() {
+fn a_level_its_back_end_fails_is_solved_exactly_with_its_equalities_eliminated() {
     let stack = two_levels(None, 0.0);
     let (model, mut data) = empty_robot();
     stack.update(&model, &mut data).unwrap();
-    let failing = |n, m| Box::new(AlwaysFails(QpSolution::new(n, m))) as Box<dyn QpBackend + Send>;
+    let failing = |n, m| {
+        Box::new(FailsWithEqualities {
+            inner: create_backend(BackendKind::ActiveSet, n, m),
+            out: QpSolution::new(n, m),
+        }) as Box<dyn QpBackend + Send>
+    };
     let mut s = IHqp::new(stack.clone(), 1e-10, &failing).unwrap();
     s.set_on_failure(OnFailure::Raise);
-    assert!(s.solve().is_err(), "no fallback: the first level fails");
-    s.set_fallback(&|n, m| create_backend(BackendKind::ActiveSet, n, m));
-    let x = s.solve().unwrap().clone();
-    assert_eq!(s.fallbacks(), vec![true, true]);
-    assert_eq!(s.statuses(), vec![Some(QpStatus::Optimal); 2]);
-    // Level 1 solved with level 0's optimum kept to within the band: x₀ → 1 pulls x₀ to
-    // the band's edge, 1e-6 above level 0's 0.5; x₁ stays within it.
+    let x = s
+        .solve()
+        .expect("the elimination retry solves level 1")
+        .clone();
+    // Level 0 has no equality: solved at once; level 1 keeps level 0's optimum.
+    assert_eq!(s.retries(), vec![None, Some(Retry::Eliminated)]);
+    assert_eq!(s.fallbacks(), vec![false, true]);
     let mut plain = solver(&stack, BackendKind::ActiveSet);
     let exact = plain.solve().unwrap().clone();
-    assert_eq!(plain.fallbacks(), vec![false, false]);
+    assert_eq!(plain.retries(), vec![None, None]);
+    assert!((&x - &exact).amax() < 1e-12, "{}", (&x - &exact).amax());
+}
+
+/// Level 1 asks `x₀ + x₁ ≥ 0.75 + gap` where level 0's optimum keeps `x₀ + x₁ = 0.75`.
+fn just_past_level_0(gap: f64) -> AutoStack {
+    two_levels(None, 0.75 / (1.0 + 1e-10) + gap)
+}
+
+#[test]
+fn a_level_infeasible_only_by_less_than_the_band_is_solved_in_the_band() {
+    let mut s = solver(&just_past_level_0(1e-7), BackendKind::ActiveSet);
+    s.set_on_failure(OnFailure::Raise);
+    let x = s.solve().expect("the band solves level 1").clone();
+    assert_eq!(s.retries(), vec![None, Some(Retry::Banded)]);
+    let above = DVector::from_row_slice(&[0.5, 0.25]) / (1.0 + 1e-10);
+    // x₀ → 1 pulls x₀ to the band's edge; the sum meets level 1's constraint.
     assert!(
-        (x[0] - exact[0] - OPTIMALITY_BAND).abs() < 1e-12,
+        (x[0] - above[0] - OPTIMALITY_BAND).abs() < 1e-12,
         "{}",
-        x[0] - exact[0]
+        x[0] - above[0]
     );
-    assert!((x[1] - exact[1]).abs() <= OPTIMALITY_BAND + 1e-12);
+    assert!((x[1] - above[1]).abs() <= OPTIMALITY_BAND + 1e-12);
+    assert!(x[0] + x[1] >= 0.75 / (1.0 + 1e-10) + 1e-7 - 1e-12);
+}
+
+#[test]
+fn the_fallback_back_end_gets_what_the_band_does_not_solve() {
+    let calls = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
+    let mut s = solver(&just_past_level_0(1e-3), BackendKind::ActiveSet);
+    let counter = calls.clone();
+    s.set_fallback(&move |n, m| {
+        Box::new(Counting(
+            create_backend(BackendKind::ActiveSet, n, m),
+            counter.clone(),
+        )) as Box<dyn QpBackend + Send>
+    });
+    s.solve().expect("degraded, not an error");
+    assert_eq!(calls.load(std::sync::atomic::Ordering::Relaxed), 1);
+    assert_eq!(s.retries(), vec![None, Some(Retry::Fallback)]);
+    assert_eq!(s.degraded_level(), Some(1));
+    assert_eq!(s.statuses()[1], Some(QpStatus::Infeasible));
 }
 
 /// `‖(I − P) − (I − P_exact)‖` of the projector on the kept rows of level 1 (the equality

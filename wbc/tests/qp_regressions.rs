@@ -654,3 +654,20 @@ lb=[ -37.600796425152446 -19.262145280415176 -18.76158152676283 -25.908873911792
 ub=[ 37.600796425152446 19.262145280415176 18.76158152676283 25.908873911792398
 57.49846527415325 63.78473078591303 71.42857142857146 ]
 ";
+
+/// No variables (an iHQP level's null space after its equalities fix every variable, or
+/// `wbc.QP(0, m)`): the rows are checked, nothing panics.
+#[test]
+fn zero_variables_are_a_feasibility_check() {
+    for (l, u, expected) in [
+        (-1.0, 1.0, QpStatus::Optimal),
+        (0.0, 0.0, QpStatus::Optimal),
+        (1.0, 2.0, QpStatus::Infeasible),
+    ] {
+        let mut p = QpProblem::new(0, 1);
+        p.l[0] = l;
+        p.u[0] = u;
+        let mut s = ActiveSet::new(0, 1);
+        assert_eq!(s.solve(&p).unwrap().status, expected, "l {l} u {u}");
+    }
+}

@@ -23,9 +23,11 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::constraints::{ConstraintNode, ConstraintRef};
 use crate::error::WbcError;
-use crate::matrix::{any_nonzero, axpy_slice, dot, is_diagonal};
-use crate::solvers::backend::{QpBackend, QpError, QpProblem, QpStatus};
+use crate::matrix::{any_nonzero, is_diagonal};
+use crate::solvers::backend::{BackendKind, QpBackend, QpError, QpProblem, QpStatus};
+use crate::solvers::elimination::EqualityElimination;
 use crate::solvers::relaxation::Relaxation;
+use crate::solvers::row_basis::RowBasis;
 use crate::stack::AutoStack;
 use crate::tasks::TaskOutput;
 use crate::variables::copy_rows_into;
@@ -47,12 +49,37 @@ struct Level {
     relaxation: Option<Relaxation>,
     /// How far the last solve widened the relaxable rows (0: not at all).
     relaxed: f64,
+    /// The level's QP with its equalities eliminated, the first retry when `backend` fails.
+    elimination: EqualityElimination,
     /// The back-end that solves the level when `backend` fails (`None`: none).
     fallback: Option<Box<dyn QpBackend + Send>>,
-    /// Whether the last solve needed the band or the fallback (see [`IHqp::fallbacks`]).
-    used_fallback: bool,
+    /// The last retry the last solve needed (see [`IHqp::retries`]).
+    retry: Option<Retry>,
     /// The rows of `problem` that keep the optimum of the levels above.
     kept: std::ops::Range<usize>,
+}
+
+/// How a level whose back-end failed was retried ([`IHqp::retries`]; the order of
+/// `solve_level_with_fallback`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Retry {
+    /// The same QP with its equalities eliminated ([`EqualityElimination`]).
+    Eliminated,
+    /// The same, with the optimum of the levels above kept to [`OPTIMALITY_BAND`].
+    Banded,
+    /// The banded QP on the fallback back-end ([`IHqp::set_fallback`]).
+    Fallback,
+}
+
+impl Retry {
+    /// The name used by the bindings and in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Retry::Eliminated => "eliminated",
+            Retry::Banded => "banded",
+            Retry::Fallback => "fallback",
+        }
+    }
 }
 
 /// What [`IHqp::solve`] does when a level below the first cannot be solved.
@@ -67,10 +94,6 @@ pub enum OnFailure {
     Raise,
 }
 
-/// A row adds a direction to the kept row space when its remainder exceeds this fraction of
-/// its norm.
-const DEPENDENCY_TOL: f64 = 1e-9;
-
 /// The inequality hierarchical QP solver of a stack.
 pub struct IHqp {
     stack: AutoStack,
@@ -81,12 +104,8 @@ pub struct IHqp {
     on_failure: OnFailure,
     /// The level the last solve degraded past.
     degraded: Option<usize>,
-    /// Orthonormal basis (columns `0..rank`) of the rows of the levels solved so far.
-    basis: DMatrix<f64>,
-    rank: usize,
-    /// Scratch of [`IHqp::absorb_rows`]: a level's rows (row-major) and their norms.
-    pending: Vec<f64>,
-    pending_norms: Vec<f64>,
+    /// Orthonormal basis of the rows of the levels solved so far.
+    kept: RowBasis,
 }
 
 /// `[lo, hi]` widened to contain `value` (an equality `lo = hi`, or a NaN, is left as it is).
@@ -146,16 +165,24 @@ fn solve_level(level: &mut Level, x: &mut DVector<f64>) -> Result<QpStatus, WbcE
 /// optimum of the levels above in ([`solve_level_with_fallback`]).
 pub const OPTIMALITY_BAND: f64 = 1e-6;
 
-/// [`solve_level`], and if its back-end does not find the optimum, the same level with the
-/// kept rows of the levels above widened from equalities to a band of [`OPTIMALITY_BAND`],
-/// first on the back-end, then on the fallback back-end (if any), whose status then counts.
+/// [`solve_level`], and if its back-end does not find the optimum, retries in this order
+/// (the first optimum counts):
 ///
-/// Why the band: under a saturating push, the levels above leave a level a feasible set of
-/// almost no width (the G1's posture level: the kept rows, the floating-base dynamics and
-/// the friction pyramids of unloaded sole points, 68 constraints active at the optimum in 59
-/// variables, multipliers of 1.5e8, forces whose only curvature is `ε`). The active-set
-/// method then loses the accuracy of its working set, and an interior-point method finds no
-/// interior; a band of 1e-6 gives both room at a cost to the levels above of at most that.
+/// 1. the same QP with its equalities eliminated ([`EqualityElimination`], the active-set
+///    back-end on the null space of the equalities: exact, no tolerance added; skipped for a
+///    level with second-order cones, which `active_set` does not take);
+/// 2. the same (for a level with cones: on its own back-end), with the kept rows of the
+///    levels above widened from equalities to a band of [`OPTIMALITY_BAND`];
+/// 3. the banded QP on the fallback back-end (if any).
+///
+/// Why: under a saturating push, the levels above leave a level a feasible set of almost no
+/// width (the G1's posture level: the kept rows, the floating-base dynamics and the friction
+/// pyramids of unloaded sole points, 68 constraints active at the optimum in 59 variables,
+/// multipliers of 1.5e8, forces whose only curvature is `ε`). The dual active-set method's
+/// working set then loses its accuracy (its Gram matrix squares the conditioning, 1e13 there)
+/// and cycles or stops; without the equalities the working set is smaller and better
+/// conditioned, and solves 134 of the 206 failing levels of a 120 N push (the band 12 more);
+/// an interior-point method needs the band to find an interior.
 fn solve_level_with_fallback(
     level: &mut Level,
     x: &mut DVector<f64>,
@@ -164,20 +191,35 @@ fn solve_level_with_fallback(
     if status == QpStatus::Optimal {
         return Ok(status);
     }
-    level.used_fallback = true;
+    // The elimination hands the inequalities to `active_set`, which has no cones: a level
+    // with cones (Clarabel's exact friction cones) is retried on its own back-end.
+    let eliminate = level.problem.cones.is_empty();
+    let mut status = status;
+    if eliminate {
+        level.retry = Some(Retry::Eliminated);
+        status = solve_with(&mut level.elimination, &level.problem, x)?;
+    }
+    if status == QpStatus::Optimal || level.kept.is_empty() && level.fallback.is_none() {
+        return Ok(status);
+    }
     let p = &mut level.problem;
     for r in level.kept.clone() {
         let band = OPTIMALITY_BAND * p.l[r].abs().max(1.0);
         p.l[r] -= band;
         p.u[r] += band;
     }
-    let status = if level.kept.is_empty() {
-        status // nothing widened: the same QP again would fail the same way
-    } else {
-        solve_with(&mut *level.backend, &level.problem, x)?
-    };
+    if !level.kept.is_empty() {
+        // (nothing widened: the same QP again would fail the same way)
+        level.retry = Some(Retry::Banded);
+        status = if eliminate {
+            solve_with(&mut level.elimination, &level.problem, x)?
+        } else {
+            solve_with(&mut *level.backend, &level.problem, x)?
+        };
+    }
     match level.fallback.as_mut() {
         Some(fallback) if status != QpStatus::Optimal => {
+            level.retry = Some(Retry::Fallback);
             solve_with(&mut **fallback, &level.problem, x)
         }
         _ => Ok(status),
@@ -392,8 +434,9 @@ impl IHqp {
                 status: None,
                 relaxation,
                 relaxed: 0.0,
+                elimination: EqualityElimination::new(n, m, BackendKind::ActiveSet),
                 fallback: None,
-                used_fallback: false,
+                retry: None,
                 kept: 0..0,
             });
             rows_above += rows;
@@ -407,10 +450,7 @@ impl IHqp {
             solved_levels: 0,
             on_failure: OnFailure::default(),
             degraded: None,
-            basis: DMatrix::zeros(n, n),
-            rank: 0,
-            pending: vec![0.0; max_rows * n],
-            pending_norms: vec![0.0; max_rows],
+            kept: RowBasis::new(n, max_rows),
         })
     }
 
@@ -429,11 +469,16 @@ impl IHqp {
         }
     }
 
-    /// Per level, whether the last solve could not solve it with the optimum of the levels
-    /// above kept exactly, and solved it (or tried) with that optimum kept to within
-    /// [`OPTIMALITY_BAND`], on the back-end and then on the fallback back-end.
+    /// Per level, whether the last solve's back-end failed it so that it was retried (see
+    /// [`IHqp::retries`] for which retry gave the level's status).
     pub fn fallbacks(&self) -> Vec<bool> {
-        self.levels.iter().map(|l| l.used_fallback).collect()
+        self.levels.iter().map(|l| l.retry.is_some()).collect()
+    }
+
+    /// Per level, the last retry of the last solve, whose outcome is the level's status
+    /// (`None`: none ran — the back-end solved the level, or nothing was left to try).
+    pub fn retries(&self) -> Vec<Option<Retry>> {
+        self.levels.iter().map(|l| l.retry).collect()
     }
 
     /// The failure policy in use.
@@ -465,11 +510,11 @@ impl IHqp {
     pub fn solve(&mut self) -> Result<&DVector<f64>, WbcError> {
         self.solved_levels = 0;
         self.degraded = None;
-        self.rank = 0;
+        self.kept.clear();
         for l in &mut self.levels {
             l.status = None;
             l.relaxed = 0.0;
-            l.used_fallback = false;
+            l.retry = None;
         }
         for i in 0..self.levels.len() {
             self.fill_level(i);
@@ -619,9 +664,9 @@ impl IHqp {
         }
         p.cones.truncate(cones);
         // The optimum of every level above, as orthonormal rows q_k: q_kᵀ x = q_kᵀ x*_{i-1}.
-        level.kept = row..row + self.rank;
-        for k in 0..self.rank {
-            let q = self.basis.column(k);
+        level.kept = row..row + self.kept.rank();
+        for k in 0..self.kept.rank() {
+            let q = self.kept.basis().column(k);
             p.a.row_mut(row).tr_copy_from(&q);
             let value = q.dot(x_above);
             p.l[row] = value;
@@ -637,81 +682,10 @@ impl IHqp {
     }
 
     /// Add the rows of level `i` to the orthonormal basis of the kept row space.
-    ///
-    /// Gram–Schmidt with pivoting: the rows are first cleared of the directions the basis
-    /// already holds, then the row with the largest remainder relative to its own norm
-    /// becomes the next direction, and every other row loses its component along it. Taken
-    /// in their stored order instead, a row nearly in the span of the rows before it (a
-    /// remainder of 1e-7 of its norm: the G1's CoM and contact rows) would define a direction
-    /// from its small remainder, accurate only to round-off over 1e-7, and the kept
-    /// equalities then pin `x` slightly off the true row space: the level below failed its
-    /// final check by 1.3e-9 on a dynamics row where a well-conditioned basis solves.
     fn absorb_rows(&mut self, i: usize) {
-        let n = self.basis.nrows();
-        let (basis, rank) = (&mut self.basis, &mut self.rank);
-        let (pending, norms) = (&mut self.pending, &mut self.pending_norms);
-        self.stack.levels()[i].with_output(|o| {
-            let rows = o.a.nrows();
-            // Row-major copies of the rows, cleared of the basis (twice: the second pass
-            // removes what round-off left).
-            for r in 0..rows {
-                let v = &mut pending[r * n..(r + 1) * n];
-                for (j, vj) in v.iter_mut().enumerate() {
-                    *vj = o.a[(r, j)];
-                }
-                norms[r] = dot(v, v).sqrt();
-                for _ in 0..2 {
-                    for k in 0..*rank {
-                        let q = basis.column(k);
-                        let c = dot(q.as_slice(), v);
-                        axpy_slice(-c, q.as_slice(), v);
-                    }
-                }
-            }
-            while *rank < n {
-                let Some(r) = best_remainder(pending, norms, n) else {
-                    return;
-                };
-                norms[r] = 0.0;
-                let (head, tail) = pending.split_at_mut(r * n);
-                let (v, tail) = tail.split_at_mut(n);
-                // Re-orthogonalised once more: the deflations by this level's earlier
-                // directions leave round-off along them.
-                for k in 0..*rank {
-                    let q = basis.column(k);
-                    let c = dot(q.as_slice(), v);
-                    axpy_slice(-c, q.as_slice(), v);
-                }
-                let rest = dot(v, v).sqrt();
-                let mut q = basis.column_mut(*rank);
-                for (qj, vj) in q.iter_mut().zip(v.iter()) {
-                    *qj = vj / rest;
-                }
-                *rank += 1;
-                for other in head.chunks_exact_mut(n).chain(tail.chunks_exact_mut(n)) {
-                    let c = dot(q.as_slice(), other);
-                    axpy_slice(-c, q.as_slice(), other);
-                }
-            }
-        });
+        let kept = &mut self.kept;
+        self.stack.levels()[i].with_output(|o| kept.absorb(o.a.nrows(), |r, j| o.a[(r, j)]));
     }
-}
-
-/// The pending row with the largest remainder relative to its norm (`norms[r] = 0`: done
-/// or zero), if that ratio exceeds [`DEPENDENCY_TOL`].
-fn best_remainder(pending: &[f64], norms: &[f64], n: usize) -> Option<usize> {
-    let mut best = None;
-    let mut best_ratio = DEPENDENCY_TOL;
-    for (r, (v, &norm)) in pending.chunks_exact(n).zip(norms).enumerate() {
-        if norm > 0.0 {
-            let rest = dot(v, v).sqrt();
-            if rest > best_ratio * norm {
-                best_ratio = rest / norm;
-                best = Some(r);
-            }
-        }
-    }
-    best
 }
 
 #[cfg(test)]

@@ -179,6 +179,9 @@ impl ProfileCholesky {
     /// operations on each column are those of `forward_solve`, in the same order).
     pub fn forward_solve_columns(&self, b: &mut DMatrix<f64>, c: usize) {
         let n = self.l.nrows();
+        if n == 0 {
+            return; // nothing to solve (and no chunks of length 0)
+        }
         let ld = self.l.as_slice();
         let data = &mut b.as_mut_slice()[..c * n];
         let mut blocks = data.chunks_exact_mut(4 * n);

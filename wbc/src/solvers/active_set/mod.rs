@@ -130,6 +130,57 @@ struct Entry {
     d: f64,
 }
 
+/// Detects a cycle of the dual iterations: a working set seen again at the same point of an
+/// iteration. In exact arithmetic the dual objective grows with every change, so a working set
+/// never returns; when round-off has taken the decisions (a Gram pivot that is round-off, a
+/// new multiplier of the wrong sign), the method revisits a few working sets forever
+/// (measured on the G1's posture level under pushes: cycles of one to three changes repeated
+/// until the iteration cap, 17 ms per failed solve). The working set then cannot decide the
+/// problem, and saying so at once spares the caller hundreds of futile iterations.
+///
+/// Working sets are compared by an order-free fingerprint; a collision of two different sets
+/// would at worst end a solve that was making progress, which is why a set must return
+/// [`CycleWatch::REPEATS`] times.
+struct CycleWatch {
+    recent: [u64; CycleWatch::WINDOW],
+    next: usize,
+}
+
+impl CycleWatch {
+    /// How many working sets back a repeat is looked for.
+    const WINDOW: usize = 32;
+    /// How many earlier sightings of the same working set mean a cycle.
+    const REPEATS: usize = 8;
+
+    fn new() -> Self {
+        Self {
+            recent: [0; Self::WINDOW],
+            next: 0,
+        }
+    }
+
+    /// Record the working set `ws`; whether it has now been seen `REPEATS` times before.
+    fn cycled(&mut self, ws: &[Entry]) -> bool {
+        let print = ws.iter().fold(ws.len() as u64, |acc, e| {
+            let side = u64::from(e.sign > 0.0);
+            acc.wrapping_add(mix64(((e.con as u64) << 1) | side))
+        });
+        let seen = self.recent.iter().filter(|&&r| r == print).count();
+        self.recent[self.next] = print;
+        self.next = (self.next + 1) % Self::WINDOW;
+        seen >= Self::REPEATS
+    }
+}
+
+/// A bijective 64-bit mixer (the splitmix64 finaliser), so that sums of mixed members differ
+/// for different working sets.
+fn mix64(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
 /// The dense dual active-set back-end (see the module docs).
 #[derive(Clone, Debug)]
 pub struct ActiveSet {
@@ -767,6 +818,7 @@ impl ActiveSet {
 
     /// Dual active-set iterations from the current working set and multipliers.
     fn iterate(&mut self, p: &QpProblem, iters: &mut usize) -> QpStatus {
+        let mut cycle = CycleWatch::new();
         loop {
             if *iters >= self.max_iter {
                 return QpStatus::IterationLimit;
@@ -797,7 +849,11 @@ impl ActiveSet {
                 Some((k, sign, eq)) => {
                     *iters += 1;
                     match self.add_violated(p, k, sign, eq, iters) {
-                        AddOutcome::Added | AddOutcome::Implied => {}
+                        AddOutcome::Added | AddOutcome::Implied => {
+                            if cycle.cycled(&self.ws) {
+                                return QpStatus::NumericalFailure;
+                            }
+                        }
                         AddOutcome::Infeasible => {
                             return if *iters > self.max_iter {
                                 QpStatus::IterationLimit
