@@ -265,6 +265,12 @@ class Task:
     def get_lambda(self) -> float: ...
     def set_lambda(self, value: float) -> None:
         """Set the gain lambda (finite, >= 0)."""
+    def set_active(self, active: bool = True) -> None:
+        """OpenSoT's ``setActive``: an inactive task contributes nothing (rows kept, zero: same
+        QP shape; weight, gains, references kept); back on, it recomputes at the next
+        ``update()``. On a sum, every part; on a subtask, the task it selects rows of."""
+    def is_active(self) -> bool:
+        """Whether the task contributes (a composite: while any part does)."""
     def set_active_joints_mask(self, mask: Sequence[bool]) -> None:
         """Restrict the task to the joints (columns of its variable) marked True."""
     def get_active_joints_mask(self) -> list[bool]: ...
@@ -312,6 +318,10 @@ class Constraint:
     def is_bound(self) -> bool: ...
     def update(self) -> None:
         """Recompute from the model."""
+    def set_active(self, active: bool = True) -> None:
+        """OpenSoT's ``setActive``: an inactive constraint is dropped from its level (rows kept,
+        zero, limits ±inf: same QP shape); back on, it recomputes at the next ``update()``."""
+    def is_active(self) -> bool: ...
     def set_relaxable(self, relaxable: bool = True) -> None:
         """Enforced whenever the level can be solved with these rows; when it cannot, widened by
         the least amount (least squares) that makes it feasible (``iHQP.relaxation`` reports it).

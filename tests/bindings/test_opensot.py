@@ -206,12 +206,18 @@ def test_the_facade_names_and_orders() -> None:
         raise AssertionError("a twist reference on a 'world' distal link must be refused")
     base.setLambda(0.5)
     assert base.getLambda() == 0.5 and base.getTaskID() == "base" and base.getTaskSize() == 6
+    base.setActive(False)
+    assert not base.isActive() and not base.is_active()
+    base.setActive(True)
     base.setGains(50.0, 10.0)
     np.testing.assert_allclose(np.diag(base.getKp()), 50.0)
     np.testing.assert_allclose(np.diag(base.getKd()), 10.0)
     jl = JointLimits(model, qddot, model.q_max, model.q_min, 10.0, 0.002)
     assert jl.getConstraintID() == "JointLimits"
     assert jl.isBound() == jl.is_bound()
+    jl.setActive(False)
+    assert not jl.isActive()
+    jl.setActive(True)
     np.testing.assert_array_equal(jl.getLowerBound(), jl.get_lower_bound())
     np.testing.assert_array_equal(jl.getbUpperBound(), jl.get_upper_bound())
     np.testing.assert_allclose(jl.a_max, 10.0)

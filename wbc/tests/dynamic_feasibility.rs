@@ -131,23 +131,13 @@ fn constraint_rows_on(
 #[test]
 fn inverse_dynamics_stack_gives_torques_that_reproduce_the_solution() {
     // The chain held by a surface contact at its base and a point contact at its tip.
-    let model = spatial(true);
-    let points = vec![
-        ContactPoint::surface(&model, "base").unwrap(),
-        ContactPoint::point(&model, "tool").unwrap(),
-    ];
-    let vars = OptvarHelper::new(&[("qddot", model.nv()), ("base", 6), ("tool", 3)]).unwrap();
-    let qddot = vars.get_variable("qddot").unwrap();
-    let forces: Vec<(AffineHelper, ContactPoint)> = ["base", "tool"]
-        .iter()
-        .zip(&points)
-        .map(|(n, p)| (vars.get_variable(n).unwrap(), *p))
-        .collect();
-    let mut rng = Rng::new(8);
-    let q = rng.configuration(&model);
-    let v = rng.vector(model.nv(), -0.5, 0.5);
-    let mut data = Data::new(&model);
-    set_state(&model, &mut data, q.as_slice(), v.as_slice()).unwrap();
+    let HeldChain {
+        model,
+        mut data,
+        points,
+        qddot,
+        forces,
+    } = HeldChain::new(8);
     let leaf = |name: &str, k: Box<dyn wbc::tasks::TaskKernel>| {
         TaskRef::new(Task::new(name, k, qddot.clone()).unwrap())
     };

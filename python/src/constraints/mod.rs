@@ -95,6 +95,20 @@ impl PyConstraint {
         self.inner.set_relaxable(relaxable).map_err(to_py_err)
     }
 
+    /// Switch the constraint on or off (OpenSoT's `setActive`): an inactive constraint is
+    /// dropped from its level (its rows stay, zero with limits ±inf, so the QP keeps its shape
+    /// and warm start); switched back on, it recomputes at the next `update()`. On an
+    /// aggregate, every part.
+    #[pyo3(signature = (active = true))]
+    fn set_active(&self, active: bool) {
+        self.inner.set_active(active);
+    }
+
+    /// Whether the constraint is in force (an aggregate: while any part is).
+    fn is_active(&self) -> bool {
+        self.inner.is_active()
+    }
+
     /// Whether the rows are relaxable (`set_relaxable`).
     fn is_relaxable(&self) -> PyResult<bool> {
         self.inner

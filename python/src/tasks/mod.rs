@@ -119,6 +119,20 @@ impl PyTask {
             .map_err(to_py_err)
     }
 
+    /// Switch the task on or off (OpenSoT's `setActive`): an inactive task contributes nothing
+    /// (its rows stay, zero, so the QP keeps its shape and warm start); weight, gains and
+    /// references are kept; switched back on, it recomputes at the next `update()`. On a sum,
+    /// every part; on a subtask, the task it selects rows of.
+    #[pyo3(signature = (active = true))]
+    fn set_active(&self, active: bool) {
+        self.inner.set_active(active);
+    }
+
+    /// Whether the task contributes (a composite: while any part does).
+    fn is_active(&self) -> bool {
+        self.inner.is_active()
+    }
+
     /// Recompute `A`, `b` from the model (a stack's `update()` does it for all its tasks).
     fn update(&self, py: Python<'_>) -> PyResult<()> {
         with_robot(py, self.model.as_ref(), |m, d| self.inner.update(m, d))

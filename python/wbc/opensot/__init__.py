@@ -152,6 +152,12 @@ class TaskMethods:
     def setActiveJointsMask(self, mask: Sequence[bool]) -> None:
         self._task().set_active_joints_mask(mask)
 
+    def setActive(self, active: bool) -> None:
+        self._task().set_active(active)
+
+    def isActive(self) -> bool:
+        return self._task().is_active()
+
 
 class ConstraintMethods:
     """pyopensot's camelCase methods of every constraint (mixed into the constraint classes).
@@ -182,3 +188,9 @@ class ConstraintMethods:
 
     def getConstraintID(self) -> str:
         return self._constraint().name
+
+    def setActive(self, active: bool) -> None:
+        self._constraint().set_active(active)
+
+    def isActive(self) -> bool:
+        return self._constraint().is_active()

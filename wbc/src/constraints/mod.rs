@@ -100,6 +100,8 @@ pub struct Constraint {
     /// `u_y` are then unused).
     direct: bool,
     relaxable: bool,
+    /// Whether the rows constrain anything ([`Constraint::set_active`]).
+    active: bool,
 }
 
 impl Constraint {
@@ -158,7 +160,34 @@ impl Constraint {
             },
             direct,
             relaxable: false,
+            active: true,
         })
+    }
+
+    /// Switch the constraint on or off (OpenSoT's `setActive`). An inactive constraint is
+    /// dropped from its level: its rows stay, zero with limits `±inf` (bounds `±inf`, cones
+    /// `‖0‖ ≤ μ·1`), so the QP keeps its shape and warm start across a switch. Switched back on,
+    /// it computes its rows again at the next update. No allocation.
+    pub fn set_active(&mut self, active: bool) {
+        self.active = active;
+        if !active {
+            let out = &mut self.out;
+            out.c.fill(0.0);
+            out.l.fill(f64::NEG_INFINITY);
+            out.u.fill(f64::INFINITY);
+            for cone in &mut out.cones {
+                cone.f.fill(0.0);
+                cone.f0.fill(0.0);
+                if let Some(apex) = cone.f0.get_mut(0) {
+                    *apex = 1.0;
+                }
+            }
+        }
+    }
+
+    /// Whether the constraint is in force ([`Constraint::set_active`]).
+    pub fn is_active(&self) -> bool {
+        self.active
     }
 
     /// Make the rows relaxable (`true`) or strictly hard (`false`, the default).
@@ -198,8 +227,12 @@ impl Constraint {
         &self.name
     }
 
-    /// Re-read the model and recompute the rows.
+    /// Re-read the model and recompute the rows (an inactive constraint stays inert and
+    /// reads nothing).
     pub fn update(&mut self, model: &Model, data: &mut Data) -> Result<(), WbcError> {
+        if !self.active {
+            return Ok(());
+        }
         let rows = if self.direct {
             ConstraintRows {
                 c: &mut self.out.c,
@@ -369,6 +402,22 @@ impl ConstraintRef {
             leaf.with_leaf(|c| c.set_relaxable(relaxable))??;
         }
         Ok(())
+    }
+
+    /// [`Constraint::set_active`] on every leaf below `self`. No allocation.
+    pub fn set_active(&self, active: bool) {
+        match &mut *self.lock() {
+            ConstraintNode::Leaf(c) => c.set_active(active),
+            ConstraintNode::Aggregated(parts) => parts.iter().for_each(|p| p.set_active(active)),
+        }
+    }
+
+    /// Whether the constraint is in force: a leaf's flag; an aggregate while any part is.
+    pub fn is_active(&self) -> bool {
+        match &*self.lock() {
+            ConstraintNode::Leaf(c) => c.is_active(),
+            ConstraintNode::Aggregated(parts) => parts.iter().any(ConstraintRef::is_active),
+        }
     }
 
     /// Update every leaf below `self` from the model.

@@ -100,6 +100,8 @@ pub struct Task {
     b_y: DVector<f64>,
     c_y: DVector<f64>,
     out: TaskOutput,
+    /// Whether the task contributes (OpenSoT's `setActive`; see [`Task::set_active`]).
+    active: bool,
 }
 
 /// `A`, `b`, `W`, `c` of a task (leaf or composite) on the QP variable `x`.
@@ -160,11 +162,34 @@ impl Task {
             b_y: DVector::zeros(rows),
             c_y: DVector::zeros(ny),
             out: TaskOutput::new(rows, n),
+            active: true,
         })
     }
 
-    /// Re-read the model and recompute `A`, `b`, `c`.
+    /// Switch the task on or off (OpenSoT's `setActive`). An inactive task contributes
+    /// nothing: its `A`, `b` and `c` are zero from now on (its rows stay, so the QP keeps its
+    /// shape and its warm start across a switch); its weight, gains and references are kept.
+    /// Switched back on, it computes its rows again at the next update. No allocation.
+    pub fn set_active(&mut self, active: bool) {
+        self.active = active;
+        if !active {
+            self.out.a.fill(0.0);
+            self.out.b.fill(0.0);
+            self.out.c.fill(0.0);
+        }
+    }
+
+    /// Whether the task contributes ([`Task::set_active`]).
+    pub fn is_active(&self) -> bool {
+        self.active
+    }
+
+    /// Re-read the model and recompute `A`, `b`, `c` (an inactive task stays zero and reads
+    /// nothing).
     pub fn update(&mut self, model: &Model, data: &mut Data) -> Result<(), WbcError> {
+        if !self.active {
+            return Ok(());
+        }
         let kernel = self.kernel.as_mut();
         kernel.compute_error(model, data, &mut self.e_y)?;
         kernel.compute_jacobian(model, data, &mut self.a_y)?;
@@ -412,6 +437,27 @@ impl TaskRef {
                 s.scale_weight(a);
                 Ok(())
             }
+        }
+    }
+
+    /// [`Task::set_active`] on every leaf below `self` (a sum: all its parts; a subtask: the
+    /// task it selects rows of, all of whose rows then go). No allocation.
+    pub fn set_active(&self, active: bool) {
+        let mut guard = self.lock();
+        match guard.node_mut() {
+            TaskNode::Leaf(t) => t.set_active(active),
+            TaskNode::Sum(s) => s.children().iter().for_each(|c| c.set_active(active)),
+            TaskNode::Sub(s) => s.parent().set_active(active),
+        }
+    }
+
+    /// Whether the task contributes: a leaf's flag ([`Task::set_active`]); a composite is
+    /// active while any of its parts is.
+    pub fn is_active(&self) -> bool {
+        match self.lock().node() {
+            TaskNode::Leaf(t) => t.is_active(),
+            TaskNode::Sum(s) => s.children().iter().any(TaskRef::is_active),
+            TaskNode::Sub(s) => s.parent().is_active(),
         }
     }
 

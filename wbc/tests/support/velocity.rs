@@ -183,3 +183,51 @@ pub fn assert_close(a: &DVector<f64>, b: &DVector<f64>, tol: f64, what: &str) {
         "{what}: |a - b| = {err:e} > {tol:e}\na = {a}\nb = {b}"
     );
 }
+
+/// The floating spatial chain held by a surface contact at its base and a point contact at
+/// its tool, at a seeded random state: `x = [qddot, base wrench (6), tool force (3)]`.
+pub struct HeldChain {
+    pub model: Model,
+    pub data: Data,
+    pub points: Vec<wbc::contact::ContactPoint>,
+    pub qddot: AffineHelper,
+    /// The contact variables with their points (base, tool).
+    pub forces: Vec<(AffineHelper, wbc::contact::ContactPoint)>,
+}
+
+impl HeldChain {
+    pub fn new(seed: u64) -> Self {
+        use wbc::contact::ContactPoint;
+        let model = spatial(true);
+        let points = vec![
+            ContactPoint::surface(&model, "base").unwrap(),
+            ContactPoint::point(&model, "tool").unwrap(),
+        ];
+        let vars =
+            wbc::variables::OptvarHelper::new(&[("qddot", model.nv()), ("base", 6), ("tool", 3)])
+                .unwrap();
+        let qddot = vars.get_variable("qddot").unwrap();
+        let forces = ["base", "tool"]
+            .iter()
+            .zip(&points)
+            .map(|(n, p)| (vars.get_variable(n).unwrap(), *p))
+            .collect();
+        let mut rng = Rng::new(seed);
+        let q = rng.configuration(&model);
+        let v = rng.vector(model.nv(), -0.5, 0.5);
+        let mut data = Data::new(&model);
+        wbc::model::set_state(&model, &mut data, q.as_slice(), v.as_slice()).unwrap();
+        Self {
+            model,
+            data,
+            points,
+            qddot,
+            forces,
+        }
+    }
+
+    /// A leaf task on `qddot`.
+    pub fn task(&self, name: &str, kernel: Box<dyn TaskKernel>) -> TaskRef {
+        TaskRef::new(Task::new(name, kernel, self.qddot.clone()).unwrap())
+    }
+}
