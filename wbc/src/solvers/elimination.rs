@@ -17,10 +17,11 @@
 //! In an iHQP level the kept optimum of the levels above and the floating-base dynamics are
 //! equalities that, next to the inequalities the levels above left active, make the dual
 //! active-set's working set nearly singular: under a saturating push the G1's posture level
-//! has 68 constraints active in 59 variables, and the active-set back-end failed 206 of 229
-//! such levels; on the reduced problem (35 variables, no equalities) it solves 134 of them,
-//! to Clarabel's objective within 1e-8 (measured on the levels of a 120 N push from the
-//! front, `docs/benchmarks.md`). The reduction costs a QR of the equalities and two dense
+//! has 68 constraints active in 59 variables. During a 120 N push from the front, the
+//! active-set back-end failed that level on 221 of 950 steps; on the reduced problem (35
+//! variables, no equalities) it solved 146 of them exactly (Clarabel's objective to 1e-8
+//! where compared); the band took 5 more and Clarabel 70 (the push tables of
+//! `docs/benchmarks.md` give the sweep). The reduction costs a QR of the equalities and two dense
 //! products per solve, and bounds become rows, so iHQP uses it only to retry a failed level.
 //!
 //! Multipliers are those of the original problem: the inner back-end's for the rows and

@@ -181,8 +181,9 @@ pub const OPTIMALITY_BAND: f64 = 1e-6;
 /// multipliers of 1.5e8, forces whose only curvature is `ε`). The dual active-set method's
 /// working set then loses its accuracy (its Gram matrix squares the conditioning, 1e13 there)
 /// and cycles or stops; without the equalities the working set is smaller and better
-/// conditioned, and solves 134 of the 206 failing levels of a 120 N push (the band 12 more);
-/// an interior-point method needs the band to find an interior.
+/// conditioned: of 221 steps of a 120 N push on which `active_set` failed the G1's posture
+/// level, the elimination solved 146, the band 5 more, Clarabel 70; an interior-point method
+/// needs the band to find an interior.
 fn solve_level_with_fallback(
     level: &mut Level,
     x: &mut DVector<f64>,
