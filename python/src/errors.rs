@@ -6,13 +6,13 @@
 //! └── WbcError
 //!     ├── ModelError                 URDF, options, state (ModelError of the crate)
 //!     ├── UnknownNameError           frame, joint, task, variable, back-end names
-//!     ├── DimensionError             a vector or matrix of the wrong size
+//!     ├── DimensionError             a vector or matrix of the wrong size, an index past its end
 //!     ├── NotFiniteError             NaN or inf where numbers are needed
 //!     ├── InvalidParameterError      a value outside its range
 //!     │   ├── InvalidWeightError     a weight that is not symmetric positive definite
 //!     │   └── InvertedBoundsError    a lower bound above its upper bound
 //!     ├── FloatingBaseRequiredError  asked of a fixed-base model
-//!     ├── UnsupportedError           a back-end that cannot handle a constraint kind
+//!     ├── UnsupportedError           a solver or operation that cannot handle this kind
 //!     ├── InvalidArgumentError       any other bad argument
 //!     └── SolverError                a priority level could not be solved
 //!         ├── InfeasibleError
@@ -50,7 +50,7 @@ create_exception!(
     wbc,
     DimensionError,
     WbcError,
-    "A vector or matrix of the wrong size."
+    "A vector or matrix of the wrong size, or an index past the end of what it indexes."
 );
 create_exception!(
     wbc,
@@ -86,7 +86,7 @@ create_exception!(
     wbc,
     UnsupportedError,
     WbcError,
-    "A QP back-end cannot handle this kind of constraint (e.g. an exact cone on active_set)."
+    "A solver or operation cannot handle this kind of task or constraint (an exact cone on active_set, an inequality on eHQP, a composite where a single task is needed)."
 );
 create_exception!(
     wbc,
@@ -159,9 +159,9 @@ impl ToPyErr for RustWbcError {
         match self {
             RustWbcError::Model(e) => e.to_py(),
             RustWbcError::Qp(e) => e.to_py(),
-            RustWbcError::Dimension { .. } | RustWbcError::ContactDimension { .. } => {
-                DimensionError::new_err(msg)
-            }
+            RustWbcError::Dimension { .. }
+            | RustWbcError::ContactDimension { .. }
+            | RustWbcError::IndexOutOfRange { .. } => DimensionError::new_err(msg),
             RustWbcError::NotFinite { .. } => NotFiniteError::new_err(msg),
             RustWbcError::InvalidWeight { .. } => InvalidWeightError::new_err(msg),
             RustWbcError::UnknownName { .. } => UnknownNameError::new_err(msg),
@@ -171,6 +171,7 @@ impl ToPyErr for RustWbcError {
                 InvalidParameterError::new_err(msg)
             }
             RustWbcError::InvertedLimits { .. } => InvertedBoundsError::new_err(msg),
+            RustWbcError::WrongKind { .. } => UnsupportedError::new_err(msg),
             RustWbcError::InvalidArgument(_) | RustWbcError::DuplicateName { .. } => {
                 InvalidArgumentError::new_err(msg)
             }

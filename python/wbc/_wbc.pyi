@@ -28,7 +28,7 @@ class UnknownNameError(WbcError):
     """A frame, joint, task, variable or back-end name that does not exist."""
 
 class DimensionError(WbcError):
-    """A vector or matrix of the wrong size."""
+    """A vector or matrix of the wrong size, or an index past the end of what it indexes."""
 
 class NotFiniteError(WbcError):
     """NaN or inf where only finite numbers are allowed."""
@@ -46,7 +46,7 @@ class FloatingBaseRequiredError(WbcError):
     """Something that exists only on a floating-base model was asked of a fixed-base one."""
 
 class UnsupportedError(WbcError):
-    """A QP back-end cannot handle this kind of constraint."""
+    """A solver or operation cannot handle this kind of task or constraint."""
 
 class InvalidArgumentError(WbcError):
     """Any other invalid argument, with its explanation."""

@@ -492,7 +492,7 @@ def test_bad_input_raises_wbc_errors(model: wbc.Model) -> None:
         cv.VelocityLimits(model, v_max=-1.0)
     with pytest.raises(wbc.WbcError, match="dt must be finite"):
         cv.VelocityLimits(model, float("nan"))
-    with pytest.raises(wbc.WbcError, match="normal 0 is zero"):
+    with pytest.raises(wbc.WbcError, match=r"normal 0 .* must be a non-zero vector"):
         cv.CartesianPosition(model, EE, np.zeros((1, 3)), np.ones(1), 0.01)
     with pytest.raises(wbc.WbcError, match="half-spaces"):
         cv.CartesianPosition(model, EE, np.eye(2), np.ones(2), 0.01)

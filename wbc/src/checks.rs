@@ -62,6 +62,31 @@ pub(crate) fn check_positive(what: &str, value: f64) -> Result<(), WbcError> {
     check_parameter(what, value, false)
 }
 
+/// Error unless the distances of a collision damper are finite with `safety < influence`
+/// (`what` names the constraint).
+pub(crate) fn check_damper_distances(
+    what: &str,
+    influence: f64,
+    safety: f64,
+) -> Result<(), WbcError> {
+    if !influence.is_finite() {
+        return Err(WbcError::InvalidParameter {
+            what: format!("{what} influence distance"),
+            value: influence,
+            requirement: "finite",
+        });
+    }
+    // Strict: at safety = influence the damper's gain divides by zero.
+    if !(safety.is_finite() && safety < influence) {
+        return Err(WbcError::InvalidParameter {
+            what: format!("{what} safety distance (influence distance {influence})"),
+            value: safety,
+            requirement: "finite, with safety distance < influence distance",
+        });
+    }
+    Ok(())
+}
+
 /// Error unless `values` has one entry per movable joint (`n`).
 fn check_joint_count(what: &str, values: &[f64], n: usize) -> Result<(), WbcError> {
     if values.len() != n {

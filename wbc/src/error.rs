@@ -118,6 +118,30 @@ pub enum WbcError {
         /// The name.
         name: String,
     },
+    /// An index past the end of what it indexes (a row of a task, a collision pair, …).
+    #[error("{what} {index} does not exist (out of range): {of} has {count} {what}s")]
+    IndexOutOfRange {
+        /// What the index counts, singular (`"row"`, `"pair"`).
+        what: &'static str,
+        /// The index given.
+        index: usize,
+        /// What is indexed (`"task 'reach'"`).
+        of: String,
+        /// How many there are.
+        count: usize,
+    },
+    /// An operation given a task, constraint or stack of a kind it does not handle (a
+    /// composite where a single task is needed, an inequality for the equality-only eHQP, a
+    /// bound made relaxable, …).
+    #[error("{what} needs {needs}, got {got}")]
+    WrongKind {
+        /// The operation.
+        what: String,
+        /// The kind it handles.
+        needs: String,
+        /// What it was given, named.
+        got: String,
+    },
     /// Any other invalid argument, with its explanation.
     #[error("{0}")]
     InvalidArgument(String),

@@ -324,9 +324,11 @@ impl OptvarHelper {
                 });
             }
             if *len == 0 {
-                return Err(WbcError::InvalidArgument(format!(
-                    "OptvarHelper: variable '{name}' has size 0"
-                )));
+                return Err(WbcError::Dimension {
+                    what: format!("OptvarHelper variable '{name}'"),
+                    got: "0".into(),
+                    expected: "at least 1".into(),
+                });
             }
             names.push(name.to_string());
             offsets.push(size);

@@ -207,12 +207,15 @@ impl Constraint {
     /// Error if `relaxable` is asked of a bound.
     fn check_relaxable(&self, relaxable: bool) -> Result<(), WbcError> {
         if relaxable && self.out.bound_offset.is_some() {
-            return Err(WbcError::InvalidArgument(format!(
-                "constraint '{}' ({}) is a bound on the variables and cannot be made \
-                 relaxable; only general rows can",
-                self.name,
-                self.kind()
-            )));
+            return Err(WbcError::WrongKind {
+                what: "a relaxable constraint".into(),
+                needs: "general rows".into(),
+                got: format!(
+                    "'{}' ({}), a bound on the variables, which cannot be relaxed",
+                    self.name,
+                    self.kind()
+                ),
+            });
         }
         Ok(())
     }

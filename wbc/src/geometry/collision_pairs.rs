@@ -73,26 +73,35 @@ impl Obstacle {
         let what = format!("obstacle '{name}'");
         check_finite(&what, self.pose.translation.vector.as_slice())?;
         check_finite(&what, self.pose.rotation.coords.as_slice())?;
-        let sizes: Vec<f64> = match self.shape {
-            Shape::Sphere { radius } => vec![radius],
+        let (label, sizes): (&str, Vec<f64>) = match self.shape {
+            Shape::Sphere { radius } => ("radius", vec![radius]),
             Shape::Capsule(c) => {
                 check_finite(&what, c.p0.as_slice())?;
                 check_finite(&what, c.p1.as_slice())?;
-                vec![c.radius]
+                ("radius", vec![c.radius])
             }
-            Shape::Box { half_extents } => half_extents.iter().copied().collect(),
+            Shape::Box { half_extents } => ("half extent", half_extents.iter().copied().collect()),
         };
-        check_sizes(&what, &sizes)
+        check_sizes(&what, label, &sizes)
     }
 }
 
-/// Error unless every size is finite and `≥ 0`.
-fn check_sizes(what: &str, sizes: &[f64]) -> Result<(), WbcError> {
+/// Error unless every size (a radius, or the half extents of a box, named by `label`) is
+/// finite and `≥ 0`.
+fn check_sizes(what: &str, label: &str, sizes: &[f64]) -> Result<(), WbcError> {
     check_finite(what, sizes)?;
-    if sizes.iter().any(|&s| s < 0.0) {
-        return Err(WbcError::InvalidArgument(format!(
-            "{what}: radii and half extents must be >= 0, got {sizes:?}"
-        )));
+    if let Some(i) = sizes.iter().position(|&s| s < 0.0) {
+        // A box has three half extents: name the axis; a radius is alone.
+        let what = if sizes.len() == 1 {
+            format!("{what} {label}")
+        } else {
+            format!("{what} {label} {i}")
+        };
+        return Err(WbcError::InvalidParameter {
+            what,
+            value: sizes[i],
+            requirement: ">= 0",
+        });
     }
     Ok(())
 }
@@ -163,7 +172,7 @@ impl CollisionPairs {
         let what = format!("link capsule '{name}'");
         check_finite(&what, capsule.p0.as_slice())?;
         check_finite(&what, capsule.p1.as_slice())?;
-        check_sizes(&what, &[capsule.radius])?;
+        check_sizes(&what, "radius", &[capsule.radius])?;
         self.links.push(LinkCapsule {
             name: name.into(),
             frame,
@@ -256,12 +265,15 @@ impl CollisionPairs {
 
     /// Closest points of pair `pair` (row index) at the state of `data`.
     pub fn closest_points(&self, data: &Data, pair: usize) -> Result<Closest, WbcError> {
-        let p = self.pairs.get(pair).ok_or_else(|| {
-            WbcError::InvalidArgument(format!(
-                "CollisionAvoidance: pair {pair} does not exist ({} pairs)",
-                self.pairs.len()
-            ))
-        })?;
+        let p = self
+            .pairs
+            .get(pair)
+            .ok_or_else(|| WbcError::IndexOutOfRange {
+                what: "pair",
+                index: pair,
+                of: "CollisionAvoidance".into(),
+                count: self.pairs.len(),
+            })?;
         Ok(self.pair_geometry(data, p))
     }
 
@@ -271,11 +283,14 @@ impl CollisionPairs {
         if rows == self.pairs.len() {
             return Ok(());
         }
-        Err(WbcError::InvalidArgument(format!(
-            "CollisionAvoidance: {} pairs but the constraint was built with {rows} rows; pairs \
-             cannot be added after the constraint is built",
-            self.pairs.len()
-        )))
+        Err(WbcError::Dimension {
+            what: "CollisionAvoidance pair list".into(),
+            got: self.pairs.len().to_string(),
+            expected: format!(
+                "{rows}, the rows the constraint was built with (pairs cannot be added after \
+                 the constraint is built)"
+            ),
+        })
     }
 
     /// Closest points of pair `i` (`i < len()`) at the state of `data`; the distance is stored

@@ -14,6 +14,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::checks::check_parameter;
 use crate::constraints::ConstraintNode;
 use crate::error::WbcError;
 use crate::stack::AutoStack;
@@ -37,11 +38,7 @@ pub struct EHqp {
 impl EHqp {
     /// A solver for `stack` with pseudo-inverse damping `damping ≥ 0`.
     pub fn new(stack: AutoStack, damping: f64) -> Result<Self, WbcError> {
-        if !(damping.is_finite() && damping >= 0.0) {
-            return Err(WbcError::InvalidArgument(format!(
-                "eHQP damping must be finite and >= 0, got {damping}"
-            )));
-        }
+        check_parameter("eHQP damping", damping, true)?;
         let n = stack.x_size();
         Ok(Self {
             stack,
@@ -117,15 +114,19 @@ impl EHqp {
             };
             let o = k.output();
             if !o.cones.is_empty() {
-                return Err(WbcError::InvalidArgument(format!(
-                    "eHQP handles equality constraints only; '{name}' has second-order cones (use iHQP with clarabel)"
-                )));
+                return Err(WbcError::WrongKind {
+                    what: "eHQP".into(),
+                    needs: "equality constraints only".into(),
+                    got: format!("second-order cones in '{name}' (use iHQP with clarabel)"),
+                });
             }
             for r in 0..o.l.len() {
                 if o.l[r] != o.u[r] {
-                    return Err(WbcError::InvalidArgument(format!(
-                        "eHQP handles equality constraints only; row {r} of '{name}' is an inequality (use iHQP)"
-                    )));
+                    return Err(WbcError::WrongKind {
+                        what: "eHQP".into(),
+                        needs: "equality constraints only".into(),
+                        got: format!("an inequality in row {r} of '{name}' (use iHQP)"),
+                    });
                 }
                 let mut row = DVector::zeros(n);
                 match o.bound_offset {

@@ -21,6 +21,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::checks::check_parameter;
 use crate::constraints::{ConstraintNode, ConstraintRef};
 use crate::error::WbcError;
 use crate::matrix::{any_nonzero, is_diagonal};
@@ -411,11 +412,7 @@ impl IHqp {
     /// The solver captures the stack's structure (levels, constraints, row counts): build a
     /// new solver after adding tasks or constraints to the stack.
     pub fn new(stack: AutoStack, eps: f64, factory: &BackendFactory) -> Result<Self, WbcError> {
-        if !(eps.is_finite() && eps >= 0.0) {
-            return Err(WbcError::InvalidArgument(format!(
-                "eps_regularisation must be finite and >= 0, got {eps}"
-            )));
-        }
+        check_parameter("eps_regularisation", eps, true)?;
         let n = stack.x_size();
         let mut levels = Vec::with_capacity(stack.levels().len());
         let mut rows_above = 0;

@@ -186,16 +186,19 @@ pub fn sub_task(task: &TaskRef, rows: &[usize]) -> Result<TaskRef, WbcError> {
     let mut sorted = rows.to_vec();
     sorted.sort_unstable();
     if sorted.is_empty() {
-        return Err(WbcError::InvalidArgument(format!(
-            "sub-task of '{}' needs at least one row",
-            task.name()
-        )));
+        return Err(WbcError::Dimension {
+            what: format!("row selection of a sub-task of '{}'", task.name()),
+            got: "0".into(),
+            expected: "at least 1 row".into(),
+        });
     }
     if let Some(&bad) = sorted.iter().find(|&&r| r >= n_rows) {
-        return Err(WbcError::InvalidArgument(format!(
-            "row {bad} is out of range for task '{}' with {n_rows} rows",
-            task.name()
-        )));
+        return Err(WbcError::IndexOutOfRange {
+            what: "row",
+            index: bad,
+            of: format!("task '{}'", task.name()),
+            count: n_rows,
+        });
     }
     if let Some(w) = sorted.windows(2).find(|w| w[0] == w[1]) {
         return Err(WbcError::InvalidArgument(format!(

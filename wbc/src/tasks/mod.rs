@@ -352,10 +352,11 @@ impl TaskRef {
                 return Ok(f(task));
             }
         }
-        Err(WbcError::InvalidArgument(format!(
-            "'{}' is a composite task; this needs a single task",
-            self.name()
-        )))
+        Err(WbcError::WrongKind {
+            what: "this operation".into(),
+            needs: "a single task".into(),
+            got: format!("the composite task '{}'", self.name()),
+        })
     }
 
     /// The task's name (composites are named after their parts).

@@ -3,6 +3,7 @@
 
 use nalgebra::DMatrix;
 
+use crate::checks::{check_damper_distances, check_parameter, check_positive};
 use crate::constraints::collision_avoidance::{DampedCollisionAvoidance, Damper};
 use crate::error::WbcError;
 use crate::geometry::collision_pairs::CollisionPairs;
@@ -39,22 +40,11 @@ impl AccelerationDamper {
     }
 
     fn check(&self) -> Result<(), WbcError> {
-        let finite_non_negative = |x: f64| x.is_finite() && x >= 0.0;
-        let ok = self.influence_distance.is_finite()
-            && self.safety_distance.is_finite()
-            && self.safety_distance < self.influence_distance
-            && finite_non_negative(self.kp)
-            && finite_non_negative(self.kd)
-            && self.dt.is_finite()
-            && self.dt > 0.0;
-        if ok {
-            Ok(())
-        } else {
-            Err(WbcError::InvalidArgument(format!(
-                "CollisionAvoidance (acceleration): need finite safety distance < influence \
-                 distance, Kp >= 0, Kd >= 0 and dt > 0, got {self:?}"
-            )))
-        }
+        const WHAT: &str = "CollisionAvoidance (acceleration)";
+        check_damper_distances(WHAT, self.influence_distance, self.safety_distance)?;
+        check_parameter(&format!("{WHAT} Kp"), self.kp, true)?;
+        check_parameter(&format!("{WHAT} Kd"), self.kd, true)?;
+        check_positive(&format!("{WHAT} dt"), self.dt)
     }
 
     /// The lower bound of `d̈` at distance `d` and rate `ḋ` (`-inf` beyond `d_i`).

@@ -91,10 +91,10 @@ pub fn computed_torque(
     let kind = constraint.kind();
     let kernel = constraint
         .kernel_as::<DynamicFeasibility>()
-        .ok_or_else(|| {
-            WbcError::InvalidArgument(format!(
-                "computed_torque needs a DynamicFeasibility constraint, got a {kind}"
-            ))
+        .ok_or_else(|| WbcError::WrongKind {
+            what: "computed_torque".into(),
+            needs: "a DynamicFeasibility constraint".into(),
+            got: format!("a {kind}"),
         })?;
     kernel.computed_torque(model, data, y.as_slice())
 }

@@ -1,6 +1,7 @@
 //! Centre of pressure of a surface contact inside a rectangle of the sole.
 
 use super::local_wrench_rows::{LocalRow, LocalWrenchRows};
+use crate::checks::check_finite;
 use crate::contact::ContactPoint;
 use crate::error::WbcError;
 
@@ -30,12 +31,26 @@ impl Rectangle {
     }
 
     fn check(&self) -> Result<(), WbcError> {
-        for (what, lo, hi) in [("x", self.x_min, self.x_max), ("y", self.y_min, self.y_max)] {
-            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-                return Err(WbcError::InvalidArgument(format!(
-                    "CoP rectangle: {what}_min = {lo} and {what}_max = {hi} must be finite with \
-                     {what}_min < {what}_max"
-                )));
+        for (axis, lo, hi) in [("x", self.x_min, self.x_max), ("y", self.y_min, self.y_max)] {
+            let what = format!("CoP rectangle [{axis}_min, {axis}_max]");
+            check_finite(&what, &[lo, hi])?;
+            if lo > hi {
+                return Err(WbcError::InvertedLimits {
+                    what,
+                    kind: "limit",
+                    lower: lo,
+                    upper: hi,
+                    at: format!("axis {axis}"),
+                });
+            }
+            // An empty interval would leave no admissible centre of pressure: refuse it
+            // here rather than as an infeasible QP.
+            if lo == hi {
+                return Err(WbcError::InvalidParameter {
+                    what: format!("{what} width {axis}_max - {axis}_min ({axis}_min = {lo})"),
+                    value: hi - lo,
+                    requirement: "> 0",
+                });
             }
         }
         Ok(())

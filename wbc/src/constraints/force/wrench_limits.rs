@@ -3,6 +3,7 @@
 use nalgebra::{Unit, Vector3};
 
 use super::{force_kind, unit_normal};
+use crate::checks::check_parameter;
 use crate::constraints::{ConstraintKernel, ConstraintRows};
 use crate::error::WbcError;
 use crate::model::{Data, Model};
@@ -45,11 +46,23 @@ impl WrenchLimits {
 
     /// Set the normal-force limits (`0 ≤ f_min ≤ f_max`, `f_min` finite).
     pub fn set_limits(&mut self, f_min: f64, f_max: f64) -> Result<(), WbcError> {
-        if !(f_min.is_finite() && f_min >= 0.0 && !f_max.is_nan() && f_min <= f_max) {
-            return Err(WbcError::InvalidArgument(format!(
-                "WrenchLimits: need 0 <= f_min <= f_max with f_min finite, got f_min = {f_min}, \
-                 f_max = {f_max}"
-            )));
+        check_parameter("WrenchLimits f_min", f_min, true)?;
+        // f_max = +inf (no upper limit) is allowed, hence no finiteness check; NaN is not.
+        if f_max.is_nan() {
+            return Err(WbcError::InvalidParameter {
+                what: "WrenchLimits f_max".into(),
+                value: f_max,
+                requirement: ">= f_min (+inf allowed, NaN not)",
+            });
+        }
+        if f_min > f_max {
+            return Err(WbcError::InvertedLimits {
+                what: "WrenchLimits normal force [f_min, f_max]".into(),
+                kind: "limit",
+                lower: f_min,
+                upper: f_max,
+                at: "the contact normal".into(),
+            });
         }
         self.f_min = f_min;
         self.f_max = f_max;

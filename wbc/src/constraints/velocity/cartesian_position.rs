@@ -120,9 +120,11 @@ fn check_half_spaces(a: &DMatrix<f64>, d: &DVector<f64>, k: usize) -> Result<(),
     check_finite("CartesianPosition A", a.as_slice())?;
     check_finite("CartesianPosition d", d.as_slice())?;
     if let Some(i) = (0..k).find(|&i| a.row(i).norm() == 0.0) {
-        return Err(WbcError::InvalidArgument(format!(
-            "CartesianPosition: normal {i} is zero"
-        )));
+        return Err(WbcError::InvalidParameter {
+            what: format!("CartesianPosition normal {i} (row {i} of A)"),
+            value: 0.0,
+            requirement: "a non-zero vector (its norm is given)",
+        });
     }
     Ok(())
 }

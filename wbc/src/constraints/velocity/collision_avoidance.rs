@@ -3,6 +3,7 @@
 
 use nalgebra::DMatrix;
 
+use crate::checks::{check_damper_distances, check_positive};
 use crate::constraints::collision_avoidance::{DampedCollisionAvoidance, Damper};
 use crate::error::WbcError;
 use crate::geometry::collision_pairs::CollisionPairs;
@@ -34,19 +35,12 @@ impl Default for DamperParameters {
 
 impl DamperParameters {
     fn check(&self) -> Result<(), WbcError> {
-        let ok = self.influence_distance.is_finite()
-            && self.safety_distance.is_finite()
-            && self.safety_distance < self.influence_distance
-            && self.gain.is_finite()
-            && self.gain > 0.0;
-        if ok {
-            Ok(())
-        } else {
-            Err(WbcError::InvalidArgument(format!(
-                "CollisionAvoidance: need finite safety distance < influence distance and \
-                 gain > 0, got {self:?}"
-            )))
-        }
+        check_damper_distances(
+            "CollisionAvoidance",
+            self.influence_distance,
+            self.safety_distance,
+        )?;
+        check_positive("CollisionAvoidance gain", self.gain)
     }
 }
 
