@@ -40,6 +40,11 @@ use super::row_basis::RowBasis;
 /// A constraint counts as violated when it is off by more than this times `max(1, |bound|)`.
 const PRIMAL_TOL: f64 = 1e-9;
 
+/// Whether `lo ≤ v ≤ hi` holds to [`PRIMAL_TOL`] of each side's scale.
+fn within(v: f64, lo: f64, hi: f64) -> bool {
+    lo - v <= PRIMAL_TOL * lo.abs().max(1.0) && v - hi <= PRIMAL_TOL * hi.abs().max(1.0)
+}
+
 /// Where a row of the reduced problem comes from.
 #[derive(Clone, Copy, Debug)]
 enum Origin {
@@ -216,9 +221,6 @@ impl EqualityElimination {
 
     /// Whether `x` meets every constraint of `p` to [`PRIMAL_TOL`].
     fn feasible(p: &QpProblem, x: &DVector<f64>) -> bool {
-        let within = |v: f64, lo: f64, hi: f64| {
-            lo - v <= PRIMAL_TOL * lo.abs().max(1.0) && v - hi <= PRIMAL_TOL * hi.abs().max(1.0)
-        };
         let ax = &p.a * x;
         (0..p.m()).all(|i| within(ax[i], p.l[i], p.u[i]))
             && (0..p.n()).all(|j| within(x[j], p.lb[j], p.ub[j]))
@@ -270,10 +272,10 @@ impl EqualityElimination {
         eqs.iter().all(|&o| {
             let e = Self::equality_value(p, o);
             let v = match o {
-                Origin::Row(i) => p.a.row(i).transpose().dot(x),
+                Origin::Row(i) => p.a.row(i).tr_dot(x),
                 Origin::Bound(j) => x[j],
             };
-            (v - e).abs() <= PRIMAL_TOL * e.abs().max(1.0)
+            within(v, e, e)
         })
     }
 }
