@@ -1,108 +1,19 @@
 //! Switching tasks and constraints on and off (OpenSoT's `setActive`): a contact switched off
 //! (its task inactive, its force released) gives the solution of the stack built without it,
 //! to 1e-9, on both back-ends; switched on again, the solution of the full stack; an inactive
-//! constraint is the stack without it; a switch keeps the QP's shape and does not allocate.
+//! constraint is the stack without it. (That a switch does not allocate is `activation_alloc.rs`:
+//! the allocation counter is process-wide, so it needs a binary of its own.)
 
 mod support;
 
-use std::alloc::System;
-
-use nalgebra::{DVector, Vector3};
-use stats_alloc::{Region, StatsAlloc, INSTRUMENTED_SYSTEM};
+use nalgebra::DVector;
+use support::activation::Scene;
 use support::velocity::*;
-use wbc::constraints::acceleration::{DynamicFeasibility, TorqueLimits};
 use wbc::constraints::force::WrenchLimits;
-use wbc::constraints::{Constraint, ConstraintRef};
 use wbc::solvers::backend::{create_backend, BackendKind};
 use wbc::solvers::clarabel_backend::ClarabelBackend;
 use wbc::solvers::ihqp::IHqp;
 use wbc::stack::AutoStack;
-use wbc::tasks::acceleration::{Contact, Postural};
-use wbc::tasks::TaskRef;
-
-#[global_allocator]
-static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
-
-/// The floating spatial chain held by a surface contact at its base and a point contact at
-/// its tool, posture below, dynamics, torque limits and the tool force's limits.
-struct Scene {
-    chain: HeldChain,
-    base: TaskRef,
-    tool: TaskRef,
-    posture: TaskRef,
-    dynamics: ConstraintRef,
-    torques: ConstraintRef,
-    tool_force: ConstraintRef,
-}
-
-impl Scene {
-    fn new(seed: u64) -> Self {
-        let chain = HeldChain::new(seed);
-        let leaf = |name: &str, k: Box<dyn wbc::tasks::TaskKernel>| chain.task(name, k);
-        let (model, data, points, qddot, forces) = (
-            &chain.model,
-            &chain.data,
-            &chain.points,
-            &chain.qddot,
-            &chain.forces,
-        );
-        let base = leaf(
-            "base",
-            Box::new(Contact::new(model, data, points[0]).unwrap()),
-        );
-        let tool = leaf(
-            "tool",
-            Box::new(Contact::new(model, data, points[1]).unwrap()),
-        );
-        let posture = leaf("posture", Box::new(Postural::new(model, data).unwrap()));
-        let dynamics = ConstraintRef::new(
-            DynamicFeasibility::constraint("dynamics", model, qddot, forces).unwrap(),
-        );
-        let torques =
-            ConstraintRef::new(TorqueLimits::constraint_at("tau", model, qddot, forces).unwrap());
-        let limits = WrenchLimits::new(3, &Vector3::z(), 0.0, f64::INFINITY).unwrap();
-        let tool_force = ConstraintRef::new(
-            Constraint::new("tool_force", Box::new(limits), forces[1].0.clone()).unwrap(),
-        );
-        Self {
-            chain,
-            base,
-            tool,
-            posture,
-            dynamics,
-            torques,
-            tool_force,
-        }
-    }
-
-    /// The stack with level 0 the sum of `contacts`, and the constraints `constraints`.
-    fn stack(&mut self, contacts: &[&TaskRef], constraints: &[&ConstraintRef]) -> AutoStack {
-        let mut level0 = contacts[0].clone();
-        for c in &contacts[1..] {
-            level0 = (&level0 + *c).unwrap();
-        }
-        let mut stack = AutoStack::new(level0)
-            .hard(AutoStack::new(self.posture.clone()))
-            .unwrap();
-        for c in constraints {
-            stack.add_constraint(c).unwrap();
-        }
-        stack
-            .update(&self.chain.model, &mut self.chain.data)
-            .unwrap();
-        stack
-    }
-
-    fn release_tool(&self, released: bool) {
-        self.tool_force
-            .with_leaf(|c| {
-                c.kernel_as::<WrenchLimits>()
-                    .unwrap()
-                    .set_released(released)
-            })
-            .unwrap();
-    }
-}
 
 /// iHQP on `kind`; Clarabel at tolerances 1e-12, so that both meet the 1e-9 agreement.
 fn solver(stack: &AutoStack, kind: BackendKind) -> IHqp {
@@ -213,59 +124,6 @@ fn an_inactive_constraint_is_the_stack_without_it() {
         let x_on = solve(&all, &mut scene, kind);
         assert_close(&x_on, &with_limit, tol, &format!("{kind:?}: on again"));
     }
-}
-
-#[test]
-fn a_switch_keeps_the_shapes_and_does_not_allocate() {
-    let mut scene = Scene::new(5);
-    let (base, tool, torques) = (
-        scene.base.clone(),
-        scene.tool.clone(),
-        scene.torques.clone(),
-    );
-    let stack = scene.stack(&[&base, &tool], &[&scene.dynamics.clone(), &torques]);
-    let shape = |t: &TaskRef| t.with_output(|o| (o.a.shape(), o.b.len(), o.c.len()));
-    let before = (
-        shape(&tool),
-        torques.with_leaf(|c| c.output().c.shape()).unwrap(),
-    );
-    // The counter sees allocations at all.
-    let region = Region::new(GLOBAL);
-    drop(std::hint::black_box(vec![1u8; 16]));
-    assert!(region.change().allocations > 0);
-    let region = Region::new(GLOBAL);
-    tool.set_active(false);
-    torques.set_active(false);
-    let flipped = (tool.is_active(), torques.is_active());
-    tool.set_active(true);
-    torques.set_active(true);
-    let change = region.change();
-    assert_eq!(
-        change.allocations + change.reallocations,
-        0,
-        "a switch allocated"
-    );
-    assert_eq!(flipped, (false, false));
-    tool.set_active(false);
-    torques.set_active(false);
-    stack
-        .update(&scene.chain.model, &mut scene.chain.data)
-        .unwrap();
-    let after = (
-        shape(&tool),
-        torques.with_leaf(|c| c.output().c.shape()).unwrap(),
-    );
-    assert_eq!(before, after);
-    // Inert: zero rows, unbounded limits.
-    assert!(tool.with_output(|o| o.a.amax() == 0.0 && o.b.amax() == 0.0));
-    torques
-        .with_leaf(|c| {
-            let o = c.output();
-            assert!(o.c.amax() == 0.0);
-            assert!(o.l.iter().all(|&l| l == f64::NEG_INFINITY));
-            assert!(o.u.iter().all(|&u| u == f64::INFINITY));
-        })
-        .unwrap();
 }
 
 #[test]

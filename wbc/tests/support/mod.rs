@@ -1,10 +1,11 @@
 //! The helpers of the crate's integration tests, each written once: model fixtures
-//! ([`model_fixtures`], [`velocity`], [`acceleration`], [`force`]), QP fixtures ([`qp`]) and the
+//! ([`model_fixtures`], [`velocity`], [`acceleration`], [`force`], [`activation`]), QP fixtures ([`qp`]) and the
 //! state helpers every level uses (below). A test file declares `mod support;` and imports
 //! what it uses.
 #![allow(dead_code)] // each test file uses a subset of the helpers
 
 pub mod acceleration;
+pub mod activation;
 pub mod force;
 pub mod model_fixtures;
 pub mod qp;
