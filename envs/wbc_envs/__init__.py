@@ -21,11 +21,12 @@ from gymnasium.envs.registration import register, registry
 
 __all__ = ["ENV_IDS"]
 
-ENV_IDS = ("wbc/PandaReach-v0", "wbc/G1Stand-v0")
+ENV_IDS = ("wbc/PandaReach-v0", "wbc/G1Stand-v0", "wbc/Go2Walk-v0")
 
 _ENTRY_POINTS = {
     "wbc/PandaReach-v0": ("wbc_envs.tasks.panda_reach:PandaReachEnv", 100),
     "wbc/G1Stand-v0": ("wbc_envs.tasks.g1_stand:G1StandEnv", 500),
+    "wbc/Go2Walk-v0": ("wbc_envs.tasks.go2_walk:Go2WalkEnv", 1000),
 }
 for _id, (_entry_point, _steps) in _ENTRY_POINTS.items():
     if _id not in registry:

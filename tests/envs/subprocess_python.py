@@ -24,3 +24,19 @@ def run_python(code: str, launcher: tuple[str, ...] = (), env: dict[str, str] | 
     )
     assert out.returncode == 0, out.stderr
     return out.stdout
+
+
+def check_env_rendered(module: str, env_class: str, mode: str) -> list[str]:
+    """Gymnasium's ``check_env`` on ``module.env_class(action_mode=mode)`` with ``rgb_array``
+    rendering at 160 x 120, in a fresh interpreter; returns the printed shape, dtype and whether
+    the frame is not blank, as words (``["(120,", "160,", "3)", "uint8", "True"]`` when right)."""
+    code = (
+        "from gymnasium.utils.env_checker import check_env\n"
+        f"from {module} import {env_class}\n"
+        f"env = {env_class}(action_mode={mode!r}, render_mode='rgb_array', width=160, height=120)\n"
+        "check_env(env)\n"
+        "frame = env.render()\n"
+        "print(frame.shape, frame.dtype, frame.std() > 0)\n"
+        "env.close()\n"
+    )
+    return run_python(code).split()

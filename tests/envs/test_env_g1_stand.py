@@ -7,13 +7,12 @@ episodes out to two processes (the machine has two cores).
 
 from __future__ import annotations
 
-import multiprocessing
-
 import gymnasium
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
-from subprocess_python import run_python
+from rollouts import Rollout, run_in_two_processes
+from subprocess_python import check_env_rendered
 
 import wbc_envs
 from training.survival import survival
@@ -25,6 +24,7 @@ from wbc_envs.tasks.g1_stand import (
     G1StandEnv,
 )
 
+ENV_ID = "wbc/G1Stand-v0"
 MODES = ["wbc", "joint_pd", "torque"]
 #: Survival the issue asks of the zero action at the default max_push (>= 90 % of 50 episodes).
 SURVIVAL_GOAL = 0.9
@@ -44,16 +44,7 @@ def test_registered_with_a_500_step_limit():
 
 @pytest.mark.parametrize("mode", MODES)
 def test_check_env_with_rendering(mode):
-    code = (
-        "from gymnasium.utils.env_checker import check_env\n"
-        "from wbc_envs.tasks.g1_stand import G1StandEnv\n"
-        f"env = G1StandEnv(action_mode={mode!r}, render_mode='rgb_array', width=160, height=120)\n"
-        "check_env(env)\n"
-        "frame = env.render()\n"
-        "print(frame.shape, frame.dtype, frame.std() > 0)\n"
-        "env.close()\n"
-    )
-    assert run_python(code).split() == ["(120,", "160,", "3)", "uint8", "True"]
+    assert check_env_rendered("wbc_envs.tasks.g1_stand", "G1StandEnv", mode) == ["(120,", "160,", "3)", "uint8", "True"]
 
 
 def test_check_env_without_rendering():
@@ -163,40 +154,7 @@ def test_a_push_beyond_the_recovery_limit_makes_it_fall():
     assert terminated and info["violations"]["fall"] == 1 and not info["is_success"]
 
 
-def run_wbc_policy(job: tuple[np.ndarray, int]) -> tuple[dict[str, int], int, int]:
-    """Step the WBC-mode env through ``actions`` (resetting on falls and after 500 steps) from
-    ``seed``: violations per kind, fallback physics steps, non-finite observations or rewards."""
-    actions, seed = job
-    env = G1StandEnv()
-    env.reset(seed=seed)
-    totals = {"joint_position": 0, "joint_velocity": 0, "torque": 0}
-    fallbacks = non_finite = 0
-    for k, a in enumerate(actions):
-        obs, reward, terminated, truncated, info = env.step(a)
-        for kind in totals:
-            totals[kind] += info["violations"][kind]
-        fallbacks += info["fallback_steps"]
-        non_finite += int(not (np.all(np.isfinite(obs)) and np.isfinite(reward)))
-        if terminated or truncated or (k + 1) % EPISODE_STEPS == 0:
-            env.reset(seed=seed + k + 1)
-    env.close()
-    return totals, fallbacks, non_finite
-
-
-def run_in_two_processes(actions: np.ndarray, seed: int) -> tuple[dict[str, int], int, int]:
-    """:func:`run_wbc_policy` on the two halves of ``actions`` (seeds ``seed``, ``seed + 1000``)
-    in two processes; the sums."""
-    half = len(actions) // 2
-    jobs = [(actions[:half], seed), (actions[half:], seed + 1000)]
-    with multiprocessing.get_context("spawn").Pool(2) as pool:
-        results = pool.map(run_wbc_policy, jobs)
-    totals = {kind: sum(r[0][kind] for r in results) for kind in results[0][0]}
-    return totals, sum(r[1] for r in results), sum(r[2] for r in results)
-
-
-def assert_torques_hold_and_the_qp_solves(
-    totals: dict[str, int], fallbacks: int, non_finite: int, physics_steps: int
-) -> None:
+def assert_torques_hold_and_the_qp_solves(seen: Rollout, physics_steps: int) -> None:
     """No NaN, no torque beyond its limit, and the controller's own solution (not its
     fallback) on at least 99 % of the physics steps (before issue 21's solver changes: 13 %
     and 39 % fallback steps in these two tests).
@@ -204,16 +162,16 @@ def assert_torques_hold_and_the_qp_solves(
     Joint position and velocity limits are NOT asserted: they are exceeded (3,271 and 5,535
     joint x physics-step counts, up to 0.02 rad) while the feet rock, which the controller's
     fixed sole points do not model — the open part of issue 13 (docs/known_issues.md)."""
-    assert non_finite == 0
-    assert totals["torque"] == 0
-    assert fallbacks <= physics_steps // 100, f"{fallbacks} fallback physics steps of {physics_steps}"
+    assert seen.non_finite == 0
+    assert seen.violations["torque"] == 0
+    assert seen.fallbacks <= physics_steps // 100, f"{seen.fallbacks} fallback physics steps of {physics_steps}"
 
 
 def test_random_wbc_actions_keep_the_torque_limits_and_solve():
     actions = np.random.default_rng(0).uniform(-1.0, 1.0, size=(2000, 10))
-    totals, fallbacks, non_finite = run_in_two_processes(actions, seed=100)
-    print(f"2000 random WBC steps: violations {totals}, fallback physics steps {fallbacks}")
-    assert_torques_hold_and_the_qp_solves(totals, fallbacks, non_finite, physics_steps=20_000)
+    seen = run_in_two_processes(ENV_ID, {}, actions, seed=100)
+    print(f"2000 random WBC steps: violations {seen.violations}, fallback physics steps {seen.fallbacks}")
+    assert_torques_hold_and_the_qp_solves(seen, physics_steps=20_000)
 
 
 def adversarial_actions(steps: int, seed: int) -> np.ndarray:
@@ -236,9 +194,9 @@ def adversarial_actions(steps: int, seed: int) -> np.ndarray:
 
 
 def test_adversarial_wbc_actions_keep_the_torque_limits_and_solve():
-    totals, fallbacks, non_finite = run_in_two_processes(adversarial_actions(1000, 1), seed=200)
-    print(f"1000 adversarial WBC steps: violations {totals}, fallback physics steps {fallbacks}")
-    assert_torques_hold_and_the_qp_solves(totals, fallbacks, non_finite, physics_steps=10_000)
+    seen = run_in_two_processes(ENV_ID, {}, adversarial_actions(1000, 1), seed=200)
+    print(f"1000 adversarial WBC steps: violations {seen.violations}, fallback physics steps {seen.fallbacks}")
+    assert_torques_hold_and_the_qp_solves(seen, physics_steps=10_000)
 
 
 def test_random_torque_actions_fall_within_a_second():

@@ -77,6 +77,12 @@ class StanceParams:
     #: after gravity): the G1's waist holds the torso's weight with 24 of its 35 N m, so the
     #: default plans braking it cannot deliver.
     braking_fraction: float | None = None
+    #: Safety margins of the joint position and velocity limits the controller plans with, as
+    #: fractions: positions kept ``limit_margin`` of the joint's range inside its limits, speeds
+    #: below ``(1 - velocity_margin) v_max``. MuJoCo's accelerations differ from the planned
+    #: ones at contact switches and impacts (a foot landing), so a plan at the limit overshoots.
+    limit_margin: float = 0.0
+    velocity_margin: float = 0.0
 
     def __post_init__(self) -> None:
         if self.contacts not in CONTACT_MODELS:
@@ -90,6 +96,9 @@ class StanceParams:
             raise ValueError(f"com_weight must be > 0 or None, got {self.com_weight!r}")
         if self.f_min < 0.0 or self.fallback_damping < 0.0:
             raise ValueError("f_min and fallback_damping must be >= 0")
+        for name in ("limit_margin", "velocity_margin"):
+            if not 0.0 <= getattr(self, name) < 0.5:
+                raise ValueError(f"{name} must be in [0, 0.5), got {getattr(self, name)!r}")
         if self.braking_fraction is not None and not 0.0 < self.braking_fraction <= 1.0:
             raise ValueError(f"braking_fraction must be in (0, 1] or None, got {self.braking_fraction!r}")
 
@@ -145,18 +154,23 @@ class StanceController:
         ]
         self.posture = Postural(model, qddot)
         self.dynamics = DynamicFeasibility("floating_base_dynamics", model, qddot, self.forces, specs)
-        self.joint_limits = JointLimits(model, self.dt, qddot, a_max=a_max)
-        self.velocity_limits = VelocityLimits(model, self.dt, qddot)
+        margin = p.limit_margin * (model.q_max - model.q_min)
+        self.joint_limits = JointLimits(
+            model, self.dt, qddot, q_min=model.q_min + margin, q_max=model.q_max - margin, a_max=a_max
+        )
+        self.velocity_limits = VelocityLimits(model, self.dt, qddot, v_max=(1.0 - p.velocity_margin) * model.v_max)
         self.torque_limits = TorqueLimits(model, qddot, forces=self.forces, contacts=specs)
         feet = robot.contacts if surface else [c for c in robot.contacts for _ in c.points]
         force_constraints: list[wbc.Constraint] = [
             FrictionCone(f"cone_{i}", f, model, foot.mu, faces=p.friction_faces, exact=backend == "clarabel")
             for i, (f, foot) in enumerate(zip(self.forces, feet, strict=True))
         ]
-        force_constraints += [
+        #: The minimum normal force of each contact (``set_released(True)``: zero force).
+        self.pressed = [
             WrenchLimits(f"pressed_{i}", f, model, f_min=(len(foot.points) if surface else 1) * p.f_min)
             for i, (f, foot) in enumerate(zip(self.forces, feet, strict=True))
         ]
+        force_constraints += self.pressed
         if surface:
             for i, (f, foot) in enumerate(zip(self.forces, robot.contacts, strict=True)):
                 x, y = foot.cop_half_size  # type: ignore[misc]  (checked above)
@@ -167,16 +181,22 @@ class StanceController:
                 )
 
         self.base_level = self.base % [3, 4, 5] if p.base_task == "orientation" else self.base
+        stack = (self._first_level(qddot) / self.posture) << self.dynamics << self.joint_limits << self.velocity_limits
+        for c in force_constraints:
+            stack = stack << c
+        self.stack = stack << self.torque_limits
+        self.reset()
+
+    def _first_level(self, qddot: wbc.AffineHelper) -> wbc.Task:
+        """The first level: the weighted sum of the CoM, base and contact tasks (a subclass adds
+        its own tasks of ``qddot`` here)."""
+        p = self.params
         level = p.base_weight * self.base_level
         if self.com is not None:
             level = p.com_weight * self.com + level
         for task in self.contacts:
             level = level + p.contact_weight * task
-        stack = (level / self.posture) << self.dynamics << self.joint_limits << self.velocity_limits
-        for c in force_constraints:
-            stack = stack << c
-        self.stack = stack << self.torque_limits
-        self.reset()
+        return level
 
     def reset(self) -> None:
         """Start over at the model's current state: the CoM and base references are the current

@@ -42,3 +42,11 @@ def contact_resultants(model: mujoco.MjModel, data: mujoco.MjData) -> tuple[int,
     world = np.einsum("nji,nj->ni", frames, f) * sign[:, None]
     np.add.at(resultant, body, world)
     return int(active.sum()), worst, resultant
+
+
+def count_slipping(feet: FloatArray, mu: float, tolerance: float, min_normal: float) -> int:
+    """How many feet slip: rows of ``feet`` (each foot's measured resultant world force, from
+    :func:`contact_resultants`) with ``|F_t| > (mu + tolerance) F_n`` and ``F_n > min_normal``
+    (a foot touching down, nearly unloaded, is not judged)."""
+    normal, tangential = feet[:, 2], np.hypot(feet[:, 0], feet[:, 1])
+    return int(np.count_nonzero((normal > min_normal) & (tangential > (mu + tolerance) * normal)))

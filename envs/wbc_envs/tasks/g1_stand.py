@@ -73,7 +73,7 @@ from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
 from wbc_envs.controllers.stance import StanceController, StanceParams
-from wbc_envs.core.contacts import contact_resultants
+from wbc_envs.core.contacts import contact_resultants, count_slipping
 from wbc_envs.core.env import FloatArray, WbcMujocoEnv
 from wbc_envs.core.geometry import rpy_matrix
 from wbc_envs.core.scene import home_configuration
@@ -366,10 +366,8 @@ class G1StandEnv(WbcMujocoEnv, EzPickle):
         """Record each foot's measured contact force (after ``mj_step2``: the contacts and
         forces of the step just solved); return the number of feet that slip."""
         _, _, resultant = contact_resultants(self.model, self.data)
-        feet = resultant[self._feet]
-        self.foot_forces = feet
-        normal, tangential = feet[:, 2], np.hypot(feet[:, 0], feet[:, 1])
-        return int(np.count_nonzero((normal > SLIP_MIN_NORMAL) & (tangential > (self._mu + SLIP_TOLERANCE) * normal)))
+        self.foot_forces = resultant[self._feet]
+        return count_slipping(self.foot_forces, self._mu, SLIP_TOLERANCE, SLIP_MIN_NORMAL)
 
     def _has_fallen(self) -> bool:
         height = float(self.data.xpos[self._pelvis, 2])
