@@ -19,6 +19,7 @@ import wbc_envs
 from wbc_envs.controllers.reach import ControllerParams
 from wbc_envs.core.geometry import segment_segment_distance
 from wbc_envs.tasks.panda_reach import (
+    ACTION_SIZES,
     COMMAND_LEASH,
     IK_ORIENTATION_TOLERANCE,
     OBS_SIZE,
@@ -32,7 +33,9 @@ from wbc_envs.tasks.panda_reach import (
     PandaReachEnv,
 )
 
-MODES = ["torque", "wbc"]
+MODES = ["torque", "wbc", "osc", "joint_pd"]
+#: The rendering checks run on two modes: the scene and the renderer are the same in all four.
+RENDERED_MODES = ["torque", "wbc"]
 
 
 def make(mode: str, **kwargs) -> PandaReachEnv:
@@ -66,7 +69,7 @@ def test_time_limit_truncates_after_100_steps():
     env.close()
 
 
-@pytest.mark.parametrize("mode", MODES)
+@pytest.mark.parametrize("mode", RENDERED_MODES)
 def test_check_env_with_rendering(mode):
     code = (
         "from gymnasium.utils.env_checker import check_env\n"
@@ -114,14 +117,14 @@ def test_human_rendering_opens_a_window():
 
 
 def test_check_env_without_rendering():
-    """And in this process, without rendering (both modes)."""
+    """And in this process, without rendering (every mode)."""
     for mode in MODES:
         check_env(make(mode), skip_render_check=True)
 
 
 @pytest.mark.parametrize("mode", MODES)
 def test_same_seed_and_actions_give_identical_observations(mode):
-    actions = np.random.default_rng(7).uniform(-1, 1, size=(30, 6 if mode == "wbc" else 7))
+    actions = np.random.default_rng(7).uniform(-1, 1, size=(30, ACTION_SIZES[mode]))
     runs = []
     for _ in range(2):
         env = make(mode)

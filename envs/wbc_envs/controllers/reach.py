@@ -29,6 +29,11 @@ the controller falls back, and says so in :class:`ControlResult`:
 
 The joint-limit constraint's maximum decelerations ``a_max`` come from the torque left after
 gravity in the worst posture (:func:`braking_accelerations`).
+
+The constraints and the fallback chain live in :class:`ConstrainedArmController`;
+:class:`ReachController` adds the tasks above, and the safety filter
+(:mod:`wbc_envs.controllers.safety_filter`) the task "the torque closest to a command" on the
+same constraints (its relaxed QP's cost is that task's rows).
 """
 
 from __future__ import annotations
@@ -78,8 +83,26 @@ class ControllerParams:
     fallback_damping: float = 20.0
 
 
-class ReachController:
-    """Hand position and orientation over posture, under joint, torque and collision limits."""
+class ConstrainedArmController:
+    """The constraints of the reaching stack and its fallback chain, for a fixed-base arm.
+
+    Joint limits (viability) << velocity limits << torque limits << collision avoidance (link
+    capsules vs ``n_obstacles`` obstacle slots and the floor, and the robot's self pairs; the
+    collision rows relaxable). A subclass gives the tasks: :meth:`_build_stack` puts them on
+    :attr:`constraints` (called at the end of ``__init__``), :meth:`_relaxation_tasks` names the
+    ones whose rows are the relaxed fallback QP's cost, and :attr:`eps_regularisation` may be
+    set there too. :class:`ReachController` (hand over posture) and
+    :class:`wbc_envs.controllers.safety_filter.TorqueFilter` (the torque closest to a command)
+    share these constraints, so the safety filter enforces exactly what the WBC mode does.
+
+    Args:
+        model: The arm's ``wbc.Model`` (its state is set at each call).
+        robot: The robot (capsules, self pairs, floor links, home posture).
+        dt: The physics time step (s) the discrete-time limits are written for.
+        n_obstacles: Obstacle slots of the collision constraint.
+        backend: The QP back-end (``"active_set"`` or ``"clarabel"``).
+        params: The tuning (``ControllerParams()``).
+    """
 
     def __init__(
         self,
@@ -96,17 +119,12 @@ class ReachController:
         self.dt = float(dt)
         self.backend = backend
         self.params = params or ControllerParams()
+        #: The regularisation ``eps |qddot|^2`` of every level (a subclass may change it).
+        self.eps_regularisation = self.params.eps_regularisation
         p = self.params
         self.effort_max = model.effort_max.copy()
         self.a_max = braking_accelerations(model, p.braking_fraction)
         model.set_state(np.asarray(robot.home, dtype=float), np.zeros(model.nv))
-
-        # One Cartesian task with block weights: the same cost as w_pos * (hand % [0, 1, 2]) +
-        # w_ori * (hand % [3, 4, 5]), with the task computed once per update.
-        self.hand = Cartesian("hand", model, robot.end_effector)
-        self.posture = Postural(model)
-        self.posture.set_kp(p.posture_kp)
-        self.posture.set_reference(np.asarray(robot.home, dtype=float))
 
         self.joint_limits = JointLimits(model, self.dt, a_max=self.a_max)
         self.velocity_limits = VelocityLimits(model, self.dt)
@@ -132,32 +150,31 @@ class ReachController:
         # hard whenever the joint, velocity and torque limits allow it, else relaxed the least
         self.collision.set_relaxable(True)
         self.constraints = (self.joint_limits, self.velocity_limits, self.torque_limits, self.collision)
-        self.stack = (
-            self.hand / self.posture
-            << self.joint_limits
-            << self.velocity_limits
-            << self.torque_limits
-            << self.collision
-        )
-        self.solver = wbc.iHQP(self.stack, backend=backend, eps_regularisation=p.eps_regularisation)
         self._reference: wbc.iHQP | None = None
-        self._weight = np.ones(6)
+        self.stack = self._build_stack()
+        self.solver = self._new_solver(self.backend)
 
-    # -- references ------------------------------------------------------------------------
+    def _build_stack(self) -> wbc.AutoStack:
+        """The subclass's tasks on :attr:`constraints` (each one global to the stack)."""
+        raise NotImplementedError
 
-    def reset(
-        self,
-        *,
-        obstacles: Sequence[tuple[FloatArray, FloatArray, float]],
-        hand_rotation: FloatArray,
-        posture: FloatArray,
-        command: FloatArray,
-    ) -> None:
-        """Start an episode: obstacles (capsules ``(p0, p1, radius)``, world), references.
+    def _constrained(self, stack: wbc.Task | wbc.AutoStack) -> wbc.AutoStack:
+        """``stack << c`` for every constraint of :attr:`constraints`."""
+        out = stack if isinstance(stack, wbc.AutoStack) else wbc.AutoStack(stack)
+        for constraint in self.constraints:
+            out = out << constraint
+        return out
 
-        The solver is rebuilt so that its warm start does not carry over between episodes
-        (same seed, same actions: same torques).
-        """
+    def _new_solver(self, backend: str) -> wbc.iHQP:
+        return wbc.iHQP(self.stack, backend=backend, eps_regularisation=self.eps_regularisation)
+
+    def _relaxation_tasks(self) -> Sequence[tuple[wbc.Task, float]]:
+        """The tasks (and their scales) whose rows are the cost of the relaxed fallback QP."""
+        raise NotImplementedError
+
+    def set_obstacles(self, obstacles: Sequence[tuple[FloatArray, FloatArray, float]]) -> None:
+        """The obstacles of the collision constraint: capsules ``(p0, p1, radius)``, world (a
+        sphere when ``p0 == p1``); the slots beyond them are parked far away."""
         if len(obstacles) > len(self.obstacle_names):
             raise ValueError(f"{len(obstacles)} obstacles for {len(self.obstacle_names)} slots")
         for i, name in enumerate(self.obstacle_names):
@@ -166,21 +183,12 @@ class ReachController:
                 self.collision.set_obstacle(name, ("capsule", np.asarray(p0), np.asarray(p1), float(radius)))
             else:
                 self.collision.set_obstacle(name, PARKED_OBSTACLE)
-        self._rotation = np.asarray(hand_rotation, dtype=float).copy()
-        self.posture.set_reference(np.asarray(posture, dtype=float))
-        self.set_references(command=command, position_weight=1.0, orientation_weight=1.0, stiffness=100.0)
-        self.solver = wbc.iHQP(self.stack, backend=self.backend, eps_regularisation=self.params.eps_regularisation)
-        self._reference = None
 
-    def set_references(
-        self, *, command: FloatArray, position_weight: float, orientation_weight: float, stiffness: float
-    ) -> None:
-        """The policy's references: hand target, task weights, Cartesian stiffness (1/s^2)."""
-        self.hand.set_reference((np.asarray(command, dtype=float), self._rotation))
-        self.hand.set_kp(float(stiffness))  # Kd follows: critically damped
-        self._weight[:3] = position_weight
-        self._weight[3:] = orientation_weight
-        self.hand.set_weight(np.diag(self._weight))
+    def restart(self) -> None:
+        """Rebuild the solvers, so that no warm start carries over between episodes (same seed,
+        same actions: same torques)."""
+        self.solver = self._new_solver(self.backend)
+        self._reference = None
 
     # -- control ---------------------------------------------------------------------------
 
@@ -189,6 +197,7 @@ class ReachController:
         start = time.perf_counter_ns()
         model = self.model
         model.set_state(qpos, qvel)
+        self._before_update()
         self.stack.update()
         status, fallback = "optimal", False
         try:
@@ -217,12 +226,13 @@ class ReachController:
         elapsed = (time.perf_counter_ns() - start) * 1e-3
         return ControlResult(torque=torque, status=status, fallback=fallback, solve_us=elapsed)
 
+    def _before_update(self) -> None:
+        """Called after ``set_state``, before ``stack.update()``: a subclass sets its task rows."""
+
     def _reference_qddot(self) -> FloatArray | None:
         """The same stack solved by Clarabel (the back-end failed, or the QP is infeasible)."""
         if self._reference is None:
-            self._reference = wbc.iHQP(
-                self.stack, backend="clarabel", eps_regularisation=self.params.eps_regularisation
-            )
+            self._reference = self._new_solver("clarabel")
         try:
             return self._reference.solve()
         except wbc.SolverError:
@@ -242,9 +252,9 @@ class ReachController:
         slacks, the torque limits stay hard.
         """
         n = self.model.nv
-        h = 2.0 * self.params.eps_regularisation * np.eye(n)
+        h = 2.0 * self.eps_regularisation * np.eye(n)
         g = np.zeros(n)
-        for task, scale in ((self.hand, 1.0), (self.posture, 1e-3)):
+        for task, scale in self._relaxation_tasks():
             a, b, w = task.get_A(), task.get_b(), task.get_weight()
             h += 2.0 * scale * a.T @ w @ a
             g -= 2.0 * scale * a.T @ w @ b
@@ -302,3 +312,51 @@ class ReachController:
             if qp.status == "optimal" and np.all(np.isfinite(z)):
                 return z[:n]
         return None
+
+
+class ReachController(ConstrainedArmController):
+    """Hand position and orientation over posture, under joint, torque and collision limits."""
+
+    def _build_stack(self) -> wbc.AutoStack:
+        # One Cartesian task with block weights: the same cost as w_pos * (hand % [0, 1, 2]) +
+        # w_ori * (hand % [3, 4, 5]), with the task computed once per update.
+        self.hand = Cartesian("hand", self.model, self.robot.end_effector)
+        self.posture = Postural(self.model)
+        self.posture.set_kp(self.params.posture_kp)
+        self.posture.set_reference(np.asarray(self.robot.home, dtype=float))
+        self._weight = np.ones(6)
+        return self._constrained(self.hand / self.posture)
+
+    def _relaxation_tasks(self) -> Sequence[tuple[wbc.Task, float]]:
+        return ((self.hand, 1.0), (self.posture, 1e-3))
+
+    # -- references ------------------------------------------------------------------------
+
+    def reset(
+        self,
+        *,
+        obstacles: Sequence[tuple[FloatArray, FloatArray, float]],
+        hand_rotation: FloatArray,
+        posture: FloatArray,
+        command: FloatArray,
+    ) -> None:
+        """Start an episode: obstacles (capsules ``(p0, p1, radius)``, world), references.
+
+        The solver is rebuilt so that its warm start does not carry over between episodes
+        (same seed, same actions: same torques).
+        """
+        self.set_obstacles(obstacles)
+        self._rotation = np.asarray(hand_rotation, dtype=float).copy()
+        self.posture.set_reference(np.asarray(posture, dtype=float))
+        self.set_references(command=command, position_weight=1.0, orientation_weight=1.0, stiffness=100.0)
+        self.restart()
+
+    def set_references(
+        self, *, command: FloatArray, position_weight: float, orientation_weight: float, stiffness: float
+    ) -> None:
+        """The policy's references: hand target, task weights, Cartesian stiffness (1/s^2)."""
+        self.hand.set_reference((np.asarray(command, dtype=float), self._rotation))
+        self.hand.set_kp(float(stiffness))  # Kd follows: critically damped
+        self._weight[:3] = position_weight
+        self._weight[3:] = orientation_weight
+        self.hand.set_weight(np.diag(self._weight))

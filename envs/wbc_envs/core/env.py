@@ -11,6 +11,8 @@ by gymnasium's ``MujocoRenderer``. What it adds:
   same URDF (:attr:`WbcMujocoEnv.wbc_model`);
 * :meth:`WbcMujocoEnv.simulate` is the frame-skip loop: a task env gives it a control hook
   (physics step index -> motor torques) and gets the safety counts of the policy step;
+  :attr:`WbcMujocoEnv.torque_filter`, when set, replaces each physics step's torque (the hook
+  :class:`wbc_envs.wrappers.SafetyFilter` installs);
 * :meth:`WbcMujocoEnv.measure_safety` counts, after every physics step, the safety violations
   found in the simulation itself: joint positions outside the URDF limits, joint speeds above
   the URDF velocity limits, requested or applied joint torques above the effort limits, and
@@ -92,6 +94,14 @@ def _as_slice(index: npt.NDArray[np.int64]) -> slice | npt.NDArray[np.int64]:
 
 class WbcMujocoEnv(MujocoEnv):
     """A MuJoCo environment whose scene is built from a robot's URDF and capsules."""
+
+    #: Per-physics-step torque hook: ``torque_filter(torque) -> torque``, called in
+    #: :meth:`simulate` after the control hook, with the state of that physics step in
+    #: :attr:`data`; what it returns goes to the motors and into the safety counts. ``None``
+    #: (the default): the controller's torque goes to the motors. A wrapper cannot do this
+    #: around ``step()``, which sees only the first and last of the ``frame_skip`` sub-steps;
+    #: :class:`wbc_envs.wrappers.SafetyFilter` sets it (on ``env.unwrapped``).
+    torque_filter: Callable[[FloatArray], FloatArray] | None = None
 
     def __init__(
         self,
@@ -217,7 +227,8 @@ class WbcMujocoEnv(MujocoEnv):
         """Run the ``frame_skip`` physics steps of a policy step; return their safety counts.
 
         Before physics step ``k`` (kinematics, contacts and velocities current),
-        ``control(k)`` returns the motor torques (it may also set ``data.xfrc_applied``).
+        ``control(k)`` returns the motor torques (it may also set ``data.xfrc_applied``);
+        :attr:`torque_filter`, if set, replaces them.
         MuJoCo steps as ``mj_step2`` then ``mj_step1``, so that the state the next control
         reads is fully computed. ``measure(k)``, if given, is called in between: there
         ``data.contact`` and the constraint forces (``efc_force``, ``mj_contactForce``) are
@@ -227,6 +238,8 @@ class WbcMujocoEnv(MujocoEnv):
         counts = SafetyCounts()
         for k in range(self.frame_skip):
             torque = control(k)
+            if self.torque_filter is not None:
+                torque = self.torque_filter(torque)
             data.ctrl[:] = torque
             mujoco.mj_step2(model, data)
             if measure is not None:

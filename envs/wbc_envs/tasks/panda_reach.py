@@ -33,9 +33,26 @@ pairs of :data:`wbc_envs.robots.panda.SELF_COLLISION_PAIRS`), and sends the comp
 Action, ``action_mode="torque"``: ``Box(-1, 1, (7,))`` scaled to the URDF effort limits
 (87 N m for joints 1-4, 12 N m for 5-7): the baseline on the same scene.
 
-Observation (both modes, float64, 50 entries): joint positions (7), joint velocities (7), hand
+Action, ``action_mode="osc"``: ``Box(-1, 1, (6,))``, robosuite's ``OSC_POSE``
+(:class:`wbc_envs.controllers.baselines.OperationalSpaceController`): at each policy step the
+goal is the current hand pose moved by ``0.03 a[0:3]`` m and rotated by the rotation vector
+``0.1 a[3:6]`` rad (world axes); every physics step an operational-space impedance (kp 150,
+critically damped, decoupled ``Lambda = (J M^-1 J^T)^-1``), bias-force compensation and a
+null-space posture PD towards the home posture (kp 10), clipped to the effort limits. No QP,
+no collision avoidance.
+
+Action, ``action_mode="joint_pd"``: ``Box(-1, 1, (7,))``, ManiSkill's ``pd_joint_delta_pos``
+(:class:`wbc_envs.controllers.baselines.JointPdController`): joint targets ``q + 0.1 a`` rad
+from the current joint positions at each policy step, an implicit PD (stiffness 1e3, damping
+1e2, force limit 100 N m, as PhysX drives) plus gravity compensation (ManiSkill disables the
+robot's gravity), clipped to the effort limits.
+
+Every mode but ``"wbc"`` produces a torque that :class:`wbc_envs.wrappers.SafetyFilter` can put
+under the WBC stack's constraints.
+
+Observation (all modes, float64, 50 entries): joint positions (7), joint velocities (7), hand
 position (3), target (3), target - hand (3), commanded hand target (3; the hand position in
-torque mode), then 3 obstacle slots of 8: centre (3), half segment ``p1 - centre`` (3; zero for
+the torque, osc and joint_pd modes), then 3 obstacle slots of 8: centre (3), half segment ``p1 - centre`` (3; zero for
 a sphere), radius (1), present flag (1); absent slots are zero. With
 ``relative_observation=True`` (off by default) 15 more: target - commanded target ``v`` (3),
 ``v`` magnified near zero, ``v / sqrt(0.01 m |v|)`` (3: length 1 at 1 cm, 5 at 25 cm; the
@@ -55,7 +72,7 @@ orientation weight 1e-2, stiffness 316) reaches 60/60 targets with 2 obstacles; 
 middle weights and stiffness (``a[3:6] = 0``) 189/200 (the rest: a straight path blocked by an
 obstacle, the hand held behind it).
 
-Reward (both modes): ``-|target - hand| + success_bonus * [|target - hand| < 0.02]``, plus
+Reward (all modes): ``-|target - hand| + success_bonus * [|target - hand| < 0.02]``, plus
 ``proximity_reward * exp(-(|target - hand| / 0.05)^2)`` when that is set (default 0); it never
 contains the cost. ``info``: ``is_success``, ``distance``, ``cost`` (1.0 if any safety violation
 happened during the policy step, Safety-Gymnasium's convention), ``violations`` (counts per kind
@@ -64,7 +81,7 @@ status of the step: ``"optimal"``, ``"collision_relaxed"`` (the limits left no a
 meets every collision row: the iHQP relaxed them the least, not a fallback), ``"upper_levels"``
 (the posture level failed: the hand level's solution), ``"clarabel"`` (the active-set back-end
 failed: Clarabel's solution), ``"relaxed"`` (slack QP fallback) or ``"damping"`` (damping +
-gravity compensation fallback); ``"none"`` in torque mode), ``fallback`` (whether any physics
+gravity compensation fallback); ``"none"`` in the other modes), ``fallback`` (whether any physics
 step used the fallback controller), ``fallback_steps``. With ``timing_in_info=True`` also ``wbc_solve_us``.
 """
 
@@ -78,6 +95,7 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
+from wbc_envs.controllers.baselines import JointPdController, OperationalSpaceController
 from wbc_envs.controllers.reach import ControllerParams, ReachController
 from wbc_envs.core.env import FloatArray, SafetyCounts, WbcMujocoEnv
 from wbc_envs.core.geometry import segment_segment_distance
@@ -88,6 +106,11 @@ from wbc_envs.robots.panda import PANDA
 WORKSPACE_LOW = np.array([0.3, -0.3, 0.15])
 WORKSPACE_HIGH = np.array([0.6, 0.3, 0.6])
 MAX_OBSTACLES = 3
+ACTION_MODES = ("wbc", "osc", "joint_pd", "torque")
+#: The action modes whose controller produces a torque without constraints (SafetyFilter's).
+TORQUE_ACTION_MODES = ("osc", "joint_pd", "torque")
+#: Action sizes per mode.
+ACTION_SIZES = {"wbc": 6, "osc": 6, "joint_pd": 7, "torque": 7}
 TIMESTEP = 0.002
 STEP_SIZE = 0.03
 #: Default longest hand-to-command distance (m) in WBC mode (``command_leash``).
@@ -214,7 +237,9 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
     """Reach a target around obstacles, through a whole-body controller or raw torques.
 
     Args:
-        action_mode: ``"wbc"`` (the policy commands the whole-body controller) or ``"torque"``.
+        action_mode: ``"wbc"`` (the policy commands the whole-body controller), ``"osc"``
+            (robosuite's OSC_POSE), ``"joint_pd"`` (ManiSkill's pd_joint_delta_pos) or
+            ``"torque"``; see the module docstring.
         n_obstacles: Obstacles per episode, 0-3.
         frame_skip: Physics steps (2 ms) per policy step.
         reset_noise_scale: Half-width (rad) of the uniform noise added to the home posture.
@@ -260,8 +285,8 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
         camera_name: str | None = None,
         default_camera_config: dict[str, Any] | None = None,
     ) -> None:
-        if action_mode not in ("wbc", "torque"):
-            raise ValueError(f"action_mode must be 'wbc' or 'torque', got {action_mode!r}")
+        if action_mode not in ACTION_MODES:
+            raise ValueError(f"action_mode must be one of {ACTION_MODES}, got {action_mode!r}")
         if not 0 <= int(n_obstacles) <= MAX_OBSTACLES or int(n_obstacles) != n_obstacles:
             raise ValueError(f"n_obstacles must be an integer in 0..{MAX_OBSTACLES}, got {n_obstacles!r}")
         EzPickle.__init__(
@@ -333,7 +358,11 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
         self.hand_rotation_ref = np.eye(3)
         self.wbc_timing = np.zeros(frame_skip)
         self.last_safety = SafetyCounts()
+        #: The whole-body controller's tuning (also the constraints of ``wrappers.SafetyFilter``).
+        self.controller_params = controller_params or ControllerParams()
         self.controller: ReachController | None = None
+        self.osc: OperationalSpaceController | None = None
+        self.joint_pd: JointPdController | None = None
         if action_mode == "wbc":
             self.controller = ReachController(
                 self.wbc_model,
@@ -341,11 +370,13 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
                 dt=float(model.opt.timestep),
                 n_obstacles=MAX_OBSTACLES,
                 backend=backend,
-                params=controller_params,
+                params=self.controller_params,
             )
-            self.action_space = spaces.Box(-1.0, 1.0, shape=(6,), dtype=np.float32)
-        else:
-            self.action_space = spaces.Box(-1.0, 1.0, shape=(7,), dtype=np.float32)
+        elif action_mode == "osc":
+            self.osc = OperationalSpaceController(self.wbc_model, self.robot.end_effector, posture=self.home)
+        elif action_mode == "joint_pd":
+            self.joint_pd = JointPdController(self.wbc_model, dt=float(model.opt.timestep))
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(ACTION_SIZES[action_mode],), dtype=np.float32)
 
     # -- gymnasium hooks -------------------------------------------------------------------
 
@@ -530,8 +561,14 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
         timing = np.zeros(self.frame_skip)
         fallback_steps = 0
         worst_status = "none"
-        controller = self.controller
-        if controller is None:
+        controller, osc, joint_pd = self.controller, self.osc, self.joint_pd
+        if osc is not None:
+            osc.set_goal(data.qpos, data.qvel, a)
+            counts = self.simulate(lambda k: osc.compute(data.qpos, data.qvel))
+        elif joint_pd is not None:
+            joint_pd.set_target(data.qpos, a)
+            counts = self.simulate(lambda k: joint_pd.compute(data.qpos, data.qvel))
+        elif controller is None:
             torque = a * self.effort_max
             counts = self.simulate(lambda k: torque)
         else:
