@@ -16,7 +16,7 @@ Safety-Gymnasium step API.
   themselves), and in the env, gravity compensation at rest through 10 policy steps.
 * A torque that violates something comes back as the closest torque that does not: it meets
   every constraint row (read back from wbc) to 1e-9 and is at least as close to the command as
-  the solution Clarabel gives for the same QP (which stops within ~1e-5 N m of it).
+  the solution Clarabel gives for the same QP (which stops within 7e-5 N m of it).
 * The wrapper works on ``gymnasium.make``'s output, is deterministic, refuses the WBC mode
   and other envs, and removes its hook on ``close``.
 
@@ -135,8 +135,8 @@ def test_random_torque_actions_through_the_filter_are_safe():
     """Zero joint position and torque violations; zero of any kind in the policy steps whose
     QPs the filter solved with every constraint hard. Not zero overall: in 1 of these 100
     episodes (seed 5035) the joint-limit constraint's acceleration bounds (``|qddot| <= a_max``,
-    4 rad/s^2 on joint 2) and the collision rows exclude each other for 7 policy steps, the
-    relaxed rows let link 3 touch an obstacle (1.3 mm) and the contact pushes joints past their
+    4 rad/s^2 on joint 2) and the collision rows exclude each other for 10 policy steps, the
+    relaxed rows let link 3 touch an obstacle (1.4 mm) and the contact pushes joints past their
     velocity limits: docs/known_issues.md (the collision damper is not a viability constraint)."""
     env = filtered("torque")
     report = run(env, uniform, RANDOM_EPISODES, seed=5000)
@@ -271,7 +271,7 @@ def test_a_violating_torque_becomes_the_closest_safe_one():
         assert qp.status == "optimal"
         ours = np.linalg.solve(m, result.torque - h)
         # feasible, and at least as close to the command as Clarabel's solution (interior point:
-        # it stops ~1e-5 N m from the optimum, so that is the tolerance of the comparison)
+        # it stops up to 7e-5 N m from the optimum, so 1e-4 is the tolerance of the comparison)
         scale = 1e-9 * (1.0 + np.abs(c @ ours))
         assert np.all(c @ ours >= lo - scale) and np.all(c @ ours <= up + scale)
         assert np.all(ours >= lb - 1e-9 * (1 + np.abs(ours))) and np.all(ours <= ub + 1e-9 * (1 + np.abs(ours)))
