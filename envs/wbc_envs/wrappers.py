@@ -63,7 +63,9 @@ class SafetyFilter(gymnasium.Wrapper):
             or another filter is installed on it.
     """
 
-    def __init__(self, env: gymnasium.Env, *, backend: str = "active_set", params: ControllerParams | None = None):
+    def __init__(
+        self, env: gymnasium.Env, *, backend: str = "active_set", params: ControllerParams | None = None
+    ) -> None:
         super().__init__(env)
         base = env.unwrapped
         if not isinstance(base, PandaReachEnv):
