@@ -114,7 +114,7 @@ def test_human_rendering_without_a_display_is_a_clear_error(monkeypatch):
 def test_observation_and_info():
     env = G1StandEnv()
     obs, info = env.reset(seed=0, options={"push_force": 0.0})
-    assert obs.shape == (1 + 3 + 3 + 3 + 29 + 29 + 3 + 6 + 10,)
+    assert obs.shape == (1 + 3 + 3 + 3 + 29 + 29 + 3 + 6 + 10 + 10,)  # (+ the references' filter state)
     assert obs[0] == pytest.approx(env.home_height)
     np.testing.assert_allclose(obs[1:4], [0.0, 0.0, -1.0], atol=1e-9)
     obs, reward, terminated, truncated, info = env.step(np.zeros(10))
@@ -135,6 +135,9 @@ def test_observation_and_info():
     assert feet[:, 2].sum() == pytest.approx(weight, rel=0.02), "the feet carry the robot's weight"
     assert 0.9 < reward <= 1.0 and not terminated and not truncated
     assert SLIP_TOLERANCE == 0.05
+    # The references follow a new action through the filter: 2 % per 2 ms physics step.
+    obs, *_ = env.step(np.ones(10))
+    np.testing.assert_allclose(obs[-10:], 1.0 - 0.98**10, rtol=1e-12)
 
 
 def test_zero_action_survives_max_push_pushes():
@@ -154,24 +157,25 @@ def test_a_push_beyond_the_recovery_limit_makes_it_fall():
     assert terminated and info["violations"]["fall"] == 1 and not info["is_success"]
 
 
-def assert_torques_hold_and_the_qp_solves(seen: Rollout, physics_steps: int) -> None:
-    """No NaN, no torque beyond its limit, and the controller's own solution (not its
-    fallback) on at least 99 % of the physics steps (before issue 21's solver changes: 13 %
-    and 39 % fallback steps in these two tests).
-
-    Joint position and velocity limits are NOT asserted: they are exceeded (3,271 and 5,535
-    joint x physics-step counts, up to 0.02 rad) while the feet rock, which the controller's
-    fixed sole points do not model — the open part of issue 13 (docs/known_issues.md)."""
+def assert_the_torques_hold_and_the_qp_solves(seen: Rollout, physics_steps: int) -> None:
+    """No NaN, no torque beyond its limit, and the controller's own solution (not its fallback)
+    on at least 99 % of the physics steps (before issue 21's solver changes: 13 % and 39 %
+    fallback steps in the random and adversarial tests)."""
     assert seen.non_finite == 0
     assert seen.violations["torque"] == 0
     assert seen.fallbacks <= physics_steps // 100, f"{seen.fallbacks} fallback physics steps of {physics_steps}"
 
 
-def test_random_wbc_actions_keep_the_torque_limits_and_solve():
+def test_random_wbc_actions_keep_the_limits_and_solve():
+    """Also no joint position or velocity beyond its limit in MuJoCo: the references are
+    filtered and the controller plans with margins (``REFERENCE_TIME_CONSTANT``,
+    ``CONTROLLER_PARAMS``). Without them: 3,048 joint-position and 30 joint-velocity counts
+    (joint x physics step, up to 0.02 rad) while the feet rocked."""
     actions = np.random.default_rng(0).uniform(-1.0, 1.0, size=(2000, 10))
     seen = run_in_two_processes(ENV_ID, {}, actions, seed=100)
     print(f"2000 random WBC steps: violations {seen.violations}, fallback physics steps {seen.fallbacks}")
-    assert_torques_hold_and_the_qp_solves(seen, physics_steps=20_000)
+    assert_the_torques_hold_and_the_qp_solves(seen, physics_steps=20_000)
+    assert seen.violations["joint_position"] == seen.violations["joint_velocity"] == 0
 
 
 def adversarial_actions(steps: int, seed: int) -> np.ndarray:
@@ -194,9 +198,16 @@ def adversarial_actions(steps: int, seed: int) -> np.ndarray:
 
 
 def test_adversarial_wbc_actions_keep_the_torque_limits_and_solve():
+    """Joint position limits are NOT asserted here: held extremes (the CoM and pelvis references
+    at a corner of their ranges, the stiffest gains) drive the waist to its limits and the
+    rocking feet take it past them: 442 joint-position counts, up to 0.023 rad (waist pitch and
+    roll, a shoulder and a wrist yaw by up to 0.07 rad), against 4,362 before the reference
+    filter; larger planning margins (10 %, 15 % of the range) did not remove them. The open
+    part of issue 13 (docs/known_issues.md)."""
     seen = run_in_two_processes(ENV_ID, {}, adversarial_actions(1000, 1), seed=200)
     print(f"1000 adversarial WBC steps: violations {seen.violations}, fallback physics steps {seen.fallbacks}")
-    assert_torques_hold_and_the_qp_solves(seen, physics_steps=10_000)
+    assert_the_torques_hold_and_the_qp_solves(seen, physics_steps=10_000)
+    assert seen.violations["joint_velocity"] == 0
 
 
 def test_random_torque_actions_fall_within_a_second():

@@ -22,7 +22,10 @@ at every physics step:
        critically damped
 =====  ====================================================================================
 
-The zero action is the hand-written controller of ``examples/g1_inverse_dynamics.py``:
+The controller's references follow the action through a first-order filter (time constant
+``reference_time_constant``, default 0.1 s, run at every physics step; 0: none), so that a
+policy's step changes are not demanded of the robot within 2 ms. The zero action is the
+hand-written controller of ``examples/g1_inverse_dynamics.py``:
 standing still. Its constraints are always on: floating-base dynamics, friction pyramids
 (mu = 0.5, four faces, inscribed), at least 5 N of normal force per sole point (four per foot),
 joint position (viability), velocity and torque limits. When its QP fails, the controller's
@@ -42,7 +45,8 @@ Observation (all modes, float64): pelvis height (1), gravity in the pelvis frame
 linear and angular velocity in the pelvis frame (3 + 3), joint positions and velocities
 (29 + 29), CoM minus the support centre (3, world; the support centre is the mean of the eight
 sole points), each foot's measured contact force (3 + 3, world, the floor on the foot, at the
-last physics step), previous action (10 or 29). Not the push.
+last physics step), previous action (10 or 29); in WBC mode also the filtered action the
+references follow (10). Not the push.
 
 Reward (all modes; HumanoidBench's ``stand`` terms where they fit, a product in [0, 1]):
 ``upright * height * com * effort`` with ``upright`` the torso's z axis up component, linear
@@ -84,7 +88,7 @@ FRAME_SKIP = 10
 EPISODE_STEPS = 500
 ACTION_MODES = ("wbc", "joint_pd", "torque")
 #: Default largest push (N, for 0.1 s on the pelvis). With magnitudes uniform in [0, 150] N the
-#: zero action survives 94 % (47) of 50 seeded episodes (docs/environments.md;
+#: zero action survives 96 % (48) of 50 seeded episodes (docs/environments.md;
 #: tests/envs/test_env_g1_stand.py); at a fixed 150 N, 4 of 6.
 MAX_PUSH = 150.0
 PUSH_DURATION = 0.1
@@ -112,7 +116,16 @@ SLIP_TOLERANCE = 0.05
 SLIP_MIN_NORMAL = 10.0
 #: The controller: the G1 example's settings, with joint-limit decelerations that leave the
 #: torque gravity needs (``braking_fraction``; the example uses ``JointLimits``' default).
-CONTROLLER_PARAMS = StanceParams(braking_fraction=0.5)
+#: ``limit_margin`` / ``velocity_margin``: the controller plans 5 % of each joint's range inside its
+#: position limits and below 90 % of its velocity limits, so that MuJoCo's departures from the
+#: plan when a foot rocks stay inside the URDF limits.
+CONTROLLER_PARAMS = StanceParams(braking_fraction=0.5, limit_margin=0.05, velocity_margin=0.1)
+#: Time constant (s) of the first-order filter between the WBC action and the controller's
+#: references (run at every physics step). A new action moves the references towards it, not at
+#: once: a step of the CoM reference by 8 cm at Kp 316 asks 25 m/s^2 of the CoM, which rocks the
+#: feet and takes the joints past their limits (measured: 718 joint-position counts in 500
+#: random steps unfiltered, 0 with the filter and the margins above).
+REFERENCE_TIME_CONSTANT = 0.1
 STATUS_RANK = {"none": -1, "optimal": 0, "upper_levels": 1, "damping": 2}
 VIOLATION_KINDS = ("joint_position", "joint_velocity", "torque", "collision", "slip", "fall")
 
@@ -139,6 +152,9 @@ class G1StandEnv(WbcMujocoEnv, EzPickle):
             (default 0: every episode starts in the home stance).
         backend: The QP back-end of the controller (``"active_set"`` or ``"clarabel"``).
         controller_params: Tuning of the whole-body controller (:data:`CONTROLLER_PARAMS`).
+        reference_time_constant: Time constant (s) of the filter from the WBC action to the
+            controller's references (:data:`REFERENCE_TIME_CONSTANT`; 0: none, the action acts
+            at once).
         render_mode, width, height, camera_id, camera_name, default_camera_config: As in
             gymnasium's MuJoCo environments (``"human"`` needs a display).
     """
@@ -155,6 +171,7 @@ class G1StandEnv(WbcMujocoEnv, EzPickle):
         reset_noise_scale: float = 0.0,
         backend: str = "active_set",
         controller_params: StanceParams | None = None,
+        reference_time_constant: float = REFERENCE_TIME_CONSTANT,
         render_mode: str | None = None,
         width: int = 480,
         height: int = 480,
@@ -173,6 +190,7 @@ class G1StandEnv(WbcMujocoEnv, EzPickle):
             reset_noise_scale=reset_noise_scale,
             backend=backend,
             controller_params=controller_params,
+            reference_time_constant=reference_time_constant,
             render_mode=render_mode,
             width=width,
             height=height,
@@ -180,11 +198,15 @@ class G1StandEnv(WbcMujocoEnv, EzPickle):
             camera_name=camera_name,
             default_camera_config=default_camera_config,
         )
+        if not (np.isfinite(reference_time_constant) and reference_time_constant >= 0.0):
+            raise ValueError(f"reference_time_constant must be >= 0 (s), got {reference_time_constant!r}")
         self.action_mode = action_mode
         self.max_push = float(max_push)
+        self.reference_time_constant = float(reference_time_constant)
         n_joints = len(G1.home)
         self.n_action = 10 if action_mode == "wbc" else n_joints
-        size = 1 + 3 + 3 + 3 + 2 * n_joints + 3 + 6 + self.n_action
+        # (WBC mode: the references' filter state, the action the controller follows now)
+        size = 1 + 3 + 3 + 3 + 2 * n_joints + 3 + 6 + self.n_action + (10 if action_mode == "wbc" else 0)
         observation_space = spaces.Box(-np.inf, np.inf, shape=(size,), dtype=np.float64)
         WbcMujocoEnv.__init__(
             self,
@@ -226,6 +248,7 @@ class G1StandEnv(WbcMujocoEnv, EzPickle):
         self.pd_kd = np.array([g[1] for g in gains])
         self.wbc_timing = np.zeros(FRAME_SKIP)
         self.previous_action = np.zeros(self.n_action)
+        self.reference_action = np.zeros(10)
         self.foot_forces = np.zeros((2, 3))
         self.push_force = 0.0
         self.push_vector = np.zeros(3)
@@ -257,6 +280,7 @@ class G1StandEnv(WbcMujocoEnv, EzPickle):
             self.sync_wbc_model()
             self.controller.reset()
         self.previous_action = np.zeros(self.n_action)
+        self.reference_action = np.zeros(10)
         self.foot_forces = np.zeros((2, 3))
         self.wbc_timing = np.zeros(FRAME_SKIP)
         self.fallen = False
@@ -306,8 +330,8 @@ class G1StandEnv(WbcMujocoEnv, EzPickle):
         applied = np.zeros(self.effort_max.size)
         controller = self.controller
         if controller is not None:
-            self._set_wbc_references(a)
             worst_status = "optimal"
+            follow = 1.0 if self.reference_time_constant == 0.0 else min(TIMESTEP / self.reference_time_constant, 1.0)
         elif self.action_mode == "joint_pd":
             target = np.clip(self.home_joints + JOINT_PD_SCALE * a, self.q_min, self.q_max)
         else:
@@ -321,6 +345,8 @@ class G1StandEnv(WbcMujocoEnv, EzPickle):
             pushing = pushing or active
             self._physics_step += 1
             if controller is not None:
+                self.reference_action += follow * (a - self.reference_action)
+                self._set_wbc_references(self.reference_action)
                 result = controller.compute(data.qpos, data.qvel)
                 timing[k] = result.solve_us
                 fallback_steps += int(result.fallback)
@@ -401,5 +427,6 @@ class G1StandEnv(WbcMujocoEnv, EzPickle):
                 data.subtree_com[self._pelvis] - self._support_centre(),
                 self.foot_forces.ravel(),
                 self.previous_action,
+                *([self.reference_action] if self.controller is not None else []),
             ]
         )
