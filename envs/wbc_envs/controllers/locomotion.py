@@ -49,7 +49,12 @@ class LocomotionParams:
     #: The stance stack's settings (the base's whole pose, no CoM task, by default).
     stance: StanceParams = field(
         default_factory=lambda: StanceParams(
-            com_weight=None, base_task="pose", base_weight=1.0, f_min=1.0, limit_margin=0.02, velocity_margin=0.15
+            com_weight=None,
+            base_task="pose",
+            base_weight=1.0,
+            f_min=1.0,
+            limit_margin=0.02,
+            velocity_margin=0.2,
         )
     )
     #: Weight of each swing-foot task (first level).
@@ -97,9 +102,12 @@ class LocomotionController(StanceController):
         self.swing_feet = [
             Cartesian(self.model, c.frame, "world", qddot, name=f"swing_{c.frame}") for c in self.robot.contacts
         ]
-        for foot in self.swing_feet:
+        #: The position rows of each swing task, as the first level holds them (their weight is
+        #: theirs, not the Cartesian task's).
+        self.swing_rows = [foot % [0, 1, 2] for foot in self.swing_feet]
+        for foot, rows in zip(self.swing_feet, self.swing_rows, strict=True):
             foot.set_kp(self.locomotion.foot_kp)
-            level = level + self.locomotion.foot_weight * (foot % [0, 1, 2])
+            level = level + self.locomotion.foot_weight * rows
             foot.set_active(False)
         return level
 
@@ -246,8 +254,8 @@ class Walker:
         defaults = (self.params.stance.base_weight, self.params.foot_weight, 1.0)
         w_base, w_foot, w_posture = (float(w) for w in (mods.weights or defaults))
         controller.base_level.set_weight(w_base)
-        for foot in controller.swing_feet:
-            foot.set_weight(w_foot)
+        for rows in controller.swing_rows:
+            rows.set_weight(w_foot)
         controller.posture.set_weight(w_posture)
         result = controller.compute(qpos, qvel)
         return replace(result, solve_us=(time.perf_counter_ns() - start) * 1e-3)
