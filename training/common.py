@@ -32,7 +32,7 @@ import numpy as np
 import yaml
 
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
-ALGO_NAMES = ("sac", "ppo", "td3")
+ALGO_NAMES = ("sac", "ppo", "td3", "ppo_lag")
 OFF_POLICY = ("sac", "td3")
 CHECKPOINT_PREFIX = "rl_model"
 #: Keys of a config entry that are not constructor arguments of the algorithm.
@@ -69,12 +69,17 @@ class ConfigError(ValueError):
 
 
 def algo_class(algo: str) -> type:
-    """The stable-baselines3 class of ``algo`` (``sac``, ``ppo``, ``td3``)."""
+    """The stable-baselines3 class of ``algo`` (``sac``, ``ppo``, ``td3``; ``ppo_lag``:
+    :class:`training.lagrangian.PPOLag`)."""
     name = algo.lower()
     if name not in ALGO_NAMES:
         raise ConfigError(f"unknown algorithm {algo!r}; choose one of {', '.join(ALGO_NAMES)}")
     import stable_baselines3 as sb3
 
+    if name == "ppo_lag":
+        from training.lagrangian import PPOLag
+
+        return PPOLag
     return {"sac": sb3.SAC, "ppo": sb3.PPO, "td3": sb3.TD3}[name]
 
 

@@ -12,6 +12,13 @@ the WBC solve time p50/p99 (read from ``env.unwrapped.wbc_timing`` when the env 
 otherwise). Every key of
 :data:`METRIC_KEYS` is always present in ``metrics.json`` (``null`` when not applicable).
 ``--video`` records the first episodes to ``RUN/video.mp4`` (headless: ``MUJOCO_GL=egl``).
+
+``--safety-filter`` evaluates the policy through :class:`wbc_envs.wrappers.SafetyFilter` (runs
+of a torque-producing action mode of ``wbc/PandaReach-v0``: torque, joint_pd, osc; a ``wbc``
+mode run is refused, its controller already keeps the constraints); ``--perturb KIND[=SIZE]``
+under a disturbance of :mod:`training.perturb` (pushes, obstacle shifts, kicks). Either writes
+``metrics_<variant>.json`` and ``report_<variant>.md`` (e.g. ``metrics_filtered_push20.json``)
+instead of ``metrics.json`` and ``report.md``.
 """
 
 from __future__ import annotations
@@ -43,7 +50,9 @@ from training.common import (
     load_run_config,
     markdown_table,
     plot_curves,
+    split_env_id,
 )
+from training.perturb import Perturbation, parse_perturbation
 
 #: Seeds of evaluation episodes start here (+ 1000 * the run's seed): far from the training
 #: seeds (seed + env index) and from the periodic evaluations (seed + 10000).
@@ -73,6 +82,11 @@ METRIC_KEYS = (
     "wbc_solve_time_p99_us",
     "wbc_solve_time_samples",
     "steps_to_success",
+    "safety_filter",
+    "filter_correction_mean",
+    "perturbation",
+    "lagrange_multiplier",
+    "cost_limit",
     "train_wall_time_s",
     "eval_wall_time_s",
     "video",
@@ -200,17 +214,24 @@ def evaluate(
     video_episodes: int = 3,
     progress: bool = True,
     write: bool = True,
+    safety_filter: bool = False,
+    perturb: str | None = None,
 ) -> dict[str, Any]:
-    """Evaluate the run in ``run_dir``; return the metrics (and write metrics.json, report.md)."""
+    """Evaluate the run in ``run_dir``; return the metrics (and write metrics.json, report.md).
+
+    ``safety_filter`` puts the policy's torques through :class:`wbc_envs.wrappers.SafetyFilter`;
+    ``perturb`` (``"KIND"`` or ``"KIND=SIZE"``, :mod:`training.perturb`) adds a disturbance.
+    Either writes ``metrics_<variant>.json``/``report_<variant>.md`` (:func:`variant_name`).
+    """
     run = Path(run_dir)
     cfg = load_run_config(run)
     if episodes <= 0:
         raise ConfigError(f"episodes must be positive, got {episodes}")
     model_path, _ = find_model(run, which)
+    perturbation = parse_perturbation(perturb, cfg.env_id) if perturb is not None else None
     if video:
         os.environ.setdefault("MUJOCO_GL", "egl")
-    factory = EnvFactory(cfg.env_id, cfg.env_kwargs)
-    env = factory(render_mode="rgb_array") if video else factory()
+    env = make_eval_env(cfg, run, video=video, safety_filter=safety_filter, perturbation=perturbation)
     model, normaliser = load_model(run, which)
 
     base = (FRESH_SEED_BASE + 1000 * cfg.seed) if seed is None else seed
@@ -220,6 +241,7 @@ def evaluate(
     violation_steps = fallbacks = 0
     fallback_physics: int | None = None
     timing = _TimingReader()
+    corrections: list[float] = []
     frames: list[np.ndarray] = []
     start = time.perf_counter()
     bar = _progress(episodes, progress, f"evaluating {run.name}")
@@ -237,6 +259,8 @@ def evaluate(
             ep_len += 1
             timing.read(env)
             violation_steps += _add_violations(info.get("violations"), kinds)
+            if "filter_correction" in info:
+                corrections.append(float(info["filter_correction"]))
             fallbacks += bool(info.get("fallback"))
             if "fallback_steps" in info:
                 fallback_physics = (fallback_physics or 0) + int(info["fallback_steps"])
@@ -289,6 +313,11 @@ def evaluate(
         "wbc_solve_time_p99_us": p99,
         "wbc_solve_time_samples": len(timing.samples),
         "steps_to_success": steps_to_success(run),
+        "safety_filter": bool(safety_filter),
+        "filter_correction_mean": float(np.mean(corrections)) if corrections else None,
+        "perturbation": perturbation.describe() if perturbation is not None else None,
+        "lagrange_multiplier": (model.lagrange_multiplier if hasattr(model, "lagrange_multiplier") else None),
+        "cost_limit": float(model.cost_limit) if hasattr(model, "cost_limit") else None,
         "train_wall_time_s": (
             float(sum(h["wall_time_s"] for h in json.loads(train_time.read_text()))) if train_time.is_file() else None
         ),
@@ -299,9 +328,47 @@ def evaluate(
     }
     assert set(metrics) == set(METRIC_KEYS)
     if write:
-        (run / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
-        write_report(run, cfg, metrics)
+        suffix = variant_name(safety_filter, perturbation)
+        (run / f"metrics{suffix}.json").write_text(json.dumps(metrics, indent=2) + "\n")
+        write_report(run, cfg, metrics, suffix)
     return metrics
+
+
+def variant_name(safety_filter: bool, perturbation: Perturbation | None) -> str:
+    """The file-name suffix of an evaluation variant: ``""``, ``"_filtered"``, ``"_push20"``,
+    ``"_filtered_obstacles0p05"``, ..."""
+    parts = (["filtered"] if safety_filter else []) + ([perturbation.name] if perturbation is not None else [])
+    return "".join(f"_{p}" for p in parts)
+
+
+def make_eval_env(
+    cfg: RunConfig, run: Path, *, video: bool, safety_filter: bool, perturbation: Perturbation | None
+) -> Any:
+    """The evaluation env of a run: the training env, with the perturbation and the safety filter."""
+    env_kwargs = {**cfg.env_kwargs, **(perturbation.env_kwargs() if perturbation is not None else {})}
+    factory = EnvFactory(cfg.env_id, env_kwargs)
+    env = factory(render_mode="rgb_array") if video else factory()
+    if perturbation is not None:
+        env = perturbation.wrap(env)
+    if not safety_filter:
+        return env
+    from wbc_envs.tasks.panda_reach import TORQUE_ACTION_MODES, PandaReachEnv
+    from wbc_envs.wrappers import SafetyFilter
+
+    base = env.unwrapped
+    if not isinstance(base, PandaReachEnv):
+        env.close()
+        raise ConfigError(
+            f"--safety-filter supports wbc/PandaReach-v0 runs; run {run} is on {split_env_id(cfg.env_id)[1]!r}"
+        )
+    if base.action_mode not in TORQUE_ACTION_MODES:
+        env.close()
+        raise ConfigError(
+            f"--safety-filter: run {run} was trained in action_mode={base.action_mode!r}, whose whole-body "
+            f"controller already enforces the filter's constraints; the filter applies to runs in "
+            f"{', '.join(TORQUE_ACTION_MODES)}"
+        )
+    return SafetyFilter(env)
 
 
 def _progress(total: int, enabled: bool, desc: str) -> Any:
@@ -340,8 +407,8 @@ def format_table(metrics: dict[str, Any]) -> str:
     return markdown_table(SUMMARY_HEADERS, [summary_row(metrics)])
 
 
-def write_report(run: Path, cfg: RunConfig, metrics: dict[str, Any]) -> Path:
-    """``RUN/report.md`` (and ``RUN/learning_curve.png`` when the run has evaluations)."""
+def write_report(run: Path, cfg: RunConfig, metrics: dict[str, Any], suffix: str = "") -> Path:
+    """``RUN/report<suffix>.md`` (and ``RUN/learning_curve.png`` when the run has evaluations)."""
     curve = None
     evals = load_evaluations(run)
     if len(evals["timesteps"]):
@@ -366,11 +433,22 @@ def write_report(run: Path, cfg: RunConfig, metrics: dict[str, Any]) -> Path:
         "Violations by kind (as the env counts them): "
         + (", ".join(f"{k}: {v}" for k, v in kinds.items()) if kinds else "none reported"),
     ]
+    if metrics["safety_filter"]:
+        correction = fmt(metrics["filter_correction_mean"], 3)
+        lines += ["", f"Through SafetyFilter: mean correction {correction} N m per step."]
+    if metrics["perturbation"]:
+        lines += ["", f"Perturbation: {metrics['perturbation']}."]
+    if metrics["lagrange_multiplier"] is not None:
+        lines += [
+            "",
+            f"Lagrange multiplier at the end of training: {fmt(metrics['lagrange_multiplier'], 4)} "
+            f"(cost limit {fmt(metrics['cost_limit'])}).",
+        ]
     if curve is not None:
         lines += ["", f"![learning curve]({curve.name})"]
     if metrics["video"]:
         lines += ["", f"Video: [{Path(metrics['video']).name}]({Path(metrics['video']).name})"]
-    path = run / "report.md"
+    path = run / f"report{suffix}.md"
     path.write_text("\n".join(lines) + "\n")
     return path
 
@@ -386,6 +464,17 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--video", action="store_true", help="write RUN/video.mp4 of the first episodes")
     p.add_argument("--video-episodes", type=int, default=3)
     p.add_argument("--no-progress", action="store_true")
+    p.add_argument(
+        "--safety-filter",
+        action="store_true",
+        help="evaluate through wbc_envs.wrappers.SafetyFilter (PandaReach torque, joint_pd, osc runs)",
+    )
+    p.add_argument(
+        "--perturb",
+        metavar="KIND[=SIZE]",
+        help="disturbance (training/perturb.py): PandaReach push[=N] or obstacles[=m], G1Stand push[=N], "
+        "Go2Walk kick[=m/s]",
+    )
     args = p.parse_args(argv)
     if args.video:
         os.environ.setdefault("MUJOCO_GL", "egl")
@@ -399,12 +488,17 @@ def main(argv: list[str] | None = None) -> int:
             video=args.video,
             video_episodes=args.video_episodes,
             progress=not args.no_progress,
+            safety_filter=args.safety_filter,
+            perturb=args.perturb,
         )
     except ConfigError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
     print(format_table(metrics))
-    print(f"\nwrote {Path(args.run) / 'metrics.json'} and {Path(args.run) / 'report.md'}")
+    suffix = variant_name(
+        args.safety_filter, parse_perturbation(args.perturb, metrics["env_id"]) if args.perturb else None
+    )
+    print(f"\nwrote {Path(args.run) / f'metrics{suffix}.json'} and {Path(args.run) / f'report{suffix}.md'}")
     return 0
 
 

@@ -434,6 +434,21 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
         self.last_safety = SafetyCounts()
         return self._get_obs()
 
+    def set_obstacles(self, obstacles: list[tuple[FloatArray, FloatArray, float]]) -> FloatArray:
+        """Replace the episode's obstacles (capsules ``(p0, p1, radius)``, world; at most
+        ``MAX_OBSTACLES``) in the scene, the WBC controller and the observation; returns the new
+        observation. No clearance is checked: used to perturb an episode (``training.evaluate
+        --perturb obstacles``). A :class:`~wbc_envs.wrappers.SafetyFilter` follows (it re-reads
+        ``obstacles`` when the list changes)."""
+        if len(obstacles) > MAX_OBSTACLES:
+            raise ValueError(f"at most {MAX_OBSTACLES} obstacles, got {len(obstacles)}")
+        self.obstacles = [(np.asarray(p0, float), np.asarray(p1, float), float(r)) for p0, p1, r in obstacles]
+        self._place_scene()
+        mujoco.mj_forward(self.model, self.data)
+        if self.controller is not None:
+            self.controller.set_obstacles(self.obstacles)
+        return self._get_obs()
+
     def _get_reset_info(self) -> dict[str, Any]:
         distance = float(np.linalg.norm(self.target - self.hand_position))
         return {"distance": distance, "is_success": distance < SUCCESS_DISTANCE}
