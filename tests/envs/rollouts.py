@@ -66,3 +66,21 @@ def run_in_two_processes(env_id: str, kwargs: dict[str, Any], actions: np.ndarra
     for r in results:
         total.add(r)
     return total
+
+
+def assert_same_runs(env: gymnasium.Env, actions: np.ndarray, seed: int, options: dict[str, Any] | None = None) -> None:
+    """Two runs of ``actions`` from ``reset(seed=seed, options=options)`` (each stopping at a
+    termination) give identical observations, rewards and infos."""
+    runs = []
+    for _ in range(2):
+        obs, _ = env.reset(seed=seed, options=options)
+        trace, infos = [obs], []
+        for a in actions:
+            obs, reward, terminated, _, info = env.step(a)
+            trace.append(np.append(obs, reward))
+            infos.append(info)
+            if terminated:
+                break
+        runs.append((np.concatenate(trace), infos))
+    np.testing.assert_array_equal(runs[0][0], runs[1][0])
+    np.testing.assert_equal(runs[0][1], runs[1][1])

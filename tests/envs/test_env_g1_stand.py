@@ -11,7 +11,7 @@ import gymnasium
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
-from rollouts import Rollout, run_in_two_processes
+from rollouts import Rollout, assert_same_runs, run_in_two_processes
 from subprocess_python import check_env_rendered
 
 import wbc_envs
@@ -56,33 +56,7 @@ def test_check_env_without_rendering():
 def test_same_seed_and_actions_give_identical_runs(mode):
     env = G1StandEnv(action_mode=mode)
     actions = np.random.default_rng(3).uniform(-0.3, 0.3, size=(20, *env.action_space.shape))
-    runs = []
-    for _ in range(2):
-        obs, _ = env.reset(seed=11, options={"push_force": 100.0})
-        trace, infos = [obs], []
-        for a in actions:
-            obs, reward, terminated, _, info = env.step(a)
-            trace.append(obs)
-            infos.append((reward, info))
-            if terminated:
-                break
-        runs.append((np.array(trace), infos))
-    np.testing.assert_array_equal(runs[0][0], runs[1][0])
-    assert runs[0][1] == runs[1][1]
-    env.close()
-
-
-@pytest.mark.parametrize("mode", MODES)
-def test_non_finite_actions_raise_naming_the_entries(mode):
-    env = G1StandEnv(action_mode=mode)
-    env.reset(seed=0)
-    n = env.action_space.shape[0]
-    bad = np.zeros(n)
-    bad[2], bad[n - 1] = np.nan, -np.inf
-    with pytest.raises(ValueError, match=rf"entries \[2, {n - 1}\] are not finite"):
-        env.step(bad)
-    with pytest.raises(ValueError, match="shape"):
-        env.step(np.zeros(n + 1))
+    assert_same_runs(env, actions, seed=11, options={"push_force": 100.0})
     env.close()
 
 

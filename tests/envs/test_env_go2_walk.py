@@ -12,7 +12,7 @@ import gymnasium
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
-from rollouts import run_in_two_processes
+from rollouts import assert_same_runs, run_in_two_processes
 from subprocess_python import check_env_rendered
 
 import wbc_envs
@@ -55,17 +55,8 @@ def test_check_env_without_rendering():
 def test_same_seed_and_actions_give_identical_runs(mode):
     env = Go2WalkEnv(action_mode=mode)
     actions = np.random.default_rng(3).uniform(-0.3, 0.3, size=(30, *env.action_space.shape))
-    runs = []
-    for _ in range(2):
-        obs, _ = env.reset(seed=11)
-        trace = [obs]
-        for a in actions:
-            obs, reward, terminated, _, _ = env.step(a)
-            trace.append(np.append(obs, reward))
-            if terminated:
-                break
-        runs.append(np.concatenate(trace))
-    np.testing.assert_array_equal(runs[0], runs[1])
+    assert_same_runs(env, actions, seed=11)
+    env.close()
 
 
 def test_bad_input_is_a_clear_error():
