@@ -3,7 +3,8 @@
 //! The modules mirror the crate: `model`, `variables`, `tasks::{generic, velocity,
 //! acceleration}`, `constraints::{generic, task_to_constraint, velocity, acceleration,
 //! force}`, `stack`, `solvers`, `contact`; `convert` is the one numpy <-> nalgebra converter,
-//! `errors` the exception classes, `signature` the constructor signature rule.
+//! `errors` the exception classes, `signature` the constructor signature rule and the
+//! `py_methods!` binding entry, `delegate` the methods that only call the kernel.
 
 use pyo3::prelude::*;
 
@@ -13,6 +14,7 @@ mod signature;
 mod constraints;
 mod contact;
 mod convert;
+mod delegate;
 mod errors;
 mod model;
 mod solvers;

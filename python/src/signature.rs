@@ -13,15 +13,53 @@
 //! reads that text back from the class, so that the parameter list exists in one place, and
 //! names the parameter and both accepted orders when an argument has the wrong type.
 //!
-//! [`py_methods!`] writes that constructor: a class's binding entry is
-//! `py_methods! { impl PyClass; new(args: "(model, …, name=None)") { body } methods… }`.
+//! [`py_methods!`] writes that constructor and the methods that only delegate to the kernel: a
+//! class's binding entry is `py_methods! { impl PyClass; new(args: "(model, …, name=None)") {
+//! body } kernel Kernel in PyTask { fn get_error() => error; … } methods… }`.
 
 /// The `#[pymethods]` block of a task or constraint class: its constructor, taking
 /// `(*args, **kwargs)` bound by [`bind`] to the parameters of the text signature (`args`
 /// names the bound arguments in `body`, which returns the class's initializer), with
-/// OpenSoT's order given by `opensot` when it is not `name` followed by the others; then the
-/// class's other methods, as in any `#[pymethods]` block.
+/// OpenSoT's order given by `opensot` when it is not `name` followed by the others; then,
+/// optionally, the methods that delegate to the kernel (`kernel Kernel in PyTask { … }` or
+/// `in PyConstraint`): each `fn name(arg: Type, …) => method;` (attributes and doc comments
+/// before it, e.g. `#[getter]`) calls `method(arg, …)` on the object's kernel of type `Kernel`
+/// and returns its value to Python ([`crate::delegate::IntoPython`]; `None` for a setter, the
+/// exception of a [`wbc::WbcError`]); then the class's other methods, as in any `#[pymethods]`
+/// block.
 macro_rules! py_methods {
+    (
+        impl $class:ident;
+
+        new($args:ident: $signature:tt $(, opensot: $opensot:tt)?) $body:block
+
+        kernel $kernel:ident in $holder:ident {
+            $(
+                $(#[$attr:meta])*
+                fn $name:ident($($arg:ident: $ty:ty),* $(,)?) => $method:ident;
+            )*
+        }
+        $($methods:tt)*
+    ) => {
+        py_methods! {
+            impl $class;
+
+            new($args: $signature $(, opensot: $opensot)?) $body
+
+            $(
+                $(#[$attr])*
+                fn $name<'py>(
+                    slf: &::pyo3::Bound<'py, Self>,
+                    $($arg: $ty),*
+                ) -> ::pyo3::PyResult<::pyo3::Bound<'py, ::pyo3::PyAny>> {
+                    $crate::delegate::call::<$holder, $kernel>(slf.as_any(), |k| {
+                        $crate::delegate::IntoPython::into_python(k.$method($($arg),*), slf.py())
+                    })
+                }
+            )*
+            $($methods)*
+        }
+    };
     (
         impl $class:ident;
 

@@ -64,6 +64,18 @@ py_methods! {
         Ok(PyClassInitializer::from(base).add_subclass(Self))
     }
 
+    kernel JointLimits in PyConstraint {
+        /// The maximum decelerations `a_max`.
+        #[getter]
+        fn a_max() => a_max;
+        /// The lower position limits.
+        #[getter]
+        fn q_min() => q_min;
+        /// The upper position limits.
+        #[getter]
+        fn q_max() => q_max;
+    }
+
     /// Replace the position limits (one per movable joint; ±inf for none).
     fn set_limits(
         slf: PyRef<'_, Self>,
@@ -89,30 +101,6 @@ py_methods! {
         let a = py_to_vec(a_max, "a_max")?;
         try_with_kernel(slf.as_super(), |k: &mut JointLimits| {
             k.set_acceleration_limits(a.as_slice())
-        })
-    }
-
-    /// The maximum decelerations `a_max`.
-    #[getter]
-    fn a_max<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super(), |k: &mut JointLimits| {
-            vec_to_py(py, k.a_max())
-        })
-    }
-
-    /// The lower position limits.
-    #[getter]
-    fn q_min<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super(), |k: &mut JointLimits| {
-            vec_to_py(py, k.q_min())
-        })
-    }
-
-    /// The upper position limits.
-    #[getter]
-    fn q_max<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super(), |k: &mut JointLimits| {
-            vec_to_py(py, k.q_max())
         })
     }
 
@@ -145,19 +133,17 @@ py_methods! {
         Ok(PyClassInitializer::from(base).add_subclass(Self))
     }
 
+    kernel VelocityLimits in PyConstraint {
+        /// The limits.
+        #[getter]
+        fn v_max() => v_max;
+    }
+
     /// Replace the limits (one per movable joint, each >= 0).
     fn set_limits(slf: PyRef<'_, Self>, v_max: &Bound<'_, PyAny>) -> PyResult<()> {
         let v = py_to_vec(v_max, "v_max")?;
         try_with_kernel(slf.as_super(), |k: &mut VelocityLimits| {
             k.set_limits(v.as_slice())
-        })
-    }
-
-    /// The limits.
-    #[getter]
-    fn v_max<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super(), |k: &mut VelocityLimits| {
-            vec_to_py(py, k.v_max())
         })
     }
 }
@@ -228,19 +214,17 @@ py_methods! {
         Ok(PyClassInitializer::from(base).add_subclass(Self))
     }
 
+    kernel TorqueLimits in PyConstraint {
+        /// The effort limits.
+        #[getter]
+        fn tau_max() => tau_max;
+    }
+
     /// Replace the effort limits (one per movable joint, each >= 0).
     fn set_limits(slf: PyRef<'_, Self>, tau_max: &Bound<'_, PyAny>) -> PyResult<()> {
         let t = py_to_vec(tau_max, "tau_max")?;
         try_with_kernel(slf.as_super(), |k: &mut TorqueLimits| {
             k.set_limits(t.as_slice())
-        })
-    }
-
-    /// The effort limits.
-    #[getter]
-    fn tau_max<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super(), |k: &mut TorqueLimits| {
-            vec_to_py(py, k.tau_max())
         })
     }
 }
@@ -441,27 +425,19 @@ py_methods! {
         Ok(PyClassInitializer::from(base).add_subclass(Self))
     }
 
+    kernel CollisionAvoidance in PyConstraint {
+        /// The pairs `(a, b)` in row order.
+        #[getter]
+        fn pairs() => pairs;
+        /// The signed distance of every pair at the last update (row order).
+        fn distances() => distances;
+    }
+
     /// Replace the obstacle `name` (same description as at construction); the rows stay.
     fn set_obstacle(slf: PyRef<'_, Self>, name: &str, obstacle: &Bound<'_, PyAny>) -> PyResult<()> {
         let o = obstacle_from_py(obstacle, &format!("obstacle '{name}'"))?;
         try_with_kernel(slf.as_super(), |k: &mut CollisionAvoidance| {
             k.set_obstacle(name, o)
-        })
-    }
-
-    /// The pairs `(a, b)` in row order.
-    #[getter]
-    fn pairs(slf: PyRef<'_, Self>) -> PyResult<Vec<(String, String)>> {
-        with_kernel(slf.as_super(), |k: &mut CollisionAvoidance| k.pairs())
-    }
-
-    /// The signed distance of every pair at the last update (row order).
-    fn distances<'py>(
-        slf: PyRef<'_, Self>,
-        py: Python<'py>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super(), |k: &mut CollisionAvoidance| {
-            PyArray1::from_slice(py, k.distances())
         })
     }
 

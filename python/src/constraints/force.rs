@@ -57,21 +57,18 @@ py_methods! {
         Ok(PyClassInitializer::from(base).add_subclass(Self))
     }
 
-    /// Set the friction coefficient (> 0).
-    fn set_mu(slf: PyRef<'_, Self>, mu: f64) -> PyResult<()> {
-        try_with_kernel(slf.as_super(), |k: &mut FrictionCone| k.set_mu(mu))
+    kernel FrictionCone in PyConstraint {
+        /// Set the friction coefficient (> 0).
+        fn set_mu(mu: f64) => set_mu;
+        /// The friction coefficient.
+        #[getter]
+        fn mu() => mu;
     }
 
     /// Set the contact normal (3, world axes; normalised).
     fn set_normal(slf: PyRef<'_, Self>, normal: &Bound<'_, PyAny>) -> PyResult<()> {
         let n = py_to_vector3(normal, "FrictionCone normal")?;
         try_with_kernel(slf.as_super(), |k: &mut FrictionCone| k.set_normal(&n))
-    }
-
-    /// The friction coefficient.
-    #[getter]
-    fn mu(slf: PyRef<'_, Self>) -> PyResult<f64> {
-        with_kernel(slf.as_super(), |k: &mut FrictionCone| k.mu())
     }
 
     /// Whether this is the exact second-order cone (else the pyramid).
@@ -179,30 +176,17 @@ py_methods! {
         Ok(PyClassInitializer::from(base).add_subclass(Self))
     }
 
-    /// Set the normal-force limits (`0 <= f_min <= f_max`).
-    fn set_limits(slf: PyRef<'_, Self>, f_min: f64, f_max: f64) -> PyResult<()> {
-        try_with_kernel(slf.as_super(), |k: &mut WrenchLimits| {
-            k.set_limits(f_min, f_max)
-        })
-    }
-
-    /// Switch the contact off (`True`: zero wrench) or on again (`False`).
-    fn set_released(slf: PyRef<'_, Self>, released: bool) -> PyResult<()> {
-        with_kernel(slf.as_super(), |k: &mut WrenchLimits| {
-            k.set_released(released)
-        })
-    }
-
-    /// Whether the contact is switched off.
-    #[getter]
-    fn released(slf: PyRef<'_, Self>) -> PyResult<bool> {
-        with_kernel(slf.as_super(), |k: &mut WrenchLimits| k.is_released())
-    }
-
-    /// `(f_min, f_max)`.
-    #[getter]
-    fn limits(slf: PyRef<'_, Self>) -> PyResult<(f64, f64)> {
-        with_kernel(slf.as_super(), |k: &mut WrenchLimits| k.limits())
+    kernel WrenchLimits in PyConstraint {
+        /// Set the normal-force limits (`0 <= f_min <= f_max`).
+        fn set_limits(f_min: f64, f_max: f64) => set_limits;
+        /// Switch the contact off (`True`: zero wrench) or on again (`False`).
+        fn set_released(released: bool) => set_released;
+        /// Whether the contact is switched off.
+        #[getter]
+        fn released() => is_released;
+        /// `(f_min, f_max)`.
+        #[getter]
+        fn limits() => limits;
     }
 }
 

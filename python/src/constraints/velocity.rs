@@ -60,6 +60,19 @@ py_methods! {
         Ok(PyClassInitializer::from(base).add_subclass(Self))
     }
 
+    kernel JointLimits in PyConstraint {
+        /// Set the gain (`0 < gain ≤ 1`; below 1 the joints approach their limits geometrically).
+        fn set_gain(gain: f64) => set_gain;
+        /// Set the control period `dt` (`> 0`).
+        fn set_dt(dt: f64) => set_dt;
+        /// The lower limits (one per movable joint).
+        #[getter]
+        fn q_min() => q_min;
+        /// The upper limits (one per movable joint).
+        #[getter]
+        fn q_max() => q_max;
+    }
+
     /// Replace the limits (one per movable joint, `q_min ≤ q_max`, no NaN; ±inf for none).
     fn set_limits(
         slf: PyRef<'_, Self>,
@@ -70,32 +83,6 @@ py_methods! {
         let hi = py_to_vec(q_max, "JointLimits q_max")?;
         try_with_kernel(slf.as_super(), |k: &mut JointLimits| {
             k.set_limits(lo.as_slice(), hi.as_slice())
-        })
-    }
-
-    /// Set the gain (`0 < gain ≤ 1`; below 1 the joints approach their limits geometrically).
-    fn set_gain(slf: PyRef<'_, Self>, gain: f64) -> PyResult<()> {
-        try_with_kernel(slf.as_super(), |k: &mut JointLimits| k.set_gain(gain))
-    }
-
-    /// Set the control period `dt` (`> 0`).
-    fn set_dt(slf: PyRef<'_, Self>, dt: f64) -> PyResult<()> {
-        try_with_kernel(slf.as_super(), |k: &mut JointLimits| k.set_dt(dt))
-    }
-
-    /// The lower limits (one per movable joint).
-    #[getter]
-    fn q_min<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super(), |k: &mut JointLimits| {
-            vec_to_py(py, k.q_min())
-        })
-    }
-
-    /// The upper limits (one per movable joint).
-    #[getter]
-    fn q_max<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super(), |k: &mut JointLimits| {
-            vec_to_py(py, k.q_max())
         })
     }
 }
@@ -146,27 +133,20 @@ py_methods! {
         Ok(PyClassInitializer::from(base).add_subclass(Self { dt }))
     }
 
+    kernel VelocityLimits in PyConstraint {
+        /// Multiply every limit by `factor` (`> 0`, e.g. 0.8 for a margin).
+        fn scale_limits(factor: f64) => scale_limits;
+        /// The limits (one per movable joint).
+        #[getter]
+        fn v_max() => v_max;
+    }
+
     /// Replace the limits: a scalar or one value per movable joint (`≥ 0`, inf for none).
     fn set_limits(slf: PyRef<'_, Self>, v_max: &Bound<'_, PyAny>) -> PyResult<()> {
         let joints = with_kernel(slf.as_super(), |k: &mut VelocityLimits| k.v_max().len())?;
         let v = v_max_values(v_max, joints)?;
         try_with_kernel(slf.as_super(), |k: &mut VelocityLimits| {
             k.set_limits(v.as_slice())
-        })
-    }
-
-    /// Multiply every limit by `factor` (`> 0`, e.g. 0.8 for a margin).
-    fn scale_limits(slf: PyRef<'_, Self>, factor: f64) -> PyResult<()> {
-        try_with_kernel(slf.as_super(), |k: &mut VelocityLimits| {
-            k.scale_limits(factor)
-        })
-    }
-
-    /// The limits (one per movable joint).
-    #[getter]
-    fn v_max<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super(), |k: &mut VelocityLimits| {
-            vec_to_py(py, k.v_max())
         })
     }
 
@@ -209,6 +189,13 @@ py_methods! {
         Ok(PyClassInitializer::from(base).add_subclass(Self { frame }))
     }
 
+    kernel CartesianPosition in PyConstraint {
+        /// Set the gain (`0 < gain ≤ 1`).
+        fn set_gain(gain: f64) => set_gain;
+        /// Set the control period `dt` (`> 0`).
+        fn set_dt(dt: f64) => set_dt;
+    }
+
     /// Constrain the point at `offset` (3, frame axes) of the frame instead of its origin.
     fn set_offset(slf: PyRef<'_, Self>, offset: &Bound<'_, PyAny>) -> PyResult<()> {
         let o = py_to_vector3(offset, "CartesianPosition offset")?;
@@ -228,16 +215,6 @@ py_methods! {
         try_with_kernel(slf.as_super(), |k: &mut CartesianPosition| {
             k.set_half_spaces(&a, &b)
         })
-    }
-
-    /// Set the gain (`0 < gain ≤ 1`).
-    fn set_gain(slf: PyRef<'_, Self>, gain: f64) -> PyResult<()> {
-        try_with_kernel(slf.as_super(), |k: &mut CartesianPosition| k.set_gain(gain))
-    }
-
-    /// Set the control period `dt` (`> 0`).
-    fn set_dt(slf: PyRef<'_, Self>, dt: f64) -> PyResult<()> {
-        try_with_kernel(slf.as_super(), |k: &mut CartesianPosition| k.set_dt(dt))
     }
 
     /// `b − A p` (k; negative outside a half-space) at the model's current state.
@@ -361,6 +338,11 @@ py_methods! {
             obstacles: Vec::new(),
             pairs: Vec::new(),
         }))
+    }
+
+    kernel CollisionAvoidance in PyConstraint {
+        /// The signed distance of every pair (row order) at the last update.
+        fn get_distances() => distances;
     }
 
     /// Attach a capsule named `name` to the link `frame`: the segment `p0`–`p1` (3 each, link
@@ -502,16 +484,6 @@ py_methods! {
     /// The pairs `(a, b)` in row order.
     fn get_pairs(&self) -> Vec<(String, String)> {
         self.pairs.clone()
-    }
-
-    /// The signed distance of every pair (row order) at the last update.
-    fn get_distances<'py>(
-        slf: PyRef<'_, Self>,
-        py: Python<'py>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super(), |k: &mut CollisionAvoidance| {
-            PyArray1::from_slice(py, k.distances())
-        })
     }
 
     /// The closest points of pair `index` at the model's current state:

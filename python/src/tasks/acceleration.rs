@@ -17,8 +17,7 @@ use wbc::tasks::acceleration::{
 
 use crate::contact::contact_point;
 use crate::convert::{
-    check_finite, mat_to_py, pose_to_py, py_to_mat, py_to_pose, py_to_vec, vec_to_py,
-    vector_or_zeros, Pose,
+    check_finite, mat_to_py, py_to_mat, py_to_pose, py_to_vec, vec_to_py, vector_or_zeros,
 };
 use crate::errors::{internal_error, to_py_err};
 use crate::model::PyModel;
@@ -131,12 +130,17 @@ pub struct PyCartesian {
     base: String,
 }
 
-py_methods! {
+cartesian_py_methods! {
     impl PyCartesian;
 
     new(args: "(model, distal_link, base_link='world', variable=None, name=None)") {
         let (task, distal, base) = cartesian_task(&args, Cartesian::new)?;
         Ok(PyAccelerationTask::init(task, GainsOf::Cartesian).add_subclass(Self { distal, base }))
+    }
+
+    kernel Cartesian in PyTask {
+        /// The twist `[v; ω]` (6) of the distal link relative to the base at the last update.
+        fn get_actual_twist() => actual_twist;
     }
 
     /// Set the reference pose and optionally the reference twist `[v; ω]` and acceleration
@@ -170,52 +174,6 @@ py_methods! {
             k.set_pose_reference(&pose)
         })
     }
-
-    /// The reference pose `(position[3], rotation[3, 3])`.
-    fn get_reference<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Pose<'py>> {
-        with_kernel(slf.as_super().as_super(), |k: &mut Cartesian| {
-            pose_to_py(py, k.reference())
-        })?
-    }
-
-    /// The pose of the distal link in the base link at the last update.
-    fn get_actual_pose<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Pose<'py>> {
-        with_kernel(slf.as_super().as_super(), |k: &mut Cartesian| {
-            pose_to_py(py, k.actual_pose())
-        })?
-    }
-
-    /// The twist `[v; ω]` (6) of the distal link relative to the base at the last update.
-    fn get_actual_twist<'py>(
-        slf: PyRef<'_, Self>,
-        py: Python<'py>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super().as_super(), |k: &mut Cartesian| {
-            PyArray1::from_slice(py, k.actual_twist().as_slice())
-        })
-    }
-
-    /// `[p_ref − p; orientation error]` (6) at the last update.
-    fn get_error<'py>(
-        slf: PyRef<'_, Self>,
-        py: Python<'py>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super().as_super(), |k: &mut Cartesian| {
-            PyArray1::from_slice(py, k.error().as_slice())
-        })
-    }
-
-    /// The distal link's name.
-    #[getter]
-    fn distal_link(&self) -> String {
-        self.distal.clone()
-    }
-
-    /// The base link's name (`"world"` for the world).
-    #[getter]
-    fn base_link(&self) -> String {
-        self.base.clone()
-    }
 }
 
 /// `Postural(model, variable=None, name=None)`: every movable joint towards a reference
@@ -241,6 +199,13 @@ py_methods! {
         Ok(PyAccelerationTask::init(base, GainsOf::Postural).add_subclass(Self { joints }))
     }
 
+    kernel Postural in PyTask {
+        /// The reference joint positions.
+        fn get_reference() => reference;
+        /// `q_ref − q` on the movable joints at the last update.
+        fn get_error() => error;
+    }
+
     /// Set the reference joint positions (one per movable joint, or a whole configuration of
     /// size nq) and optionally velocities and accelerations (one per movable joint).
     #[pyo3(signature = (q, qd = None, qdd = None))]
@@ -255,26 +220,6 @@ py_methods! {
         let qdd = vector_or_zeros(qdd, "Postural reference acceleration", slf.joints)?;
         try_with_kernel(slf.as_super().as_super(), |k: &mut Postural| {
             k.set_reference(q.as_slice(), qd.as_slice(), qdd.as_slice())
-        })
-    }
-
-    /// The reference joint positions.
-    fn get_reference<'py>(
-        slf: PyRef<'_, Self>,
-        py: Python<'py>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super().as_super(), |k: &mut Postural| {
-            vec_to_py(py, k.reference())
-        })
-    }
-
-    /// `q_ref − q` on the movable joints at the last update.
-    fn get_error<'py>(
-        slf: PyRef<'_, Self>,
-        py: Python<'py>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super().as_super(), |k: &mut Postural| {
-            vec_to_py(py, k.error())
         })
     }
 }
@@ -297,6 +242,13 @@ py_methods! {
         Ok(PyAccelerationTask::init(base, GainsOf::CoM).add_subclass(Self))
     }
 
+    kernel CoM in PyTask {
+        /// The reference position.
+        fn get_reference() => reference;
+        /// `c_ref − c` (3) at the last update.
+        fn get_error() => error;
+    }
+
     /// Set the reference position (3, world) and optionally velocity and acceleration (3 each).
     #[pyo3(signature = (position, velocity = None, acceleration = None))]
     fn set_reference(
@@ -315,26 +267,6 @@ py_methods! {
         )?);
         try_with_kernel(slf.as_super().as_super(), |k: &mut CoM| {
             k.set_reference(&p, &v, &a)
-        })
-    }
-
-    /// The reference position.
-    fn get_reference<'py>(
-        slf: PyRef<'_, Self>,
-        py: Python<'py>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super().as_super(), |k: &mut CoM| {
-            PyArray1::from_slice(py, k.reference().as_slice())
-        })
-    }
-
-    /// `c_ref − c` (3) at the last update.
-    fn get_error<'py>(
-        slf: PyRef<'_, Self>,
-        py: Python<'py>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super().as_super(), |k: &mut CoM| {
-            PyArray1::from_slice(py, k.error().as_slice())
         })
     }
 }
@@ -358,6 +290,13 @@ py_methods! {
         Ok(PyAccelerationTask::init(base, GainsOf::AngularMomentum).add_subclass(Self))
     }
 
+    kernel AngularMomentum in PyTask {
+        /// The reference angular momentum.
+        fn get_reference() => reference;
+        /// The angular momentum (3) at the last update.
+        fn get_momentum() => actual_momentum;
+    }
+
     /// Set the reference angular momentum (3) and optionally its rate (3, zero if omitted).
     #[pyo3(signature = (momentum, rate = None))]
     fn set_reference(
@@ -374,26 +313,6 @@ py_methods! {
         let r = as3(vector_or_zeros(rate, "AngularMomentum reference rate", 3)?);
         try_with_kernel(slf.as_super().as_super(), |k: &mut AngularMomentum| {
             k.set_reference(&l, &r)
-        })
-    }
-
-    /// The reference angular momentum.
-    fn get_reference<'py>(
-        slf: PyRef<'_, Self>,
-        py: Python<'py>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super().as_super(), |k: &mut AngularMomentum| {
-            PyArray1::from_slice(py, k.reference().as_slice())
-        })
-    }
-
-    /// The angular momentum (3) at the last update.
-    fn get_momentum<'py>(
-        slf: PyRef<'_, Self>,
-        py: Python<'py>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super().as_super(), |k: &mut AngularMomentum| {
-            PyArray1::from_slice(py, k.actual_momentum().as_slice())
         })
     }
 }
@@ -427,6 +346,11 @@ py_methods! {
         Ok(PyAccelerationTask::init(base, GainsOf::Contact).add_subclass(Self { frame }))
     }
 
+    kernel Contact in PyTask {
+        /// The contact's velocity `J_c v` (3 or 6) at the last update.
+        fn get_velocity() => velocity;
+    }
+
     /// Hold the contact's pose at the model's current state (the reference of `Kp`).
     fn reset_reference(slf: PyRef<'_, Self>, py: Python<'_>) -> PyResult<()> {
         let task = slf.as_super().as_super();
@@ -437,16 +361,6 @@ py_methods! {
             .clone_ref(py);
         let guard = model.bind(py).borrow();
         with_kernel(task, |k: &mut Contact| k.reset_reference(&guard.data))
-    }
-
-    /// The contact's velocity `J_c v` (3 or 6) at the last update.
-    fn get_velocity<'py>(
-        slf: PyRef<'_, Self>,
-        py: Python<'py>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super().as_super(), |k: &mut Contact| {
-            PyArray1::from_slice(py, k.velocity())
-        })
     }
 
     /// The frame's name.

@@ -5,6 +5,51 @@
 //! A task class is: its kernel (in the crate), one binding entry (a `#[pyclass]` whose `#[new]`
 //! binds its arguments with [`crate::signature::bind`] and calls [`new_task`]), and its stub.
 
+/// [`py_methods!`] of the two levels' `Cartesian` classes (structs with the fields `distal`
+/// and `base`), with the methods they share: `get_reference`, `get_actual_pose`, `get_error`
+/// of the kernel and the `distal_link`, `base_link` getters. The class states the rest in the
+/// `py_methods!` form, its `kernel … in PyTask { … }` block included.
+macro_rules! cartesian_py_methods {
+    (
+        impl $class:ident;
+
+        new $new:tt $body:block
+
+        kernel $kernel:ident in $holder:ident { $($items:tt)* }
+        $($methods:tt)*
+    ) => {
+        py_methods! {
+            impl $class;
+
+            new $new $body
+
+            kernel $kernel in $holder {
+                /// The reference pose `(position[3], rotation[3, 3])`.
+                fn get_reference() => reference;
+                /// The pose of the distal link in the base link at the last update.
+                fn get_actual_pose() => actual_pose;
+                /// `[p_ref − p; orientation error]` (6) at the last update.
+                fn get_error() => error;
+                $($items)*
+            }
+
+            /// The distal link's name.
+            #[getter]
+            fn distal_link(&self) -> String {
+                self.distal.clone()
+            }
+
+            /// The base link's name (`"world"` for the world).
+            #[getter]
+            fn base_link(&self) -> String {
+                self.base.clone()
+            }
+
+            $($methods)*
+        }
+    };
+}
+
 pub mod acceleration;
 pub mod generic;
 pub mod velocity;

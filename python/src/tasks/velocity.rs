@@ -7,17 +7,13 @@
 //! (its reference is the current pose, configuration, CoM, …).
 
 use nalgebra::{DVector, Vector3, Vector6};
-use numpy::PyArray1;
 use pyo3::prelude::*;
 
 use wbc::tasks::velocity::{
     AngularMomentum, Cartesian, CoM, Gaze, Manipulability, MinimumEffort, Postural,
 };
 
-use crate::convert::{
-    optional_vec, pose_to_py, py_to_pose, py_to_vec, py_to_vector3, vec_to_py, vector_or_zeros,
-    Pose,
-};
+use crate::convert::{optional_vec, py_to_pose, py_to_vec, py_to_vector3, vector_or_zeros};
 use crate::errors::to_py_err;
 use crate::tasks::{
     cartesian_task, new_task, task_kernel as with_kernel, try_task_kernel as try_with_kernel,
@@ -38,12 +34,21 @@ pub struct PyCartesian {
     base: String,
 }
 
-py_methods! {
+cartesian_py_methods! {
     impl PyCartesian;
 
     new(args: "(model, distal_link, base_link='world', variable=None, name=None)") {
         let (task, distal, base) = cartesian_task(&args, Cartesian::new)?;
         Ok(PyClassInitializer::from(task).add_subclass(Self { distal, base }))
+    }
+
+    kernel Cartesian in PyTask {
+        /// The feed-forward twist `[v; ω]` (6).
+        fn get_reference_twist() => reference_twist;
+        /// `p_ref − p` (3) at the last update.
+        fn get_position_error() => position_error;
+        /// The orientation error (3, rotation vector of `R_ref Rᵀ`) at the last update.
+        fn get_orientation_error() => orientation_error;
     }
 
     /// Set the reference pose (base-link axes) and optionally the feed-forward twist
@@ -60,72 +65,6 @@ py_methods! {
         try_with_kernel(slf.as_super(), |k: &mut Cartesian| {
             k.set_reference_with_twist(&pose, &twist)
         })
-    }
-
-    /// The reference pose `(position[3], rotation[3, 3])`.
-    fn get_reference<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Pose<'py>> {
-        with_kernel(slf.as_super(), |k: &mut Cartesian| {
-            pose_to_py(py, k.reference())
-        })?
-    }
-
-    /// The feed-forward twist `[v; ω]` (6).
-    fn get_reference_twist<'py>(
-        slf: PyRef<'_, Self>,
-        py: Python<'py>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super(), |k: &mut Cartesian| {
-            PyArray1::from_slice(py, k.reference_twist().as_slice())
-        })
-    }
-
-    /// The pose of the distal link in the base link at the last update.
-    fn get_actual_pose<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Pose<'py>> {
-        with_kernel(slf.as_super(), |k: &mut Cartesian| {
-            pose_to_py(py, k.actual_pose())
-        })?
-    }
-
-    /// `[p_ref − p; orientation error]` (6) at the last update.
-    fn get_error<'py>(
-        slf: PyRef<'_, Self>,
-        py: Python<'py>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super(), |k: &mut Cartesian| {
-            PyArray1::from_slice(py, k.error().as_slice())
-        })
-    }
-
-    /// `p_ref − p` (3) at the last update.
-    fn get_position_error<'py>(
-        slf: PyRef<'_, Self>,
-        py: Python<'py>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super(), |k: &mut Cartesian| {
-            PyArray1::from_slice(py, k.position_error().as_slice())
-        })
-    }
-
-    /// The orientation error (3, rotation vector of `R_ref Rᵀ`) at the last update.
-    fn get_orientation_error<'py>(
-        slf: PyRef<'_, Self>,
-        py: Python<'py>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super(), |k: &mut Cartesian| {
-            PyArray1::from_slice(py, k.orientation_error().as_slice())
-        })
-    }
-
-    /// The distal link's name.
-    #[getter]
-    fn distal_link(&self) -> String {
-        self.distal.clone()
-    }
-
-    /// The base link's name (`"world"` for the world).
-    #[getter]
-    fn base_link(&self) -> String {
-        self.base.clone()
     }
 }
 
@@ -149,6 +88,13 @@ py_methods! {
         Ok(PyClassInitializer::from(base).add_subclass(Self))
     }
 
+    kernel Postural in PyTask {
+        /// The reference joint positions (one per movable joint).
+        fn get_reference() => reference;
+        /// `q_ref − q` on the movable joints at the last update.
+        fn get_error() => error;
+    }
+
     /// Set the reference: the movable joints' positions (in `Model.joint_names` order) or a
     /// whole configuration `q` (size nq; its base part is ignored), and optionally the
     /// feed-forward joint velocities (one per movable joint, zero when omitted).
@@ -165,24 +111,6 @@ py_methods! {
         try_with_kernel(slf.as_super(), |k: &mut Postural| {
             k.set_reference_with_velocity(q_ref.as_slice(), qdot_ref.as_slice())
         })
-    }
-
-    /// The reference joint positions (one per movable joint).
-    fn get_reference<'py>(
-        slf: PyRef<'_, Self>,
-        py: Python<'py>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super(), |k: &mut Postural| {
-            vec_to_py(py, k.reference())
-        })
-    }
-
-    /// `q_ref − q` on the movable joints at the last update.
-    fn get_error<'py>(
-        slf: PyRef<'_, Self>,
-        py: Python<'py>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super(), |k: &mut Postural| vec_to_py(py, k.error()))
     }
 }
 
@@ -206,6 +134,15 @@ py_methods! {
         Ok(PyClassInitializer::from(base).add_subclass(Self))
     }
 
+    kernel CoM in PyTask {
+        /// The reference position (3).
+        fn get_reference() => reference;
+        /// The CoM (3, world) at the last update.
+        fn get_actual_position() => actual_position;
+        /// `c_ref − c` (3) at the last update.
+        fn get_error() => error;
+    }
+
     /// Set the reference position (3, world) and optionally the feed-forward velocity (3).
     #[pyo3(signature = (position, velocity = None))]
     fn set_reference(
@@ -220,36 +157,6 @@ py_methods! {
         };
         try_with_kernel(slf.as_super(), |k: &mut CoM| {
             k.set_reference_with_velocity(&p, &v)
-        })
-    }
-
-    /// The reference position (3).
-    fn get_reference<'py>(
-        slf: PyRef<'_, Self>,
-        py: Python<'py>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super(), |k: &mut CoM| {
-            PyArray1::from_slice(py, k.reference().as_slice())
-        })
-    }
-
-    /// The CoM (3, world) at the last update.
-    fn get_actual_position<'py>(
-        slf: PyRef<'_, Self>,
-        py: Python<'py>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super(), |k: &mut CoM| {
-            PyArray1::from_slice(py, k.actual_position().as_slice())
-        })
-    }
-
-    /// `c_ref − c` (3) at the last update.
-    fn get_error<'py>(
-        slf: PyRef<'_, Self>,
-        py: Python<'py>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super(), |k: &mut CoM| {
-            PyArray1::from_slice(py, k.error().as_slice())
         })
     }
 }
@@ -284,6 +191,16 @@ py_methods! {
         Ok(PyClassInitializer::from(base).add_subclass(Self { frame }))
     }
 
+    kernel Gaze in PyTask {
+        /// The target point (3, world).
+        fn get_reference() => target;
+        /// The pointing error `s` (2; zero when the axis points at the target) at the last update.
+        fn get_error() => pointing_error;
+        /// The unit axis (3, frame axes).
+        #[getter]
+        fn axis() => axis;
+    }
+
     /// Set the target point (3, world).
     fn set_reference(slf: PyRef<'_, Self>, target: &Bound<'_, PyAny>) -> PyResult<()> {
         let t = py_to_vector3(target, "Gaze target")?;
@@ -293,34 +210,6 @@ py_methods! {
     /// Same as `set_reference`.
     fn set_target(slf: PyRef<'_, Self>, target: &Bound<'_, PyAny>) -> PyResult<()> {
         Self::set_reference(slf, target)
-    }
-
-    /// The target point (3, world).
-    fn get_reference<'py>(
-        slf: PyRef<'_, Self>,
-        py: Python<'py>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super(), |k: &mut Gaze| {
-            PyArray1::from_slice(py, k.target().as_slice())
-        })
-    }
-
-    /// The pointing error `s` (2; zero when the axis points at the target) at the last update.
-    fn get_error<'py>(
-        slf: PyRef<'_, Self>,
-        py: Python<'py>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super(), |k: &mut Gaze| {
-            PyArray1::from_slice(py, k.pointing_error().as_slice())
-        })
-    }
-
-    /// The unit axis (3, frame axes).
-    #[getter]
-    fn axis<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super(), |k: &mut Gaze| {
-            PyArray1::from_slice(py, k.axis().as_slice())
-        })
     }
 
     /// The frame's name.
@@ -348,21 +237,16 @@ py_methods! {
         Ok(PyClassInitializer::from(base).add_subclass(Self))
     }
 
+    kernel AngularMomentum in PyTask {
+        /// The reference angular momentum (3).
+        fn get_reference() => reference;
+    }
+
     /// Set the reference angular momentum (3, world axes, about the CoM).
     fn set_reference(slf: PyRef<'_, Self>, momentum: &Bound<'_, PyAny>) -> PyResult<()> {
         let l = py_to_vector3(momentum, "AngularMomentum reference")?;
         try_with_kernel(slf.as_super(), |k: &mut AngularMomentum| {
             k.set_reference(&l)
-        })
-    }
-
-    /// The reference angular momentum (3).
-    fn get_reference<'py>(
-        slf: PyRef<'_, Self>,
-        py: Python<'py>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super(), |k: &mut AngularMomentum| {
-            PyArray1::from_slice(py, k.reference().as_slice())
         })
     }
 }
@@ -385,19 +269,11 @@ py_methods! {
         Ok(PyClassInitializer::from(base).add_subclass(Self))
     }
 
-    /// The effort `E` at the last update.
-    fn get_effort(slf: PyRef<'_, Self>) -> PyResult<f64> {
-        with_kernel(slf.as_super(), |k: &mut MinimumEffort| k.last_effort())
-    }
-
-    /// `∂E/∂q` (nv, zero on a floating base) at the last update.
-    fn get_gradient<'py>(
-        slf: PyRef<'_, Self>,
-        py: Python<'py>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super(), |k: &mut MinimumEffort| {
-            vec_to_py(py, k.gradient())
-        })
+    kernel MinimumEffort in PyTask {
+        /// The effort `E` at the last update.
+        fn get_effort() => last_effort;
+        /// `∂E/∂q` (nv, zero on a floating base) at the last update.
+        fn get_gradient() => gradient;
     }
 }
 
@@ -421,21 +297,11 @@ py_methods! {
         Ok(PyClassInitializer::from(base).add_subclass(Self { frame }))
     }
 
-    /// The manipulability `w` at the last update.
-    fn get_manipulability(slf: PyRef<'_, Self>) -> PyResult<f64> {
-        with_kernel(slf.as_super(), |k: &mut Manipulability| {
-            k.last_manipulability()
-        })
-    }
-
-    /// `∂w/∂q` (nv, zero on a floating base) at the last update.
-    fn get_gradient<'py>(
-        slf: PyRef<'_, Self>,
-        py: Python<'py>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super(), |k: &mut Manipulability| {
-            vec_to_py(py, k.gradient())
-        })
+    kernel Manipulability in PyTask {
+        /// The manipulability `w` at the last update.
+        fn get_manipulability() => last_manipulability;
+        /// `∂w/∂q` (nv, zero on a floating base) at the last update.
+        fn get_gradient() => gradient;
     }
 
     /// The frame's name.
