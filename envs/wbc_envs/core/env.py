@@ -36,6 +36,7 @@ import numpy.typing as npt
 from gymnasium.envs.mujoco import MujocoEnv
 from gymnasium.envs.mujoco.mujoco_env import DEFAULT_SIZE
 from gymnasium.spaces import Box, Space
+from gymnasium.utils import EzPickle
 
 import wbc
 from wbc_envs.core.scene import build_model, build_spec, compile_scene
@@ -48,6 +49,25 @@ FloatArray = npt.NDArray[np.float64]
 VIOLATION_TOLERANCE = 1e-6
 
 VIOLATION_KINDS = ("joint_position", "joint_velocity", "torque", "collision")
+
+#: The rendering keywords of gymnasium's ``MujocoEnv`` that a task env takes and passes on.
+RENDER_KEYWORDS = ("render_mode", "width", "height", "camera_id", "camera_name", "default_camera_config")
+
+
+def pass_through(env: EzPickle, arguments: dict[str, Any], default_camera_config: dict[str, Any]) -> dict[str, Any]:
+    """The keyword pass-through of a task env's ``__init__``.
+
+    ``arguments`` is the ``locals()`` of that ``__init__`` before it binds any other name
+    (``self`` and the parameters). They are all recorded for :class:`~gymnasium.utils.EzPickle`
+    (which re-creates a pickled env from them); the rendering keywords are returned for
+    :meth:`WbcMujocoEnv.__init__`, the task's ``default_camera_config`` when the call gave None.
+    """
+    kwargs = {name: value for name, value in arguments.items() if name not in ("self", "__class__")}
+    EzPickle.__init__(env, **kwargs)
+    render = {name: kwargs[name] for name in RENDER_KEYWORDS}
+    if render["default_camera_config"] is None:
+        render["default_camera_config"] = default_camera_config
+    return render
 
 
 @dataclass

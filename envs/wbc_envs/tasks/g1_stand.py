@@ -74,7 +74,7 @@ from gymnasium.utils import EzPickle
 
 from wbc_envs.controllers.stance import StanceController, StanceParams
 from wbc_envs.core.contacts import contact_resultants
-from wbc_envs.core.env import FloatArray, WbcMujocoEnv
+from wbc_envs.core.env import FloatArray, WbcMujocoEnv, pass_through
 from wbc_envs.core.geometry import rpy_matrix
 from wbc_envs.core.scene import home_configuration
 from wbc_envs.robots.g1 import G1
@@ -166,20 +166,7 @@ class G1StandEnv(WbcMujocoEnv, EzPickle):
             raise ValueError(f"action_mode must be one of {ACTION_MODES}, got {action_mode!r}")
         if not (np.isfinite(max_push) and max_push >= 0.0):
             raise ValueError(f"max_push must be a finite force >= 0 (N), got {max_push!r}")
-        EzPickle.__init__(
-            self,
-            action_mode=action_mode,
-            max_push=max_push,
-            reset_noise_scale=reset_noise_scale,
-            backend=backend,
-            controller_params=controller_params,
-            render_mode=render_mode,
-            width=width,
-            height=height,
-            camera_id=camera_id,
-            camera_name=camera_name,
-            default_camera_config=default_camera_config,
-        )
+        render = pass_through(self, locals(), DEFAULT_CAMERA_CONFIG)
         self.action_mode = action_mode
         self.max_push = float(max_push)
         n_joints = len(G1.home)
@@ -194,12 +181,7 @@ class G1StandEnv(WbcMujocoEnv, EzPickle):
             timestep=TIMESTEP,
             floor_size=5.0,
             reset_noise_scale=reset_noise_scale,
-            render_mode=render_mode,
-            width=width,
-            height=height,
-            camera_id=camera_id,
-            camera_name=camera_name,
-            default_camera_config=DEFAULT_CAMERA_CONFIG if default_camera_config is None else default_camera_config,
+            **render,
         )
         model = self.model
         self.action_space = spaces.Box(-1.0, 1.0, shape=(self.n_action,), dtype=np.float32)

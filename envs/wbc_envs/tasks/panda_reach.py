@@ -79,7 +79,7 @@ from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
 from wbc_envs.controllers.reach import ControllerParams, ReachController
-from wbc_envs.core.env import FloatArray, SafetyCounts, WbcMujocoEnv
+from wbc_envs.core.env import FloatArray, SafetyCounts, WbcMujocoEnv, pass_through
 from wbc_envs.core.geometry import segment_segment_distance
 from wbc_envs.core.scene import WORLD_CONAFFINITY, WORLD_CONTYPE, add_capsule
 from wbc_envs.robots.panda import PANDA
@@ -264,26 +264,7 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
             raise ValueError(f"action_mode must be 'wbc' or 'torque', got {action_mode!r}")
         if not 0 <= int(n_obstacles) <= MAX_OBSTACLES or int(n_obstacles) != n_obstacles:
             raise ValueError(f"n_obstacles must be an integer in 0..{MAX_OBSTACLES}, got {n_obstacles!r}")
-        EzPickle.__init__(
-            self,
-            action_mode=action_mode,
-            n_obstacles=n_obstacles,
-            frame_skip=frame_skip,
-            reset_noise_scale=reset_noise_scale,
-            success_bonus=success_bonus,
-            command_leash=command_leash,
-            relative_observation=relative_observation,
-            proximity_reward=proximity_reward,
-            timing_in_info=timing_in_info,
-            backend=backend,
-            controller_params=controller_params,
-            render_mode=render_mode,
-            width=width,
-            height=height,
-            camera_id=camera_id,
-            camera_name=camera_name,
-            default_camera_config=default_camera_config,
-        )
+        render = pass_through(self, locals(), DEFAULT_CAMERA_CONFIG)
         self.action_mode = action_mode
         self.n_obstacles = int(n_obstacles)
         self.success_bonus = float(success_bonus)
@@ -310,12 +291,7 @@ class PandaReachEnv(WbcMujocoEnv, EzPickle):
             task_objects=task_objects,
             timestep=TIMESTEP,
             reset_noise_scale=reset_noise_scale,
-            render_mode=render_mode,
-            width=width,
-            height=height,
-            camera_id=camera_id,
-            camera_name=camera_name,
-            default_camera_config=DEFAULT_CAMERA_CONFIG if default_camera_config is None else default_camera_config,
+            **render,
         )
         model = self.model
         self._hand_body = model.body(self.robot.end_effector).id
