@@ -17,6 +17,10 @@ import numpy.typing as npt
 _Vector: TypeAlias = npt.NDArray[np.float64]
 _Matrix: TypeAlias = npt.NDArray[np.float64]
 _ArrayLike: TypeAlias = npt.ArrayLike
+#: A pose: ``(position[3], rotation[3, 3])`` or a 4x4 homogeneous matrix.
+_PoseIn: TypeAlias = tuple[_ArrayLike, _ArrayLike] | _ArrayLike
+#: A pose returned: ``(position[3], rotation[3, 3])``.
+_Pose: TypeAlias = tuple[_Vector, _Matrix]
 
 class WbcError(ValueError):
     """Base class of every error raised by wbc (a ValueError)."""
@@ -122,7 +126,7 @@ class Model:
         its body-frame angular velocity). The model's state is not changed."""
     def state(self) -> tuple[_Vector, _Vector]:
         """The state of the last ``set_state`` (q, v), quaternion normalised."""
-    def frame_pose(self, name: str) -> tuple[_Vector, _Matrix]:
+    def frame_pose(self, name: str) -> _Pose:
         """World pose of a frame: (position [3], rotation matrix [3, 3])."""
     def frame_jacobian(self, name: str) -> _Matrix:
         """Jacobian [6, nv] (``[linear; angular]``, world axes) of a frame's origin."""

@@ -3,13 +3,8 @@
 from collections.abc import Sequence
 from typing import TypeAlias, overload
 
-import numpy as np
-import numpy.typing as npt
+from wbc._wbc import AffineHelper, Constraint, Model, _ArrayLike, _Vector
 
-from wbc._wbc import AffineHelper, Constraint, Model
-
-_Vector: TypeAlias = npt.NDArray[np.float64]
-_ArrayLike: TypeAlias = npt.ArrayLike
 #: ``("sphere", center, radius)``, ``("capsule", p0, p1, radius)`` or
 #: ``("box", position, rotation[3, 3], half_extents)``, world coordinates.
 _Obstacle: TypeAlias = tuple[object, ...]

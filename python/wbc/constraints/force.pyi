@@ -1,14 +1,8 @@
 """Type stub of ``wbc.constraints.force`` (constraints on contact forces and wrenches)."""
 
-from typing import TypeAlias, overload
+from typing import overload
 
-import numpy as np
-import numpy.typing as npt
-
-from wbc._wbc import AffineHelper, Constraint, Model
-
-_ArrayLike: TypeAlias = npt.ArrayLike
-_Vector: TypeAlias = npt.NDArray[np.float64]
+from wbc._wbc import AffineHelper, Constraint, Model, _ArrayLike
 
 class FrictionCone(Constraint):
     """``|f_t| <= mu f_n`` about ``normal`` (world, +z default): inscribed pyramid or exact SOC."""

@@ -1,15 +1,6 @@
 """Type stub of ``wbc.constraints.velocity`` (velocity-level constraints, ``x = qdot``)."""
 
-from typing import TypeAlias
-
-import numpy as np
-import numpy.typing as npt
-
-from wbc._wbc import AffineHelper, Constraint, Model
-
-_Vector: TypeAlias = npt.NDArray[np.float64]
-_ArrayLike: TypeAlias = npt.ArrayLike
-_PoseIn: TypeAlias = tuple[_ArrayLike, _ArrayLike] | _ArrayLike
+from wbc._wbc import AffineHelper, Constraint, Model, _ArrayLike, _PoseIn, _Vector
 
 class JointLimits(Constraint):
     """``gain (q_min - q) / dt <= qdot <= gain (q_max - q) / dt`` (bounds; gain 1 by default)."""

@@ -2,17 +2,9 @@
 
 from typing import TypeAlias, overload
 
-import numpy as np
-import numpy.typing as npt
-
-from wbc._wbc import AffineHelper, Model, Task
+from wbc._wbc import AffineHelper, Model, Task, _ArrayLike, _Matrix, _Pose, _PoseIn, _Vector
 from wbc.constraints.acceleration import DynamicFeasibility as DynamicFeasibility
 
-_Vector: TypeAlias = npt.NDArray[np.float64]
-_Matrix: TypeAlias = npt.NDArray[np.float64]
-_ArrayLike: TypeAlias = npt.ArrayLike
-_PoseIn: TypeAlias = tuple[_ArrayLike, _ArrayLike] | _ArrayLike
-_Pose: TypeAlias = tuple[_Vector, _Matrix]
 _Gain: TypeAlias = float | _ArrayLike
 
 class AccelerationTask(Task):

@@ -1,18 +1,8 @@
 """Type stub of ``wbc.tasks.velocity`` (velocity-level tasks, ``x = qdot``)."""
 
-from typing import TypeAlias, overload
+from typing import overload
 
-import numpy as np
-import numpy.typing as npt
-
-from wbc._wbc import AffineHelper, Model, Task
-
-_Vector: TypeAlias = npt.NDArray[np.float64]
-_Matrix: TypeAlias = npt.NDArray[np.float64]
-_ArrayLike: TypeAlias = npt.ArrayLike
-#: A pose: ``(position[3], rotation[3, 3])`` or a 4x4 homogeneous matrix.
-_PoseIn: TypeAlias = tuple[_ArrayLike, _ArrayLike] | _ArrayLike
-_Pose: TypeAlias = tuple[_Vector, _Matrix]
+from wbc._wbc import AffineHelper, Model, Task, _ArrayLike, _Matrix, _Pose, _PoseIn, _Vector
 
 def homogeneous(pose: tuple[_ArrayLike, _ArrayLike]) -> _Matrix:
     """The 4x4 homogeneous matrix of a ``(position[3], rotation[3, 3])`` pose."""
