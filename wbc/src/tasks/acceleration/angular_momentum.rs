@@ -1,6 +1,6 @@
 //! Centroidal angular-momentum task at acceleration level.
 
-use nalgebra::{DMatrix, DVector, Vector3};
+use nalgebra::Vector3;
 
 use super::gains::Gains;
 use crate::checks::check_finite;
@@ -89,23 +89,7 @@ impl TaskKernel for AngularMomentum {
         self.momentum_task.variable_size()
     }
 
-    fn compute_error(
-        &mut self,
-        model: &Model,
-        data: &mut Data,
-        error: &mut DVector<f64>,
-    ) -> Result<(), WbcError> {
-        self.momentum_task.compute_error(model, data, error)
-    }
-
-    fn compute_jacobian(
-        &mut self,
-        model: &Model,
-        data: &mut Data,
-        jacobian: &mut DMatrix<f64>,
-    ) -> Result<(), WbcError> {
-        self.momentum_task.compute_jacobian(model, data, jacobian)
-    }
+    kinematics_of!(momentum_task);
 
     fn law(&mut self, model: &Model, data: &mut Data) -> Result<Law<'_>, WbcError> {
         self.momentum = self.momentum_task.momentum_matrix().fixed_rows::<3>(3) * data.v();

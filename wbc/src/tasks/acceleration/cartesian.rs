@@ -1,7 +1,7 @@
 //! Cartesian task at acceleration level: the 6D pose of a distal frame relative to a base
 //! frame (or the world), driven by a PD law with feed-forward twist and acceleration.
 
-use nalgebra::{DMatrix, DVector, Isometry3, Vector3, Vector6};
+use nalgebra::{Isometry3, Vector3, Vector6};
 
 use super::gains::{Gains, DEFAULT_KP};
 use crate::checks::check_finite;
@@ -181,23 +181,7 @@ impl TaskKernel for Cartesian {
         self.nv
     }
 
-    fn compute_error(
-        &mut self,
-        model: &Model,
-        data: &mut Data,
-        error: &mut DVector<f64>,
-    ) -> Result<(), WbcError> {
-        self.pose_task.compute_error(model, data, error)
-    }
-
-    fn compute_jacobian(
-        &mut self,
-        model: &Model,
-        data: &mut Data,
-        jacobian: &mut DMatrix<f64>,
-    ) -> Result<(), WbcError> {
-        self.pose_task.compute_jacobian(model, data, jacobian)
-    }
+    kinematics_of!(pose_task);
 
     fn law(&mut self, model: &Model, data: &mut Data) -> Result<Law<'_>, WbcError> {
         self.relative_motion(model, data);

@@ -1,6 +1,6 @@
 //! Centre-of-mass task at acceleration level.
 
-use nalgebra::{DMatrix, DVector, Vector3};
+use nalgebra::Vector3;
 
 use super::gains::{Gains, DEFAULT_KP};
 use crate::checks::check_finite;
@@ -102,23 +102,7 @@ impl TaskKernel for CoM {
         self.position.variable_size()
     }
 
-    fn compute_error(
-        &mut self,
-        model: &Model,
-        data: &mut Data,
-        error: &mut DVector<f64>,
-    ) -> Result<(), WbcError> {
-        self.position.compute_error(model, data, error)
-    }
-
-    fn compute_jacobian(
-        &mut self,
-        model: &Model,
-        data: &mut Data,
-        jacobian: &mut DMatrix<f64>,
-    ) -> Result<(), WbcError> {
-        self.position.compute_jacobian(model, data, jacobian)
-    }
+    kinematics_of!(position);
 
     fn law(&mut self, model: &Model, data: &mut Data) -> Result<Law<'_>, WbcError> {
         let jacobian = self.position.jacobian();

@@ -17,6 +17,31 @@
 //! variables of `x`, tied to `qddot` by
 //! [`DynamicFeasibility`](crate::constraints::acceleration::DynamicFeasibility).
 
+/// The `compute_error` and `compute_jacobian` of a [`TaskKernel`](crate::tasks::TaskKernel)
+/// impl whose task quantity is that of the velocity-level kernel in its field `$inner`: its
+/// error and Jacobian are the inner kernel's (the acceleration law is the kernel's own `law`).
+macro_rules! kinematics_of {
+    ($inner:ident) => {
+        fn compute_error(
+            &mut self,
+            model: &$crate::model::Model,
+            data: &mut $crate::model::Data,
+            error: &mut ::nalgebra::DVector<f64>,
+        ) -> Result<(), $crate::error::WbcError> {
+            self.$inner.compute_error(model, data, error)
+        }
+
+        fn compute_jacobian(
+            &mut self,
+            model: &$crate::model::Model,
+            data: &mut $crate::model::Data,
+            jacobian: &mut ::nalgebra::DMatrix<f64>,
+        ) -> Result<(), $crate::error::WbcError> {
+            self.$inner.compute_jacobian(model, data, jacobian)
+        }
+    };
+}
+
 pub mod angular_momentum;
 pub mod cartesian;
 pub mod com;

@@ -1,6 +1,6 @@
 //! Postural task at acceleration level: the movable joints towards a reference trajectory.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 
 use super::gains::{Gains, DEFAULT_KP};
 use crate::checks::check_vector;
@@ -112,23 +112,7 @@ impl TaskKernel for Postural {
         self.joints.variable_size()
     }
 
-    fn compute_error(
-        &mut self,
-        model: &Model,
-        data: &mut Data,
-        error: &mut DVector<f64>,
-    ) -> Result<(), WbcError> {
-        self.joints.compute_error(model, data, error)
-    }
-
-    fn compute_jacobian(
-        &mut self,
-        model: &Model,
-        data: &mut Data,
-        jacobian: &mut DMatrix<f64>,
-    ) -> Result<(), WbcError> {
-        self.joints.compute_jacobian(model, data, jacobian)
-    }
+    kinematics_of!(joints);
 
     fn law(&mut self, _model: &Model, data: &mut Data) -> Result<Law<'_>, WbcError> {
         let velocity_ref = self.joints.reference_velocity();
