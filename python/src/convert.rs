@@ -3,7 +3,7 @@
 //! anything else: `InvalidArgumentError`).
 
 use nalgebra::{
-    DMatrix, DVector, Dyn, Isometry3, Matrix3, MatrixViewMut, Rotation3, Translation3,
+    DMatrix, DVector, Dyn, Isometry3, Matrix3, MatrixViewMut, Rotation3, SVector, Translation3,
     UnitQuaternion, Vector3,
 };
 use numpy::ndarray::{Array2, ArrayView2, ShapeBuilder};
@@ -236,8 +236,20 @@ pub type Pose<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
 
 /// A 3-vector from any 1-D array-like of 3 numbers, all finite.
 pub fn py_to_vector3(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vector3<f64>> {
-    let v = sized_vec(obj, what, 3)?;
-    Ok(Vector3::new(v[0], v[1], v[2]))
+    fixed_or_zeros(Some(obj), what)
+}
+
+/// A fixed-size vector of exactly `N` finite entries, or zeros when absent.
+pub fn fixed_or_zeros<const N: usize>(
+    obj: Option<&Bound<'_, PyAny>>,
+    what: &str,
+) -> PyResult<SVector<f64, N>> {
+    match obj {
+        Some(o) => Ok(SVector::from_column_slice(
+            sized_vec(o, what, N)?.as_slice(),
+        )),
+        None => Ok(SVector::zeros()),
+    }
 }
 
 /// A vector of exactly `n` finite entries.

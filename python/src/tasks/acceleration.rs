@@ -7,7 +7,7 @@
 //! reference velocity and acceleration. Gains: `Kp = 100 s⁻²` and `Kd = 2 √Kp` (critically
 //! damped) by default; `Kd` keeps following `Kp` until it is set itself.
 
-use nalgebra::{DVector, Vector3, Vector6};
+use nalgebra::Vector6;
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 
@@ -17,7 +17,8 @@ use wbc::tasks::acceleration::{
 
 use crate::contact::contact_point;
 use crate::convert::{
-    check_finite, mat_to_py, py_to_mat, py_to_pose, py_to_vec, vec_to_py, vector_or_zeros,
+    check_finite, fixed_or_zeros, mat_to_py, py_to_mat, py_to_pose, py_to_vec, py_to_vector3,
+    vec_to_py, vector_or_zeros,
 };
 use crate::errors::{internal_error, to_py_err};
 use crate::model::PyModel;
@@ -153,12 +154,8 @@ cartesian_py_methods! {
         acceleration: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         let pose = py_to_pose(pose, "Cartesian reference")?;
-        let twist = vector_or_zeros(twist, "Cartesian reference twist", 6)?;
-        let acc = vector_or_zeros(acceleration, "Cartesian reference acceleration", 6)?;
-        let (twist, acc) = (
-            Vector6::from_column_slice(twist.as_slice()),
-            Vector6::from_column_slice(acc.as_slice()),
-        );
+        let twist: Vector6<f64> = fixed_or_zeros(twist, "Cartesian reference twist")?;
+        let acc: Vector6<f64> = fixed_or_zeros(acceleration, "Cartesian reference acceleration")?;
         try_with_kernel(slf.as_super().as_super(), |k: &mut Cartesian| {
             k.set_reference(&pose, &twist, &acc)
         })
@@ -167,10 +164,10 @@ cartesian_py_methods! {
     /// Move only the reference position (3, base-link axes), keeping its orientation, with
     /// zero reference twist and acceleration.
     fn set_position_reference(slf: PyRef<'_, Self>, position: &Bound<'_, PyAny>) -> PyResult<()> {
-        let p = vector_or_zeros(Some(position), "Cartesian reference position", 3)?;
+        let p = py_to_vector3(position, "Cartesian reference position")?;
         try_with_kernel(slf.as_super().as_super(), |k: &mut Cartesian| {
             let mut pose = *k.reference();
-            pose.translation.vector = Vector3::new(p[0], p[1], p[2]);
+            pose.translation.vector = p;
             k.set_pose_reference(&pose)
         })
     }
@@ -257,14 +254,9 @@ py_methods! {
         velocity: Option<&Bound<'_, PyAny>>,
         acceleration: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        let as3 = |v: DVector<f64>| Vector3::new(v[0], v[1], v[2]);
-        let p = as3(vector_or_zeros(Some(position), "CoM reference", 3)?);
-        let v = as3(vector_or_zeros(velocity, "CoM reference velocity", 3)?);
-        let a = as3(vector_or_zeros(
-            acceleration,
-            "CoM reference acceleration",
-            3,
-        )?);
+        let p = py_to_vector3(position, "CoM reference")?;
+        let v = fixed_or_zeros(velocity, "CoM reference velocity")?;
+        let a = fixed_or_zeros(acceleration, "CoM reference acceleration")?;
         try_with_kernel(slf.as_super().as_super(), |k: &mut CoM| {
             k.set_reference(&p, &v, &a)
         })
@@ -304,13 +296,8 @@ py_methods! {
         momentum: &Bound<'_, PyAny>,
         rate: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        let as3 = |v: DVector<f64>| Vector3::new(v[0], v[1], v[2]);
-        let l = as3(vector_or_zeros(
-            Some(momentum),
-            "AngularMomentum reference",
-            3,
-        )?);
-        let r = as3(vector_or_zeros(rate, "AngularMomentum reference rate", 3)?);
+        let l = py_to_vector3(momentum, "AngularMomentum reference")?;
+        let r = fixed_or_zeros(rate, "AngularMomentum reference rate")?;
         try_with_kernel(slf.as_super().as_super(), |k: &mut AngularMomentum| {
             k.set_reference(&l, &r)
         })

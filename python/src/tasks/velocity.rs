@@ -13,7 +13,7 @@ use wbc::tasks::velocity::{
     AngularMomentum, Cartesian, CoM, Gaze, Manipulability, MinimumEffort, Postural,
 };
 
-use crate::convert::{optional_vec, py_to_pose, py_to_vec, py_to_vector3, vector_or_zeros};
+use crate::convert::{fixed_or_zeros, optional_vec, py_to_pose, py_to_vec, py_to_vector3};
 use crate::errors::to_py_err;
 use crate::tasks::{
     cartesian_task, new_task, task_kernel as with_kernel, try_task_kernel as try_with_kernel,
@@ -60,8 +60,7 @@ cartesian_py_methods! {
         twist: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         let pose = py_to_pose(pose, "Cartesian reference")?;
-        let twist = vector_or_zeros(twist, "Cartesian reference twist", 6)?;
-        let twist = Vector6::from_column_slice(twist.as_slice());
+        let twist: Vector6<f64> = fixed_or_zeros(twist, "Cartesian reference twist")?;
         try_with_kernel(slf.as_super(), |k: &mut Cartesian| {
             k.set_reference_with_twist(&pose, &twist)
         })
@@ -151,10 +150,7 @@ py_methods! {
         velocity: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         let p = py_to_vector3(position, "CoM reference")?;
-        let v = match velocity {
-            Some(v) => py_to_vector3(v, "CoM reference velocity")?,
-            None => Vector3::zeros(),
-        };
+        let v = fixed_or_zeros(velocity, "CoM reference velocity")?;
         try_with_kernel(slf.as_super(), |k: &mut CoM| {
             k.set_reference_with_velocity(&p, &v)
         })
