@@ -23,8 +23,8 @@ use crate::convert::{
 use crate::errors::{internal_error, to_py_err};
 use crate::model::PyModel;
 use crate::tasks::{
-    cartesian_task, new_task, task_kernel as with_kernel, try_task_kernel as try_with_kernel,
-    PyTask,
+    cartesian_task, model_task, new_task, task_kernel as with_kernel,
+    try_task_kernel as try_with_kernel, PyTask,
 };
 
 /// Set `Kp` from a scalar, a diagonal (1-D) or a full matrix (2-D).
@@ -184,15 +184,8 @@ py_methods! {
     impl PyPostural;
 
     new(args: "(model, variable=None, name=None)") {
-        let model = args.model()?;
-        let (kernel, joints) = {
-            let m = model.borrow();
-            (
-                Postural::new(&m.model, &m.data).map_err(to_py_err)?,
-                m.model.joint_names().len(),
-            )
-        };
-        let base = new_task(&model, args.name()?, kernel, args.opt("variable")?)?;
+        let base = model_task(&args, Postural::new)?;
+        let joints = with_kernel(&base, |k: &mut Postural| k.reference().len())?;
         Ok(PyAccelerationTask::init(base, GainsOf::Postural).add_subclass(Self { joints }))
     }
 
@@ -230,12 +223,7 @@ py_methods! {
     impl PyCoM;
 
     new(args: "(model, variable=None, name=None)") {
-        let model = args.model()?;
-        let kernel = {
-            let m = model.borrow();
-            CoM::new(&m.model, &m.data).map_err(to_py_err)?
-        };
-        let base = new_task(&model, args.name()?, kernel, args.opt("variable")?)?;
+        let base = model_task(&args, CoM::new)?;
         Ok(PyAccelerationTask::init(base, GainsOf::CoM).add_subclass(Self))
     }
 
@@ -276,9 +264,7 @@ py_methods! {
     impl PyAngularMomentum;
 
     new(args: "(model, variable=None, name=None)") {
-        let model = args.model()?;
-        let kernel = AngularMomentum::new(&model.borrow().model).map_err(to_py_err)?;
-        let base = new_task(&model, args.name()?, kernel, args.opt("variable")?)?;
+        let base = model_task(&args, |m, _| AngularMomentum::new(m))?;
         Ok(PyAccelerationTask::init(base, GainsOf::AngularMomentum).add_subclass(Self))
     }
 

@@ -287,6 +287,20 @@ pub(crate) fn new_task(
     Ok(base)
 }
 
+/// The leaf task of a `(model, variable=None, name=None)` constructor call: the kernel
+/// `make(model, data)` on the call's variable, named by the call or after the class.
+pub(crate) fn model_task<K: TaskKernel>(
+    args: &Args<'_>,
+    make: impl FnOnce(&Model, &Data) -> Result<K, wbc::WbcError>,
+) -> PyResult<PyTask> {
+    let model = args.model()?;
+    let kernel = {
+        let m = model.borrow();
+        make(&m.model, &m.data).map_err(to_py_err)?
+    };
+    new_task(&model, args.name()?, kernel, args.opt("variable")?)
+}
+
 /// The leaf task of a `Cartesian` constructor call (both levels) with its distal and base
 /// links: the kernel `make(model, data, distal, base)` on the call's variable, named
 /// `"Cartesian_<distal_link>"` unless the call names it.

@@ -16,8 +16,8 @@ use wbc::tasks::velocity::{
 use crate::convert::{fixed_or_zeros, optional_vec, py_to_pose, py_to_vec, py_to_vector3};
 use crate::errors::to_py_err;
 use crate::tasks::{
-    cartesian_task, new_task, task_kernel as with_kernel, try_task_kernel as try_with_kernel,
-    PyTask,
+    cartesian_task, model_task, new_task, task_kernel as with_kernel,
+    try_task_kernel as try_with_kernel, PyTask,
 };
 
 /// `Cartesian(model, distal_link, base_link="world", variable=None, name=None)`: the 6D pose of
@@ -78,12 +78,7 @@ py_methods! {
     impl PyPostural;
 
     new(args: "(model, variable=None, name=None)") {
-        let model = args.model()?;
-        let kernel = {
-            let m = model.borrow();
-            Postural::new(&m.model, &m.data)
-        };
-        let base = new_task(&model, args.name()?, kernel, args.opt("variable")?)?;
+        let base = model_task(&args, |m, d| Ok(Postural::new(m, d)))?;
         Ok(PyClassInitializer::from(base).add_subclass(Self))
     }
 
@@ -124,12 +119,7 @@ py_methods! {
     impl PyCoM;
 
     new(args: "(model, variable=None, name=None)") {
-        let model = args.model()?;
-        let kernel = {
-            let m = model.borrow();
-            CoM::new(&m.model, &m.data)
-        };
-        let base = new_task(&model, args.name()?, kernel, args.opt("variable")?)?;
+        let base = model_task(&args, |m, d| Ok(CoM::new(m, d)))?;
         Ok(PyClassInitializer::from(base).add_subclass(Self))
     }
 
@@ -227,9 +217,7 @@ py_methods! {
     impl PyAngularMomentum;
 
     new(args: "(model, variable=None, name=None)") {
-        let model = args.model()?;
-        let kernel = AngularMomentum::new(&model.borrow().model);
-        let base = new_task(&model, args.name()?, kernel, args.opt("variable")?)?;
+        let base = model_task(&args, |m, _| Ok(AngularMomentum::new(m)))?;
         Ok(PyClassInitializer::from(base).add_subclass(Self))
     }
 
@@ -259,9 +247,7 @@ py_methods! {
     impl PyMinimumEffort;
 
     new(args: "(model, variable=None, name=None)") {
-        let model = args.model()?;
-        let kernel = MinimumEffort::new(&model.borrow().model).map_err(to_py_err)?;
-        let base = new_task(&model, args.name()?, kernel, args.opt("variable")?)?;
+        let base = model_task(&args, |m, _| MinimumEffort::new(m))?;
         Ok(PyClassInitializer::from(base).add_subclass(Self))
     }
 
