@@ -1,11 +1,13 @@
 //! `TaskToConstraint`: a task's rows `A x = b` as equality rows, checked against the task, and
 //! a one-level stack using it against the two-level stack with the task a level above.
 
+mod support;
+
 use nalgebra::{DMatrix, DVector};
 use wbc::constraints::generic::{Bounds, GenericConstraint};
 use wbc::constraints::task_to_constraint::TaskToConstraint;
 use wbc::constraints::{Constraint, ConstraintRef};
-use wbc::model::{Data, Model, ModelOptions};
+use wbc::model::{Data, Model};
 use wbc::solvers::backend::{create_backend, BackendKind};
 use wbc::solvers::ihqp::IHqp;
 use wbc::stack::{sub_task, sum, AutoStack};
@@ -13,15 +15,7 @@ use wbc::tasks::generic::GenericTask;
 use wbc::tasks::{Task, TaskRef};
 use wbc::variables::AffineHelper;
 
-fn robot() -> (Model, Data) {
-    let model = Model::from_urdf_str(
-        r#"<robot name="none"><link name="base"><inertial><mass value="1"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link></robot>"#,
-        &ModelOptions::default(),
-    )
-    .unwrap();
-    let data = Data::new(&model);
-    (model, data)
-}
+use support::model_fixtures::empty_robot;
 
 /// Deterministic pseudo-random entries in [-1, 1].
 fn mat(rows: usize, cols: usize, seed: usize) -> DMatrix<f64> {
@@ -48,7 +42,7 @@ fn set_a_b(task: &TaskRef, a: &DMatrix<f64>, b: &DVector<f64>) {
 
 #[test]
 fn rows_are_the_tasks_a_and_b_as_equalities() {
-    let (model, mut data) = robot();
+    let (model, mut data) = empty_robot();
     let n = 7;
     // A task on an affine variable y = M x + p (3 entries), with a gain: the constraint must
     // carry A = A_y M, b = b_y − A_y p, whatever the variable and the gain.
@@ -85,7 +79,7 @@ fn rows_are_the_tasks_a_and_b_as_equalities() {
 #[test]
 fn a_task_may_carry_its_own_constraint() {
     // `T << TaskToConstraint(T)` must not lock the constraint twice while it updates.
-    let (model, mut data) = robot();
+    let (model, mut data) = empty_robot();
     let t = generic("t", mat(2, 4, 1), vec(2, 2), AffineHelper::identity(4));
     let c = ConstraintRef::new(TaskToConstraint::constraint(&t).unwrap());
     t.add_constraint(&c);
@@ -127,7 +121,7 @@ fn solve(stack: AutoStack, model: &Model, data: &mut Data, backend: BackendKind)
 
 #[test]
 fn one_level_with_the_constraint_equals_the_task_a_level_above() {
-    let (model, mut data) = robot();
+    let (model, mut data) = empty_robot();
     let n = 9;
     let mut active = 0;
     for seed in 0..6 {
