@@ -5,8 +5,8 @@ mod support;
 
 use nalgebra::{DMatrix, DVector};
 use support::model_fixtures::empty_robot;
+use support::stack::{constraint, task};
 use wbc::constraints::generic::{Bounds, GenericConstraint};
-use wbc::constraints::{Constraint, ConstraintRef};
 
 use wbc::solvers::backend::{
     create_backend, BackendKind, QpBackend, QpError, QpProblem, QpSolution, QpStatus,
@@ -15,9 +15,7 @@ use wbc::solvers::clarabel_backend::ClarabelBackend;
 use wbc::solvers::ehqp::EHqp;
 use wbc::solvers::ihqp::IHqp;
 use wbc::stack::AutoStack;
-use wbc::tasks::generic::GenericTask;
-use wbc::tasks::{Task, TaskRef};
-use wbc::variables::AffineHelper;
+use wbc::tasks::TaskRef;
 use wbc::WbcError;
 
 /// The tests' splitmix64 generator with the draws of these tests, so failures replay exactly.
@@ -41,12 +39,6 @@ impl Rng {
     }
 }
 
-fn generic_task(name: String, a: DMatrix<f64>, b: DVector<f64>) -> TaskRef {
-    let n = a.ncols();
-    let kernel = GenericTask::new(a, b).unwrap();
-    TaskRef::new(Task::new(name, Box::new(kernel), AffineHelper::identity(n)).unwrap())
-}
-
 /// A random stack of 2–4 levels on `n` variables, with a box and general rows that a random
 /// point satisfies (so every level is feasible).
 fn random_stack(rng: &mut Rng, n: usize, with_constraints: bool) -> AutoStack {
@@ -54,8 +46,8 @@ fn random_stack(rng: &mut Rng, n: usize, with_constraints: bool) -> AutoStack {
     let tasks: Vec<TaskRef> = (0..levels)
         .map(|i| {
             let rows = rng.int(1, n);
-            let t = generic_task(
-                format!("level{i}"),
+            let t = task(
+                &format!("level{i}"),
                 rng.mat(rows, n),
                 rng.vec(rows, -3.0, 3.0),
             );
@@ -88,10 +80,7 @@ fn random_stack(rng: &mut Rng, n: usize, with_constraints: bool) -> AutoStack {
             ),
             ("rows", Box::new(rows)),
         ] {
-            let c = ConstraintRef::new(
-                Constraint::new(name, kernel, AffineHelper::identity(n)).unwrap(),
-            );
-            stack.add_constraint(&c).unwrap();
+            stack.add_constraint(&constraint(name, kernel, n)).unwrap();
         }
     }
     stack
@@ -219,7 +208,7 @@ fn ehqp_equals_ihqp_on_equality_only_stacks() {
 #[test]
 fn infeasible_constraints_are_reported_with_the_level() {
     let (model, mut data) = empty_robot();
-    let t = generic_task("t".into(), DMatrix::identity(2, 2), DVector::zeros(2));
+    let t = task("t", DMatrix::identity(2, 2), DVector::zeros(2));
     let mut stack = AutoStack::new(t);
     let c = |lo: f64, hi: f64| {
         let k = GenericConstraint::new(
@@ -228,7 +217,7 @@ fn infeasible_constraints_are_reported_with_the_level() {
             DVector::from_element(1, hi),
         )
         .unwrap();
-        ConstraintRef::new(Constraint::new("c", Box::new(k), AffineHelper::identity(2)).unwrap())
+        constraint("c", Box::new(k), 2)
     };
     stack.add_constraint(&c(1.0, 2.0)).unwrap();
     stack.add_constraint(&c(-2.0, -1.0)).unwrap();

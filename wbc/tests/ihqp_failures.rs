@@ -5,27 +5,15 @@ mod support;
 
 use nalgebra::{DMatrix, DVector};
 use support::model_fixtures::empty_robot;
+use support::stack::{constraint, task};
 use wbc::constraints::generic::{Bounds, GenericConstraint};
-use wbc::constraints::{Constraint, ConstraintKernel, ConstraintRef};
+use wbc::constraints::ConstraintRef;
 use wbc::solvers::backend::{
     create_backend, BackendKind, QpBackend, QpError, QpProblem, QpSolution, QpStatus,
 };
 use wbc::solvers::ihqp::{IHqp, OnFailure, Retry, OPTIMALITY_BAND};
 use wbc::stack::AutoStack;
-use wbc::tasks::generic::GenericTask;
-use wbc::tasks::{Task, TaskRef};
-use wbc::variables::AffineHelper;
 use wbc::WbcError;
-
-fn task(name: &str, a: DMatrix<f64>, b: DVector<f64>) -> TaskRef {
-    let n = a.ncols();
-    let kernel = GenericTask::new(a, b).unwrap();
-    TaskRef::new(Task::new(name, Box::new(kernel), AffineHelper::identity(n)).unwrap())
-}
-
-fn constraint(name: &str, kernel: Box<dyn ConstraintKernel>, n: usize) -> ConstraintRef {
-    ConstraintRef::new(Constraint::new(name, kernel, AffineHelper::identity(n)).unwrap())
-}
 
 /// `x₀ + x₁ ≥ lower` on two variables.
 fn sum_at_least(lower: f64) -> ConstraintRef {

@@ -1,5 +1,5 @@
 //! The helpers of the crate's integration tests, each written once: model fixtures
-//! ([`model_fixtures`], [`velocity`], [`acceleration`], [`force`], [`activation`]), QP fixtures ([`qp`]) and the
+//! ([`model_fixtures`], [`velocity`], [`acceleration`], [`force`], [`activation`]), QP fixtures ([`qp`]), generic tasks and constraints on `x` ([`stack`]) and the
 //! state helpers every level uses (below). A test file declares `mod support;` and imports
 //! what it uses.
 #![allow(dead_code)] // each test file uses a subset of the helpers
@@ -9,6 +9,7 @@ pub mod activation;
 pub mod force;
 pub mod model_fixtures;
 pub mod qp;
+pub mod stack;
 pub mod velocity;
 
 use nalgebra::{DVector, Quaternion, UnitQuaternion, Vector3};
