@@ -87,7 +87,7 @@ from gymnasium.utils import EzPickle
 from wbc_envs.controllers.gait import trot
 from wbc_envs.controllers.locomotion import LocomotionParams, Walker, WalkModifiers
 from wbc_envs.core.contacts import contact_resultants, count_slipping
-from wbc_envs.core.env import FloatArray, WbcMujocoEnv
+from wbc_envs.core.env import FloatArray, WbcMujocoEnv, pass_through
 from wbc_envs.core.scene import home_configuration
 from wbc_envs.robots.go2 import GO2
 
@@ -175,19 +175,7 @@ class Go2WalkEnv(WbcMujocoEnv, EzPickle):
             raise ValueError(f"action_mode must be one of {ACTION_MODES}, got {action_mode!r}")
         if not (np.isfinite(max_kick) and max_kick >= 0.0):
             raise ValueError(f"max_kick must be a finite velocity >= 0 (m/s), got {max_kick!r}")
-        EzPickle.__init__(
-            self,
-            action_mode=action_mode,
-            max_kick=max_kick,
-            backend=backend,
-            locomotion_params=locomotion_params,
-            render_mode=render_mode,
-            width=width,
-            height=height,
-            camera_id=camera_id,
-            camera_name=camera_name,
-            default_camera_config=default_camera_config,
-        )
+        render = pass_through(self, locals(), DEFAULT_CAMERA_CONFIG)
         self.action_mode = action_mode
         self.max_kick = float(max_kick)
         n_joints = len(GO2.home)
@@ -201,12 +189,7 @@ class Go2WalkEnv(WbcMujocoEnv, EzPickle):
             observation_space,
             timestep=TIMESTEP,
             floor_size=50.0,
-            render_mode=render_mode,
-            width=width,
-            height=height,
-            camera_id=camera_id,
-            camera_name=camera_name,
-            default_camera_config=DEFAULT_CAMERA_CONFIG if default_camera_config is None else default_camera_config,
+            **render,
         )
         model = self.model
         self.action_space = spaces.Box(-1.0, 1.0, shape=(self.n_action,), dtype=np.float32)

@@ -7,7 +7,7 @@
 //! reference velocity and acceleration. Gains: `Kp = 100 s⁻²` and `Kd = 2 √Kp` (critically
 //! damped) by default; `Kd` keeps following `Kp` until it is set itself.
 
-use nalgebra::{DVector, Vector3, Vector6};
+use nalgebra::Vector6;
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 
@@ -17,14 +17,14 @@ use wbc::tasks::acceleration::{
 
 use crate::contact::contact_point;
 use crate::convert::{
-    check_finite, mat_to_py, pose_to_py, py_to_mat, py_to_pose, py_to_vec, vec_to_py,
-    vector_or_zeros, Pose,
+    check_finite, fixed_or_zeros, mat_to_py, py_to_mat, py_to_pose, py_to_vec, py_to_vector3,
+    vec_to_py, vector_or_zeros,
 };
 use crate::errors::{internal_error, to_py_err};
 use crate::model::PyModel;
 use crate::tasks::{
-    cartesian_task, new_task, task_kernel as with_kernel, try_task_kernel as try_with_kernel,
-    PyTask,
+    cartesian_task, model_task, new_task, task_kernel as with_kernel,
+    try_task_kernel as try_with_kernel, PyTask,
 };
 
 /// Set `Kp` from a scalar, a diagonal (1-D) or a full matrix (2-D).
@@ -131,12 +131,17 @@ pub struct PyCartesian {
     base: String,
 }
 
-py_methods! {
+cartesian_py_methods! {
     impl PyCartesian;
 
     new(args: "(model, distal_link, base_link='world', variable=None, name=None)") {
         let (task, distal, base) = cartesian_task(&args, Cartesian::new)?;
         Ok(PyAccelerationTask::init(task, GainsOf::Cartesian).add_subclass(Self { distal, base }))
+    }
+
+    kernel Cartesian in PyTask {
+        /// The twist `[v; ω]` (6) of the distal link relative to the base at the last update.
+        fn get_actual_twist() => actual_twist;
     }
 
     /// Set the reference pose and optionally the reference twist `[v; ω]` and acceleration
@@ -149,12 +154,8 @@ py_methods! {
         acceleration: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         let pose = py_to_pose(pose, "Cartesian reference")?;
-        let twist = vector_or_zeros(twist, "Cartesian reference twist", 6)?;
-        let acc = vector_or_zeros(acceleration, "Cartesian reference acceleration", 6)?;
-        let (twist, acc) = (
-            Vector6::from_column_slice(twist.as_slice()),
-            Vector6::from_column_slice(acc.as_slice()),
-        );
+        let twist: Vector6<f64> = fixed_or_zeros(twist, "Cartesian reference twist")?;
+        let acc: Vector6<f64> = fixed_or_zeros(acceleration, "Cartesian reference acceleration")?;
         try_with_kernel(slf.as_super().as_super(), |k: &mut Cartesian| {
             k.set_reference(&pose, &twist, &acc)
         })
@@ -163,58 +164,12 @@ py_methods! {
     /// Move only the reference position (3, base-link axes), keeping its orientation, with
     /// zero reference twist and acceleration.
     fn set_position_reference(slf: PyRef<'_, Self>, position: &Bound<'_, PyAny>) -> PyResult<()> {
-        let p = vector_or_zeros(Some(position), "Cartesian reference position", 3)?;
+        let p = py_to_vector3(position, "Cartesian reference position")?;
         try_with_kernel(slf.as_super().as_super(), |k: &mut Cartesian| {
             let mut pose = *k.reference();
-            pose.translation.vector = Vector3::new(p[0], p[1], p[2]);
+            pose.translation.vector = p;
             k.set_pose_reference(&pose)
         })
-    }
-
-    /// The reference pose `(position[3], rotation[3, 3])`.
-    fn get_reference<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Pose<'py>> {
-        with_kernel(slf.as_super().as_super(), |k: &mut Cartesian| {
-            pose_to_py(py, k.reference())
-        })?
-    }
-
-    /// The pose of the distal link in the base link at the last update.
-    fn get_actual_pose<'py>(slf: PyRef<'_, Self>, py: Python<'py>) -> PyResult<Pose<'py>> {
-        with_kernel(slf.as_super().as_super(), |k: &mut Cartesian| {
-            pose_to_py(py, k.actual_pose())
-        })?
-    }
-
-    /// The twist `[v; ω]` (6) of the distal link relative to the base at the last update.
-    fn get_actual_twist<'py>(
-        slf: PyRef<'_, Self>,
-        py: Python<'py>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super().as_super(), |k: &mut Cartesian| {
-            PyArray1::from_slice(py, k.actual_twist().as_slice())
-        })
-    }
-
-    /// `[p_ref − p; orientation error]` (6) at the last update.
-    fn get_error<'py>(
-        slf: PyRef<'_, Self>,
-        py: Python<'py>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super().as_super(), |k: &mut Cartesian| {
-            PyArray1::from_slice(py, k.error().as_slice())
-        })
-    }
-
-    /// The distal link's name.
-    #[getter]
-    fn distal_link(&self) -> String {
-        self.distal.clone()
-    }
-
-    /// The base link's name (`"world"` for the world).
-    #[getter]
-    fn base_link(&self) -> String {
-        self.base.clone()
     }
 }
 
@@ -229,16 +184,16 @@ py_methods! {
     impl PyPostural;
 
     new(args: "(model, variable=None, name=None)") {
-        let model = args.model()?;
-        let (kernel, joints) = {
-            let m = model.borrow();
-            (
-                Postural::new(&m.model, &m.data).map_err(to_py_err)?,
-                m.model.joint_names().len(),
-            )
-        };
-        let base = new_task(&model, args.name()?, kernel, args.opt("variable")?)?;
+        let base = model_task(&args, Postural::new)?;
+        let joints = with_kernel(&base, |k: &mut Postural| k.reference().len())?;
         Ok(PyAccelerationTask::init(base, GainsOf::Postural).add_subclass(Self { joints }))
+    }
+
+    kernel Postural in PyTask {
+        /// The reference joint positions.
+        fn get_reference() => reference;
+        /// `q_ref − q` on the movable joints at the last update.
+        fn get_error() => error;
     }
 
     /// Set the reference joint positions (one per movable joint, or a whole configuration of
@@ -257,26 +212,6 @@ py_methods! {
             k.set_reference(q.as_slice(), qd.as_slice(), qdd.as_slice())
         })
     }
-
-    /// The reference joint positions.
-    fn get_reference<'py>(
-        slf: PyRef<'_, Self>,
-        py: Python<'py>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super().as_super(), |k: &mut Postural| {
-            vec_to_py(py, k.reference())
-        })
-    }
-
-    /// `q_ref − q` on the movable joints at the last update.
-    fn get_error<'py>(
-        slf: PyRef<'_, Self>,
-        py: Python<'py>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super().as_super(), |k: &mut Postural| {
-            vec_to_py(py, k.error())
-        })
-    }
 }
 
 /// `CoM(model, variable=None, name=None)`: the centre of mass (world) at acceleration level,
@@ -288,13 +223,15 @@ py_methods! {
     impl PyCoM;
 
     new(args: "(model, variable=None, name=None)") {
-        let model = args.model()?;
-        let kernel = {
-            let m = model.borrow();
-            CoM::new(&m.model, &m.data).map_err(to_py_err)?
-        };
-        let base = new_task(&model, args.name()?, kernel, args.opt("variable")?)?;
+        let base = model_task(&args, CoM::new)?;
         Ok(PyAccelerationTask::init(base, GainsOf::CoM).add_subclass(Self))
+    }
+
+    kernel CoM in PyTask {
+        /// The reference position.
+        fn get_reference() => reference;
+        /// `c_ref − c` (3) at the last update.
+        fn get_error() => error;
     }
 
     /// Set the reference position (3, world) and optionally velocity and acceleration (3 each).
@@ -305,36 +242,11 @@ py_methods! {
         velocity: Option<&Bound<'_, PyAny>>,
         acceleration: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        let as3 = |v: DVector<f64>| Vector3::new(v[0], v[1], v[2]);
-        let p = as3(vector_or_zeros(Some(position), "CoM reference", 3)?);
-        let v = as3(vector_or_zeros(velocity, "CoM reference velocity", 3)?);
-        let a = as3(vector_or_zeros(
-            acceleration,
-            "CoM reference acceleration",
-            3,
-        )?);
+        let p = py_to_vector3(position, "CoM reference")?;
+        let v = fixed_or_zeros(velocity, "CoM reference velocity")?;
+        let a = fixed_or_zeros(acceleration, "CoM reference acceleration")?;
         try_with_kernel(slf.as_super().as_super(), |k: &mut CoM| {
             k.set_reference(&p, &v, &a)
-        })
-    }
-
-    /// The reference position.
-    fn get_reference<'py>(
-        slf: PyRef<'_, Self>,
-        py: Python<'py>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super().as_super(), |k: &mut CoM| {
-            PyArray1::from_slice(py, k.reference().as_slice())
-        })
-    }
-
-    /// `c_ref − c` (3) at the last update.
-    fn get_error<'py>(
-        slf: PyRef<'_, Self>,
-        py: Python<'py>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super().as_super(), |k: &mut CoM| {
-            PyArray1::from_slice(py, k.error().as_slice())
         })
     }
 }
@@ -352,10 +264,15 @@ py_methods! {
     impl PyAngularMomentum;
 
     new(args: "(model, variable=None, name=None)") {
-        let model = args.model()?;
-        let kernel = AngularMomentum::new(&model.borrow().model).map_err(to_py_err)?;
-        let base = new_task(&model, args.name()?, kernel, args.opt("variable")?)?;
+        let base = model_task(&args, |m, _| AngularMomentum::new(m))?;
         Ok(PyAccelerationTask::init(base, GainsOf::AngularMomentum).add_subclass(Self))
+    }
+
+    kernel AngularMomentum in PyTask {
+        /// The reference angular momentum.
+        fn get_reference() => reference;
+        /// The angular momentum (3) at the last update.
+        fn get_momentum() => actual_momentum;
     }
 
     /// Set the reference angular momentum (3) and optionally its rate (3, zero if omitted).
@@ -365,35 +282,10 @@ py_methods! {
         momentum: &Bound<'_, PyAny>,
         rate: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        let as3 = |v: DVector<f64>| Vector3::new(v[0], v[1], v[2]);
-        let l = as3(vector_or_zeros(
-            Some(momentum),
-            "AngularMomentum reference",
-            3,
-        )?);
-        let r = as3(vector_or_zeros(rate, "AngularMomentum reference rate", 3)?);
+        let l = py_to_vector3(momentum, "AngularMomentum reference")?;
+        let r = fixed_or_zeros(rate, "AngularMomentum reference rate")?;
         try_with_kernel(slf.as_super().as_super(), |k: &mut AngularMomentum| {
             k.set_reference(&l, &r)
-        })
-    }
-
-    /// The reference angular momentum.
-    fn get_reference<'py>(
-        slf: PyRef<'_, Self>,
-        py: Python<'py>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super().as_super(), |k: &mut AngularMomentum| {
-            PyArray1::from_slice(py, k.reference().as_slice())
-        })
-    }
-
-    /// The angular momentum (3) at the last update.
-    fn get_momentum<'py>(
-        slf: PyRef<'_, Self>,
-        py: Python<'py>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super().as_super(), |k: &mut AngularMomentum| {
-            PyArray1::from_slice(py, k.actual_momentum().as_slice())
         })
     }
 }
@@ -427,6 +319,11 @@ py_methods! {
         Ok(PyAccelerationTask::init(base, GainsOf::Contact).add_subclass(Self { frame }))
     }
 
+    kernel Contact in PyTask {
+        /// The contact's velocity `J_c v` (3 or 6) at the last update.
+        fn get_velocity() => velocity;
+    }
+
     /// Hold the contact's pose at the model's current state (the reference of `Kp`).
     fn reset_reference(slf: PyRef<'_, Self>, py: Python<'_>) -> PyResult<()> {
         let task = slf.as_super().as_super();
@@ -437,16 +334,6 @@ py_methods! {
             .clone_ref(py);
         let guard = model.bind(py).borrow();
         with_kernel(task, |k: &mut Contact| k.reset_reference(&guard.data))
-    }
-
-    /// The contact's velocity `J_c v` (3 or 6) at the last update.
-    fn get_velocity<'py>(
-        slf: PyRef<'_, Self>,
-        py: Python<'py>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_kernel(slf.as_super().as_super(), |k: &mut Contact| {
-            PyArray1::from_slice(py, k.velocity())
-        })
     }
 
     /// The frame's name.
