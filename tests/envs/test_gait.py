@@ -97,13 +97,14 @@ def test_swing_trajectory_derivatives_match_finite_differences(progress: float) 
     _, velocity, acceleration = swing_trajectory(start, end, 0.08, progress, duration)
     lo, hi = max(progress - h, 0.0), min(progress + h, 1.0)
     fd_velocity = (position(hi) - position(lo)) / ((hi - lo) * duration)
-    np.testing.assert_allclose(velocity, fd_velocity, atol=1e-6)
+    # (central differences at h = 1e-6 of the progress: measured errors 3e-10 and 1.5e-9)
+    np.testing.assert_allclose(velocity, fd_velocity, atol=1e-8)
 
     def speed(s: float) -> np.ndarray:
         return swing_trajectory(start, end, 0.08, s, duration)[1]
 
     fd_acceleration = (speed(hi) - speed(lo)) / ((hi - lo) * duration)
-    np.testing.assert_allclose(acceleration, fd_acceleration, atol=1e-4)
+    np.testing.assert_allclose(acceleration, fd_acceleration, atol=1e-8)
 
 
 def test_swing_trajectory_ends_at_rest_and_clears_the_apex() -> None:

@@ -61,3 +61,25 @@ def braking_accelerations(model: wbc.Model, fraction: float, samples: int = 500,
     if np.any(gravity >= tau):
         raise ValueError(f"gravity torques {gravity} reach the effort limits {tau}")
     return fraction * (tau - gravity) / inertia
+
+
+#: The statuses of :class:`ControlResult` from best to worst (``"none"``: no controller ran).
+STATUS_RANK = {"none": -1, "optimal": 0, "upper_levels": 1, "damping": 2}
+
+
+class ControlLog:
+    """A controller's physics steps within one policy step: their wall times (µs), how many
+    used a fallback, and the worst status (``"none"`` when no controller runs)."""
+
+    def __init__(self, frame_skip: int, controlled: bool) -> None:
+        self.timing = np.zeros(frame_skip)
+        self.fallback_steps = 0
+        self.worst_status = "optimal" if controlled else "none"
+
+    def record(self, k: int, result: ControlResult) -> FloatArray:
+        """Log physics step ``k``'s result; return its torque."""
+        self.timing[k] = result.solve_us
+        self.fallback_steps += int(result.fallback)
+        if STATUS_RANK[result.status] > STATUS_RANK[self.worst_status]:
+            self.worst_status = result.status
+        return result.torque

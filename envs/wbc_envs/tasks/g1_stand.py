@@ -76,6 +76,7 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
+from wbc_envs.controllers.common import ControlLog
 from wbc_envs.controllers.stance import StanceController, StanceParams
 from wbc_envs.core.contacts import contact_resultants, count_slipping
 from wbc_envs.core.env import FloatArray, WbcMujocoEnv, pass_through
@@ -126,7 +127,6 @@ CONTROLLER_PARAMS = StanceParams(braking_fraction=0.5, limit_margin=0.05, veloci
 #: feet and takes the joints past their limits (measured: 718 joint-position counts in 500
 #: random steps unfiltered, 0 with the filter and the margins above).
 REFERENCE_TIME_CONSTANT = 0.1
-STATUS_RANK = {"none": -1, "optimal": 0, "upper_levels": 1, "damping": 2}
 VIOLATION_KINDS = ("joint_position", "joint_velocity", "torque", "collision", "slip", "fall")
 
 DEFAULT_CAMERA_CONFIG: dict[str, Any] = {
@@ -303,15 +303,12 @@ class G1StandEnv(WbcMujocoEnv, EzPickle):
         """Hold the action for ``frame_skip`` physics steps; see the module docstring."""
         a = self.check_action(action)
         data = self.data
-        timing = np.zeros(FRAME_SKIP)
-        fallback_steps = 0
-        worst_status = "none"
         pushing = False
         slips = 0
         applied = np.zeros(self.effort_max.size)
         controller = self.controller
+        log = ControlLog(FRAME_SKIP, controlled=controller is not None)
         if controller is not None:
-            worst_status = "optimal"
             follow = 1.0 if self.reference_time_constant == 0.0 else min(TIMESTEP / self.reference_time_constant, 1.0)
         elif self.action_mode == "joint_pd":
             target = np.clip(self.home_joints + JOINT_PD_SCALE * a, self.q_min, self.q_max)
@@ -319,7 +316,7 @@ class G1StandEnv(WbcMujocoEnv, EzPickle):
             torque = a * self.effort_max
 
         def control(k: int) -> FloatArray:
-            nonlocal fallback_steps, worst_status, pushing, slips
+            nonlocal pushing
             step = self._physics_step
             active = self.push_start <= step < self.push_start + self._push_steps
             data.xfrc_applied[self._pelvis, :3] = self.push_vector if active else 0.0
@@ -328,12 +325,7 @@ class G1StandEnv(WbcMujocoEnv, EzPickle):
             if controller is not None:
                 self.reference_action += follow * (a - self.reference_action)
                 self._set_wbc_references(self.reference_action)
-                result = controller.compute(data.qpos, data.qvel)
-                timing[k] = result.solve_us
-                fallback_steps += int(result.fallback)
-                if STATUS_RANK[result.status] > STATUS_RANK[worst_status]:
-                    worst_status = result.status
-                tau = result.torque
+                tau = log.record(k, controller.compute(data.qpos, data.qvel))
             elif self.action_mode == "joint_pd":
                 q, v = data.qpos[self.qpos_index], data.qvel[self.qvel_index]
                 tau = np.clip(self.pd_kp * (target - q) - self.pd_kd * v, -self.effort_max, self.effort_max)
@@ -347,7 +339,7 @@ class G1StandEnv(WbcMujocoEnv, EzPickle):
             slips += self._measure_feet()
 
         counts = self.simulate(control, measure)
-        self.wbc_timing = timing
+        self.wbc_timing = log.timing
         self.previous_action = a
         self.fallen = self._has_fallen()
         violations = counts.as_dict()
@@ -359,9 +351,9 @@ class G1StandEnv(WbcMujocoEnv, EzPickle):
             "is_success": not self.fallen,
             "cost": 1.0 if any(violations.values()) else 0.0,
             "violations": violations,
-            "qp_status": worst_status,
-            "fallback": fallback_steps > 0,
-            "fallback_steps": fallback_steps,
+            "qp_status": log.worst_status,
+            "fallback": log.fallback_steps > 0,
+            "fallback_steps": log.fallback_steps,
             "pushing": pushing,
             "push_force": self.push_force,
         }

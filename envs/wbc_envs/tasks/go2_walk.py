@@ -84,6 +84,7 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import EzPickle
 
+from wbc_envs.controllers.common import ControlLog
 from wbc_envs.controllers.gait import trot
 from wbc_envs.controllers.locomotion import LocomotionParams, Walker, WalkModifiers
 from wbc_envs.core.contacts import contact_resultants, count_slipping
@@ -117,7 +118,6 @@ PD_KP, PD_KD = 35.0, 0.5
 SLIP_TOLERANCE = 0.05
 SLIP_MIN_NORMAL = 10.0
 TOUCH_FORCE = 1.0
-STATUS_RANK = {"none": -1, "optimal": 0, "upper_levels": 1, "damping": 2}
 #: Playground's Go1 joystick reward scales (the terms kept, see the module docstring).
 REWARD_SCALES = {
     "tracking_lin_vel": 1.0,
@@ -298,35 +298,27 @@ class Go2WalkEnv(WbcMujocoEnv, EzPickle):
         """Hold the action for ``frame_skip`` physics steps; see the module docstring."""
         a = self.check_action(action)
         data = self.data
-        timing = np.zeros(FRAME_SKIP)
-        fallback_steps = 0
-        worst_status = "none"
         kicking = False
         slips = 0
         applied = np.zeros(self.effort_max.size)
         walker = self.walker
+        log = ControlLog(FRAME_SKIP, controlled=walker is not None)
         if walker is not None:
             modifiers = self._modifiers(a)
-            worst_status = "optimal"
         elif self.action_mode == "joint_pd":
             target = np.clip(self.home_joints + JOINT_PD_SCALE * a, self.q_min, self.q_max)
         else:
             torque = a * self.effort_max
 
         def control(k: int) -> FloatArray:
-            nonlocal fallback_steps, worst_status, kicking
+            nonlocal kicking
             force = self._kick_force(self._physics_step)
             data.xfrc_applied[self._base, :3] = 0.0 if force is None else force
             kicking = kicking or force is not None
             self._physics_step += 1
             if walker is not None:
                 touching = self.foot_forces[:, 2] > TOUCH_FORCE
-                result = walker.compute(data.qpos, data.qvel, touching, modifiers)
-                timing[k] = result.solve_us
-                fallback_steps += int(result.fallback)
-                if STATUS_RANK[result.status] > STATUS_RANK[worst_status]:
-                    worst_status = result.status
-                tau = result.torque
+                tau = log.record(k, walker.compute(data.qpos, data.qvel, touching, modifiers))
             elif self.action_mode == "joint_pd":
                 q, v = data.qpos[self.qpos_index], data.qvel[self.qvel_index]
                 tau = np.clip(PD_KP * (target - q) - PD_KD * v, -self.effort_max, self.effort_max)
@@ -342,7 +334,7 @@ class Go2WalkEnv(WbcMujocoEnv, EzPickle):
             slips += count_slipping(self.foot_forces, self._mu, SLIP_TOLERANCE, SLIP_MIN_NORMAL)
 
         counts = self.simulate(control, measure)
-        self.wbc_timing = timing
+        self.wbc_timing = log.timing
         self.fallen = (counts.collision > 0 and self._trunk_down()) or self._tilted()
         violations = counts.as_dict()
         violations["slip"] = slips
@@ -356,9 +348,9 @@ class Go2WalkEnv(WbcMujocoEnv, EzPickle):
             "violations": violations,
             "command": self.command.copy(),
             "tracking_error": self._tracking_error(),
-            "qp_status": worst_status,
-            "fallback": fallback_steps > 0,
-            "fallback_steps": fallback_steps,
+            "qp_status": log.worst_status,
+            "fallback": log.fallback_steps > 0,
+            "fallback_steps": log.fallback_steps,
             "kicking": kicking,
         }
         if self.render_mode == "human":
