@@ -27,7 +27,7 @@ offsets, the swing apex, task weights.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
@@ -257,8 +257,7 @@ class Walker:
         for rows in controller.swing_rows:
             rows.set_weight(w_foot)
         controller.posture.set_weight(w_posture)
-        result = controller.compute(qpos, qvel)
-        return replace(result, solve_us=(time.perf_counter_ns() - start) * 1e-3)
+        return controller.compute_at_model_state(qvel, start)
 
     def _move_base_reference(self, command: FloatArray, position: FloatArray, yaw: float, height: float) -> None:
         """Integrate the command into the base's reference, within the leash of the measured base."""

@@ -241,8 +241,15 @@ class StanceController:
         """The joint torques for the state ``(qpos, qvel)``; never NaN, never raises on a QP
         failure (the fallbacks of the module docstring)."""
         start = time.perf_counter_ns()
+        self.model.set_state(qpos, qvel)
+        return self.compute_at_model_state(qvel, start)
+
+    def compute_at_model_state(self, qvel: FloatArray, start: int | None = None) -> ControlResult:
+        """:meth:`compute` when the model already holds the state (``qvel`` its velocity): for a
+        caller that set it to plan first. ``start`` (``perf_counter_ns``) is when the step's
+        timing began (default: now)."""
+        start = time.perf_counter_ns() if start is None else start
         model = self.model
-        model.set_state(qpos, qvel)
         self.stack.update()
         status, fallback, torque = "optimal", False, None
         try:
