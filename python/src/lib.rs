@@ -2,7 +2,7 @@
 //!
 //! The modules mirror the crate: `model`, `variables`, `tasks::{generic, velocity,
 //! acceleration}`, `constraints::{generic, task_to_constraint, velocity, acceleration,
-//! force}`, `stack`, `solvers`, `contact`; `convert` is the one numpy <-> nalgebra converter,
+//! force}`, `stack`, `solvers`, `batch`, `contact`; `convert` is the one numpy <-> nalgebra converter,
 //! `errors` the exception classes, `signature` the constructor signature rule and the
 //! `py_methods!` binding entry, `delegate` the methods that only call the kernel.
 
@@ -11,6 +11,7 @@ use pyo3::prelude::*;
 #[macro_use]
 mod signature;
 
+mod batch;
 mod constraints;
 mod contact;
 mod convert;
@@ -32,5 +33,6 @@ fn _wbc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     constraints::register(m)?;
     stack::register(m)?;
     solvers::register(m)?;
+    m.add_function(wrap_pyfunction!(batch::solve_all, m)?)?;
     Ok(())
 }

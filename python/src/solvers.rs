@@ -194,7 +194,10 @@ impl Qp {
         copy_vector("u", u.as_ref(), &mut p.u, f64::INFINITY)?;
         copy_vector("lb", lb.as_ref(), &mut p.lb, f64::NEG_INFINITY)?;
         copy_vector("ub", ub.as_ref(), &mut p.ub, f64::INFINITY)?;
-        let sol = self.backend.get().solve(&self.problem).map_err(to_py_err)?;
+        let (backend, problem) = (&mut self.backend, &self.problem);
+        let sol = py
+            .detach(|| backend.get().solve(problem))
+            .map_err(to_py_err)?;
         self.status = sol.status;
         self.iterations = sol.iterations;
         self.y.copy_from(&sol.y);
@@ -282,7 +285,7 @@ fn as_stack(py: Python<'_>, stack: &Bound<'_, PyAny>) -> PyResult<PyAutoStack> {
 
 /// `iHQP(stack, backend="active_set", eps_regularisation=1e-9, on_failure="degrade",
 /// fallback="clarabel")`: one QP per priority level.
-#[pyclass(name = "iHQP", module = "wbc", unsendable)]
+#[pyclass(name = "iHQP", module = "wbc")]
 pub struct PyIHqp {
     inner: IHqp,
     stack: PyAutoStack,
@@ -333,23 +336,10 @@ impl PyIHqp {
     /// `on_failure="raise"`, raises wbc.SolverError (with the level and status), and
     /// `last_solution` then holds the solution of the levels above.
     fn solve<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        match self.inner.solve().map(|_| ()) {
-            Ok(()) => {
-                match self.inner.degraded_level() {
-                    None if self.status != "optimal" => self.status = "optimal".into(),
-                    None => {}
-                    Some(level) => {
-                        let failed = self.inner.statuses()[level].map_or("not solved", status_name);
-                        self.status = format!("degraded: level {level} {failed}");
-                    }
-                }
-                Ok(vec_to_py(py, self.inner.last_solution()))
-            }
-            Err(e) => {
-                self.status = e.to_string();
-                Err(self.failure(py, e))
-            }
-        }
+        let inner = &mut self.inner;
+        let outcome = py.detach(|| inner.solve().map(|_| ()));
+        self.record(py, outcome)?;
+        Ok(vec_to_py(py, self.inner.last_solution()))
     }
 
     /// "optimal", "degraded: level <i> <status>" (the solution of the levels above level i
@@ -445,6 +435,41 @@ impl PyIHqp {
 }
 
 impl PyIHqp {
+    /// The solver (for `wbc.solve_all`).
+    pub(crate) fn inner_mut(&mut self) -> &mut IHqp {
+        &mut self.inner
+    }
+
+    /// The robot its stack reads (`None`: a model-free stack).
+    pub(crate) fn model(&self) -> Option<&Py<crate::model::PyModel>> {
+        self.stack.model.as_ref()
+    }
+
+    /// Keep the `status` of a solve's outcome; a failure becomes its Python exception.
+    pub(crate) fn record(
+        &mut self,
+        py: Python<'_>,
+        outcome: Result<(), wbc::WbcError>,
+    ) -> PyResult<()> {
+        match outcome {
+            Ok(()) => {
+                match self.inner.degraded_level() {
+                    None if self.status != "optimal" => self.status = "optimal".into(),
+                    None => {}
+                    Some(level) => {
+                        let failed = self.inner.statuses()[level].map_or("not solved", status_name);
+                        self.status = format!("degraded: level {level} {failed}");
+                    }
+                }
+                Ok(())
+            }
+            Err(e) => {
+                self.status = e.to_string();
+                Err(self.failure(py, e))
+            }
+        }
+    }
+
     /// The exception of a failed solve: the `SolverError` subclass of the failed level's
     /// status, or the error's own class for bad input.
     fn failure(&self, py: Python<'_>, e: wbc::WbcError) -> PyErr {
@@ -482,7 +507,9 @@ impl PyEHqp {
 
     /// Solve at the stack's last update; returns x.
     fn solve<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(vec_to_py(py, self.inner.solve().map_err(to_py_err)?))
+        let inner = &mut self.inner;
+        let x = py.detach(|| inner.solve()).map_err(to_py_err)?;
+        Ok(vec_to_py(py, x))
     }
 }
 

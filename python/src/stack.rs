@@ -35,22 +35,23 @@ pub(crate) fn common_model(
     Ok(found.map(|m| m.clone_ref(py)))
 }
 
-/// Run `f` with the robot of `model`, or with an empty robot for model-free stacks.
-pub(crate) fn with_robot<R>(
+/// Run `f` with the robot of `model`, or with an empty robot for model-free stacks, with the
+/// GIL released (`f` is Rust work only: other Python threads run meanwhile).
+pub(crate) fn with_robot<R: Send>(
     py: Python<'_>,
     model: Option<&Py<PyModel>>,
-    f: impl FnOnce(&Model, &mut Data) -> Result<R, wbc::WbcError>,
+    f: impl FnOnce(&Model, &mut Data) -> Result<R, wbc::WbcError> + Send,
 ) -> PyResult<R> {
     match model {
         Some(m) => {
             let mut guard = m.bind(py).borrow_mut();
             let PyModel { model, data } = &mut *guard;
-            f(model, data).map_err(to_py_err)
+            py.detach(|| f(model, data)).map_err(to_py_err)
         }
         None => {
             let model = empty_model()?;
             let mut data = Data::new(&model);
-            f(&model, &mut data).map_err(to_py_err)
+            py.detach(|| f(&model, &mut data)).map_err(to_py_err)
         }
     }
 }

@@ -4,7 +4,9 @@
 conventions); ``wbc.robots`` gives the URDFs of the example-robot-data robots. Tasks
 (``wbc.tasks``) and constraints (``wbc.constraints``) combine with OpenSoT's operators
 (``+``, ``*``, ``%``, ``/``, ``<<``) into an ``AutoStack`` that ``iHQP`` or ``eHQP`` solves;
-``wbc.QP`` is one QP back-end on its own; ``wbc.opensot`` offers pyopensot's names and
+``wbc.solve_all`` updates and solves many ``iHQP`` in one call over threads (the GIL is
+released while Rust works, in every call that does real work); ``wbc.QP`` is one QP
+back-end on its own; ``wbc.opensot`` offers pyopensot's names and
 argument orders over the same classes.
 
 One signature rule holds for every task and constraint constructor:
@@ -52,6 +54,7 @@ from wbc._wbc import (
     computed_torque,
     eHQP,
     iHQP,
+    solve_all,
 )
 
 __all__ = [
@@ -82,5 +85,6 @@ __all__ = [
     "eHQP",
     "iHQP",
     "robots",
+    "solve_all",
     "tasks",
 ]

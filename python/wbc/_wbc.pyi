@@ -461,6 +461,15 @@ class iHQP:
     @property
     def stack(self) -> AutoStack: ...
 
+def solve_all(solvers: Sequence[iHQP], update: bool = True, threads: int | None = None) -> list[_Vector]:
+    """Update each solver's stack from its model (when ``update``) and solve it, the solvers
+    spread over ``threads`` Rust threads (default: one per core); their solutions, in order.
+
+    Bit for bit ``[(s.stack.update(), s.solve())[1] for s in solvers]``, each solver's
+    ``status`` and warm start as after its own ``solve()``. With ``update`` every solver needs
+    its own ``Model``. All are solved even if one fails; then the first failure is raised
+    (a note names its index)."""
+
 class eHQP:
     """``eHQP(stack, damping=0.0)``: equality-only hierarchy by null-space projections."""
 

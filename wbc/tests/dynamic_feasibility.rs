@@ -162,7 +162,7 @@ fn inverse_dynamics_stack_gives_torques_that_reproduce_the_solution() {
     stack.add_constraint(&dynamics).unwrap();
     stack.add_constraint(&limits).unwrap();
     stack.update(&model, &mut data).unwrap();
-    let tight = |n: usize, m: usize| -> Box<dyn QpBackend + Send> {
+    let tight = |n: usize, m: usize| -> Box<dyn QpBackend> {
         Box::new(ClarabelBackend::tight(n, m, 1e-12))
     };
     // Regularisation 1e-12: with 1e-9 the contact rows of level 0 miss by ~1e-7 (ε‖x‖ with

@@ -128,7 +128,7 @@ fn project(
     let mut data = Data::new(&model);
     stack.update(&model, &mut data)?;
     let mut solver = if clarabel {
-        let tight = |n: usize, m: usize| -> Box<dyn QpBackend + Send> {
+        let tight = |n: usize, m: usize| -> Box<dyn QpBackend> {
             Box::new(ClarabelBackend::tight(n, m, 1e-10))
         };
         IHqp::new(stack, 1e-12, &tight)?

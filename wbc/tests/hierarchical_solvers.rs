@@ -115,7 +115,7 @@ fn solve_with(stack: &AutoStack, kind: BackendKind, eps: f64) -> Result<DVector<
         BackendKind::Clarabel => Box::new(Reference {
             tight: ClarabelBackend::tight(n, m, 1e-10),
             default: ClarabelBackend::new(n, m),
-        }) as Box<dyn QpBackend + Send>,
+        }) as Box<dyn QpBackend>,
         _ => create_backend(kind, n, m),
     };
     let mut solver = IHqp::new(stack.clone(), eps, &factory)?;

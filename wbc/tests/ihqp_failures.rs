@@ -120,7 +120,7 @@ fn a_failure_of_level_0_is_an_error_under_either_policy() {
 /// A back-end that fails every problem with an equality row and solves the others with the
 /// active-set back-end.
 struct FailsWithEqualities {
-    inner: Box<dyn QpBackend + Send>,
+    inner: Box<dyn QpBackend>,
     out: QpSolution,
 }
 
@@ -140,7 +140,7 @@ impl QpBackend for FailsWithEqualities {
 
 /// A back-end that counts its solves and delegates to the active-set back-end.
 struct Counting(
-    Box<dyn QpBackend + Send>,
+    Box<dyn QpBackend>,
     std::sync::Arc<std::sync::atomic::AtomicUsize>,
 );
 
@@ -164,7 +164,7 @@ fn a_level_its_back_end_fails_is_solved_exactly_with_its_equalities_eliminated()
         Box::new(FailsWithEqualities {
             inner: create_backend(BackendKind::ActiveSet, n, m),
             out: QpSolution::new(n, m),
-        }) as Box<dyn QpBackend + Send>
+        }) as Box<dyn QpBackend>
     };
     let mut s = IHqp::new(stack.clone(), 1e-10, &failing).unwrap();
     s.set_on_failure(OnFailure::Raise);
@@ -212,7 +212,7 @@ fn the_fallback_back_end_gets_what_the_band_does_not_solve() {
         Box::new(Counting(
             create_backend(BackendKind::ActiveSet, n, m),
             counter.clone(),
-        )) as Box<dyn QpBackend + Send>
+        )) as Box<dyn QpBackend>
     });
     s.solve().expect("degraded, not an error");
     assert_eq!(calls.load(std::sync::atomic::Ordering::Relaxed), 1);

@@ -21,8 +21,7 @@ use wbc::tasks::velocity::{Cartesian, Postural};
 const H: f64 = 1e-6;
 
 fn ihqp(stack: AutoStack) -> IHqp {
-    let factory =
-        |n: usize, m: usize| -> Box<dyn QpBackend + Send> { Box::new(ActiveSet::new(n, m)) };
+    let factory = |n: usize, m: usize| -> Box<dyn QpBackend> { Box::new(ActiveSet::new(n, m)) };
     IHqp::new(stack, 1e-9, &factory).unwrap()
 }
 

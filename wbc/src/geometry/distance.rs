@@ -146,51 +146,131 @@ pub fn point_box(
 
 /// Parameter `t` of the point of segment `a0`–`a1` of least signed distance to the box.
 ///
-/// The signed distance to a convex set is a convex function of the point, hence of `t`:
-/// golden-section search brackets its minimum robustly (also through flat stretches and when
-/// the segment crosses the box), to `1e-12` in `t` in about 60 evaluations.
+/// The signed distance `φ(t)` to a convex set is a convex function of the point, hence of
+/// `t`, and for a box it is known piece by piece (box axes, `x(t) = a + t d`):
+/// - outside, `φ² = Σᵢ max(0, |xᵢ| − hᵢ)²` is quadratic between the *breakpoints* where a
+///   coordinate crosses a face plane (`xᵢ = ±hᵢ`): its minimum on a piece is the piece's
+///   stationary point, clamped into the piece;
+/// - inside, `φ = maxᵢ (±xᵢ − hᵢ)` is the largest of six lines: its minimum is where two of
+///   them cross, or where the segment leaves the box (a breakpoint).
+///
+/// So the minimum of `φ` over `[0, 1]` is at one of these candidates or an end, and the
+/// least of them (the first one, `t = 0` before all others, on ties) is exact: about 30
+/// evaluations of `φ` in the box's axes.
 pub fn segment_box(
     a0: &Vector3<f64>,
     a1: &Vector3<f64>,
     pose: &Isometry3<f64>,
     half: &Vector3<f64>,
 ) -> f64 {
-    let d = a1 - a0;
+    let a = pose
+        .inverse_transform_point(&nalgebra::Point3::from(*a0))
+        .coords;
+    let d = pose.inverse_transform_vector(&(a1 - a0));
     if d.norm() < EPS {
         return 0.0;
     }
-    let phi = |t: f64| point_box(&(a0 + d * t), pose, half).0;
-    let ratio = (5f64.sqrt() - 1.0) / 2.0;
-    let (mut lo, mut hi) = (0.0, 1.0);
-    let mut x1 = hi - ratio * (hi - lo);
-    let mut x2 = lo + ratio * (hi - lo);
-    let (mut f1, mut f2) = (phi(x1), phi(x2));
-    while hi - lo > 1e-12 {
-        if f1 <= f2 {
-            hi = x2;
-            (x2, f2) = (x1, f1);
-            x1 = hi - ratio * (hi - lo);
-            f1 = phi(x1);
-        } else {
-            lo = x1;
-            (x1, f1) = (x2, f2);
-            x2 = lo + ratio * (hi - lo);
-            f2 = phi(x2);
+    let mut candidates = BoxCandidates::default();
+    candidates.push(0.0);
+    candidates.push(1.0);
+    for i in 0..3 {
+        if d[i] != 0.0 {
+            for plane in [-half[i], 0.0, half[i]] {
+                // the face planes (breakpoints) and xᵢ = 0 (where +xᵢ and −xᵢ cross)
+                candidates.push((plane - a[i]) / d[i]);
+            }
         }
     }
-    // The ends are never evaluated by the search; they win when the minimum is there.
-    let mid = 0.5 * (lo + hi);
-    [0.0, mid, 1.0]
-        .into_iter()
-        .map(|t| (t, phi(t)))
-        .fold((mid, f64::INFINITY), |best, cur| {
-            if cur.1 < best.1 {
-                cur
-            } else {
-                best
+    candidates.push_inside_crossings(&a, &d, half);
+    candidates.push_piece_minima(&a, &d, half);
+    let phi = |t: f64| signed_box_distance(&(a + d * t), half);
+    let mut best = (0.0, phi(0.0));
+    for &t in &candidates.t[1..candidates.len] {
+        let value = phi(t);
+        if value < best.1 {
+            best = (t, value);
+        }
+    }
+    best.0
+}
+
+/// Signed distance of the point `x` (box axes) to the box `[−half, half]`.
+fn signed_box_distance(x: &Vector3<f64>, half: &Vector3<f64>) -> f64 {
+    let gap = Vector3::from_fn(|i, _| x[i].abs() - half[i]);
+    let outside = Vector3::from_fn(|i, _| gap[i].max(0.0));
+    if outside.iter().any(|&g| g > 0.0) {
+        outside.norm()
+    } else {
+        gap.max()
+    }
+}
+
+/// The candidate parameters of [`segment_box`], those in `[0, 1]` only (fixed storage: the
+/// update runs at every control step).
+struct BoxCandidates {
+    t: [f64; 48],
+    len: usize,
+}
+
+impl Default for BoxCandidates {
+    fn default() -> Self {
+        Self {
+            t: [0.0; 48],
+            len: 0,
+        }
+    }
+}
+
+impl BoxCandidates {
+    fn push(&mut self, t: f64) {
+        if (0.0..=1.0).contains(&t) && self.len < self.t.len() {
+            self.t[self.len] = t;
+            self.len += 1;
+        }
+    }
+
+    /// Where two of the inside lines `σ xᵢ(t) − hᵢ` (σ = ±1, i in 0..3) cross, for i ≠ j.
+    fn push_inside_crossings(&mut self, a: &Vector3<f64>, d: &Vector3<f64>, half: &Vector3<f64>) {
+        for i in 0..3 {
+            for j in (i + 1)..3 {
+                for (si, sj) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
+                    // si (aᵢ + t dᵢ) − hᵢ = sj (aⱼ + t dⱼ) − hⱼ
+                    let slope = si * d[i] - sj * d[j];
+                    if slope != 0.0 {
+                        self.push((sj * a[j] - half[j] - si * a[i] + half[i]) / slope);
+                    }
+                }
             }
-        })
-        .0
+        }
+    }
+
+    /// The stationary point of `φ²` on every piece between consecutive breakpoints, clamped
+    /// into the piece (the pieces are those of the breakpoints pushed so far).
+    fn push_piece_minima(&mut self, a: &Vector3<f64>, d: &Vector3<f64>, half: &Vector3<f64>) {
+        let mut cuts = self.t;
+        let cuts = &mut cuts[..self.len];
+        cuts.sort_by(f64::total_cmp);
+        for w in 0..cuts.len().saturating_sub(1) {
+            let (lo, hi) = (cuts[w], cuts[w + 1]);
+            let mid = a + d * (0.5 * (lo + hi));
+            // on this piece each coordinate is below, within or above its slab throughout
+            let (mut num, mut den) = (0.0, 0.0);
+            for i in 0..3 {
+                let face = if mid[i] > half[i] {
+                    half[i]
+                } else if mid[i] < -half[i] {
+                    -half[i]
+                } else {
+                    continue;
+                };
+                num -= d[i] * (a[i] - face);
+                den += d[i] * d[i];
+            }
+            if den > 0.0 {
+                self.push((num / den).clamp(lo, hi));
+            }
+        }
+    }
 }
 
 /// Closest points of two capsules.

@@ -296,8 +296,10 @@ pub enum QpError {
 /// A QP back-end: set up once with the sizes, then solve updated problems of those sizes.
 ///
 /// Implementations keep whatever they learnt from the previous solve (active set,
-/// factorisations) to warm-start the next one.
-pub trait QpBackend {
+/// factorisations) to warm-start the next one. Back-ends are `Send + Sync` so that a solver
+/// holding one can be moved to, and shared with, other threads (the Python bindings release
+/// the GIL while they solve).
+pub trait QpBackend: Send + Sync {
     /// Back-end name (`"active_set"`, `"clarabel"`).
     fn name(&self) -> &'static str;
     /// Solve `problem`; `Err` only for invalid input, any solver outcome is in the status.
@@ -345,7 +347,7 @@ impl BackendKind {
 }
 
 /// A back-end of the given kind, with default settings, for `n` variables and `m` rows.
-pub fn create_backend(kind: BackendKind, n: usize, m: usize) -> Box<dyn QpBackend + Send> {
+pub fn create_backend(kind: BackendKind, n: usize, m: usize) -> Box<dyn QpBackend> {
     match kind {
         BackendKind::ActiveSet => Box::new(super::active_set::ActiveSet::new(n, m)),
         BackendKind::Clarabel => Box::new(super::clarabel_backend::ClarabelBackend::new(n, m)),

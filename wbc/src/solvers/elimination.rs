@@ -60,7 +60,7 @@ pub struct EqualityElimination {
     m: usize,
     kind: BackendKind,
     /// The inner back-end and the reduced sizes it was made for.
-    inner: Option<(usize, usize, Box<dyn QpBackend + Send>)>,
+    inner: Option<(usize, usize, Box<dyn QpBackend>)>,
     basis: RowBasis,
     reduced: QpProblem,
     origin: Vec<Origin>,
@@ -172,7 +172,7 @@ impl EqualityElimination {
 
     /// The inner back-end for reduced problems of `nr` variables and `mr` rows (kept while
     /// the sizes do not change, so that it warm-starts).
-    fn inner(&mut self, nr: usize, mr: usize) -> &mut (dyn QpBackend + Send) {
+    fn inner(&mut self, nr: usize, mr: usize) -> &mut dyn QpBackend {
         let fits = matches!(&self.inner, Some((a, b, _)) if (*a, *b) == (nr, mr));
         if !fits {
             self.inner = Some((nr, mr, create_backend(self.kind, nr, mr)));

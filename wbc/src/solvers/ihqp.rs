@@ -34,14 +34,14 @@ use crate::tasks::TaskOutput;
 use crate::variables::copy_rows_into;
 
 /// Makes a back-end for a QP of `n` variables and `m` general rows.
-pub type BackendFactory = dyn Fn(usize, usize) -> Box<dyn QpBackend + Send> + Send + Sync;
+pub type BackendFactory = dyn Fn(usize, usize) -> Box<dyn QpBackend> + Send + Sync;
 
 /// Default regularisation `ε` of `ε‖x‖²`: small enough not to move a well-posed optimum
 /// beyond 1e-8, large enough to make every level's Hessian positive definite.
 pub const DEFAULT_EPS_REGULARISATION: f64 = 1e-9;
 
 struct Level {
-    backend: Box<dyn QpBackend + Send>,
+    backend: Box<dyn QpBackend>,
     problem: QpProblem,
     constraints: Vec<ConstraintRef>,
     cost: CostScratch,
@@ -53,7 +53,7 @@ struct Level {
     /// The level's QP with its equalities eliminated, the first retry when `backend` fails.
     elimination: EqualityElimination,
     /// The back-end that solves the level when `backend` fails (`None`: none).
-    fallback: Option<Box<dyn QpBackend + Send>>,
+    fallback: Option<Box<dyn QpBackend>>,
     /// The last retry the last solve needed (see [`IHqp::retries`]).
     retry: Option<Retry>,
     /// The rows of `problem` that keep the optimum of the levels above.

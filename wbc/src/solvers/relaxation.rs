@@ -30,7 +30,7 @@ const X_REGULARISATION: f64 = 1e-9;
 /// The relaxation QP of one level: `n + r` variables for `r` relaxable rows, `m + r` rows
 /// (each relaxable row is split into its lower side, in place, and its upper side, appended).
 pub(crate) struct Relaxation {
-    backend: Box<dyn QpBackend + Send>,
+    backend: Box<dyn QpBackend>,
     problem: QpProblem,
     rows: Vec<usize>,
 }

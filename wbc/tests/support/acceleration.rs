@@ -117,8 +117,7 @@ pub fn ihqp_active_set(stack: AutoStack) -> IHqp {
 
 /// iHQP with the active-set back-end on every level and regularisation `eps`.
 pub fn ihqp_active_set_eps(stack: AutoStack, eps: f64) -> IHqp {
-    let factory =
-        |n: usize, m: usize| -> Box<dyn QpBackend + Send> { Box::new(ActiveSet::new(n, m)) };
+    let factory = |n: usize, m: usize| -> Box<dyn QpBackend> { Box::new(ActiveSet::new(n, m)) };
     IHqp::new(stack, eps, &factory).expect("solver")
 }
 
@@ -130,7 +129,7 @@ pub fn ihqp_clarabel(stack: AutoStack) -> IHqp {
 /// iHQP with Clarabel on every level and regularisation `eps`.
 pub fn ihqp_clarabel_eps(stack: AutoStack, eps: f64) -> IHqp {
     let factory =
-        |n: usize, m: usize| -> Box<dyn QpBackend + Send> { Box::new(ClarabelBackend::new(n, m)) };
+        |n: usize, m: usize| -> Box<dyn QpBackend> { Box::new(ClarabelBackend::new(n, m)) };
     IHqp::new(stack, eps, &factory).expect("solver")
 }
 
