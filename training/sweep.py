@@ -4,14 +4,18 @@ Examples::
 
     python -m training.sweep --env wbc/PandaReach-v0 --algo sac --seeds 0 1 \\
         --grid learning_rate=3e-4,1e-3 --grid batch_size=128,256 --steps 20000 --out runs/sweep
-    python -m training.sweep ... --address ray://head:10001     # an existing Ray cluster
+    python -m training.sweep ... --address head-host:6379     # an existing Ray cluster
 
 Each trial is :func:`training.train.train` then :func:`training.evaluate.evaluate` on its own
 run directory (``OUT/runs/<variant>_seed<k>``), scheduled by Ray Tune with ``--cpus-per-trial``
-CPUs each; a local Ray instance is started by default. The results go to ``OUT/sweep.md``
-(per trial and per variant, mean +- std over seeds) and ``OUT/sweep.json``; Ray's own trial
-records are under ``OUT/ray``. On a cluster every node needs this repository's dependencies
-installed (``make build``); the code itself is shipped as the job's working directory.
+CPUs each; a local Ray instance is started by default. ``--address`` takes whatever
+``ray.init`` takes: a node's GCS address ``host:port`` (or ``auto``) when this command runs on
+a node of the cluster, ``ray://host:10001`` from elsewhere. The results go to ``OUT/sweep.md``
+(per trial with the node it ran on, and per variant, mean +- std over seeds) and
+``OUT/sweep.json`` (the trials with their node id and IP, and the cluster's nodes with their
+resources); Ray's own trial records are under ``OUT/ray``. On a cluster every node needs this
+repository's dependencies installed (``make build``); the code itself is shipped as the job's
+working directory (see docs/scale_out.md).
 """
 
 from __future__ import annotations
@@ -55,6 +59,8 @@ SCALAR_METRICS = (
     "train_wall_time_s",
     "num_timesteps",
 )
+#: The keys of a result row: the trial, where Ray ran it (``node_ip`` is Tune's own entry), its metrics.
+ROW_KEYS = ("variant", "seed", "run_dir", "node_id", "node_ip", *SCALAR_METRICS)
 
 
 def parse_grid(items: list[str] | None) -> list[dict[str, Any]]:
@@ -122,9 +128,12 @@ def run_trial(params: dict[str, Any], settings: dict[str, Any], variants: list[d
 
 
 def _tune_trainable(params: dict[str, Any], settings: dict[str, Any], variants: list[dict[str, Any]]) -> None:
+    """The Tune function: :func:`run_trial`, reported with the id of the Ray node it ran on."""
+    import ray
     from ray import tune
 
     row = run_trial(params, settings, variants)
+    row["node_id"] = ray.get_runtime_context().get_node_id()
     tune.report({k: (float("nan") if v is None else v) for k, v in row.items()})
 
 
@@ -172,12 +181,14 @@ def sweep(
             os.environ["PYTHONPATH"] = path  # local workers inherit the driver's environment
             ray.init(num_cpus=num_cpus, include_dashboard=False, log_to_driver=False)
         else:
+            # Ray puts the shipped working dir first on the workers' PYTHONPATH (so training/ is
+            # the driver's); envs/ next, so that wbc_envs is the driver's too, not the node's own.
             ray.init(
                 address=address,
                 runtime_env={
                     "working_dir": str(REPO_ROOT),
                     "excludes": [".git", ".venv", "target", "runs", "out"],
-                    "env_vars": {"PYTHONPATH": "."},
+                    "env_vars": {"PYTHONPATH": "envs"},
                 },
             )
     start = time.perf_counter()
@@ -195,6 +206,15 @@ def sweep(
             run_config=tune.RunConfig(name="sweep", storage_path=str(out / "ray"), verbose=1),
         )
         results = tuner.fit()
+        nodes = [
+            {
+                "node_id": n["NodeID"],
+                "node_ip": n["NodeManagerAddress"],
+                "alive": n["Alive"],
+                "resources": n["Resources"],
+            }
+            for n in ray.nodes()
+        ]
     finally:
         if started_here:
             ray.shutdown()
@@ -203,9 +223,9 @@ def sweep(
         if result.error is not None:
             errors.append(str(result.error))
         elif result.metrics:
-            rows.append({k: result.metrics.get(k) for k in ("variant", "seed", "run_dir", *SCALAR_METRICS)})
+            rows.append({k: result.metrics.get(k) for k in ROW_KEYS})
     rows.sort(key=lambda r: (str(r["variant"]), int(r["seed"])))
-    write_table(out, rows, variants, env_id, algo, time.perf_counter() - start)
+    write_table(out, rows, variants, env_id, algo, time.perf_counter() - start, nodes)
     if errors:
         raise RuntimeError(f"{len(errors)} of {len(variants) * len(seeds)} trials failed; first: {errors[0]}")
     return rows
@@ -216,9 +236,15 @@ def _num(v: Any) -> float | None:
 
 
 def write_table(
-    out: Path, rows: list[dict[str, Any]], variants: list[dict[str, Any]], env_id: str, algo: str, wall: float
+    out: Path,
+    rows: list[dict[str, Any]],
+    variants: list[dict[str, Any]],
+    env_id: str,
+    algo: str,
+    wall: float,
+    nodes: list[dict[str, Any]],
 ) -> Path:
-    """``OUT/sweep.md`` (per trial, then per variant over seeds) and ``OUT/sweep.json``."""
+    """``OUT/sweep.md`` (per variant over seeds, then per trial) and ``OUT/sweep.json``."""
     headers = [
         "variant",
         "seed",
@@ -230,6 +256,7 @@ def write_table(
         "fallbacks",
         "steps to 90%",
         "train time (s)",
+        "node",
     ]
     trial_rows = []
     for r in rows:
@@ -246,6 +273,7 @@ def write_table(
                 str(int(r["fallback_count"])),
                 fmt(_num(r["steps_to_success"]), 0),
                 fmt(_num(r["train_wall_time_s"]), 0),
+                f"{r['node_ip']} ({str(r['node_id'])[:8]})",
             ]
         )
     agg_rows = []
@@ -270,7 +298,9 @@ def write_table(
         [
             f"# Sweep: {algo.upper()} on `{env_id}`",
             "",
-            f"{len(rows)} trials ({len(variants)} variants), {time.strftime('%Y-%m-%d')}, {wall:.0f} s on Ray Tune.",
+            f"{len(rows)} trials ({len(variants)} variants), {time.strftime('%Y-%m-%d')}, {wall:.0f} s on Ray Tune; "
+            f"they ran on {len({r['node_id'] for r in rows})} of the cluster's {sum(n['alive'] for n in nodes)} "
+            "live nodes (node: IP and the start of its id).",
             "",
             "## Per variant (mean ± std over seeds)",
             "",
@@ -285,7 +315,12 @@ def write_table(
     path = out / "sweep.md"
     path.write_text(text)
     (out / "sweep.json").write_text(
-        json.dumps({"env_id": env_id, "algo": algo, "variants": variants, "trials": rows}, indent=2, default=str) + "\n"
+        json.dumps(
+            {"env_id": env_id, "algo": algo, "variants": variants, "trials": rows, "nodes": nodes},
+            indent=2,
+            default=str,
+        )
+        + "\n"
     )
     print(text)
     return path

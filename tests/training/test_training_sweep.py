@@ -41,7 +41,11 @@ def test_local_ray_sweep_of_two_trials(tmp_path: Path, monkeypatch: pytest.Monke
     assert [(r["variant"], r["seed"]) for r in rows] == [("gamma=0.9", 0), ("gamma=0.99", 0)]
     table = (tmp_path / "sweep" / "sweep.md").read_text()
     assert "gamma=0.9 | 0 |" in table and "gamma=0.99 | 0 |" in table
-    assert len(json.loads((tmp_path / "sweep" / "sweep.json").read_text())["trials"]) == 2
+    report = json.loads((tmp_path / "sweep" / "sweep.json").read_text())
+    assert len(report["trials"]) == 2
+    # one local node, which both trials ran on
+    assert [n["resources"]["CPU"] for n in report["nodes"]] == [2.0]
+    assert {r["node_id"] for r in rows} == {report["nodes"][0]["node_id"]}
     for r in rows:
         assert (Path(r["run_dir"]) / "metrics.json").is_file()
 
