@@ -338,7 +338,11 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--config")
     p.add_argument("--env-kwarg", action="append", metavar="KEY=VALUE")
     p.add_argument("--episodes", type=int, default=10)
-    p.add_argument("--address", help="address of an existing Ray cluster (default: start a local one)")
+    p.add_argument(
+        "--address",
+        help="an existing Ray cluster, as ray.init takes it: head-host:6379 on a node of the cluster, "
+        "ray://head-host:10001 from elsewhere (default: start a local Ray instance)",
+    )
     p.add_argument("--num-cpus", type=int, help="CPUs of the local Ray instance (default: all)")
     p.add_argument("--cpus-per-trial", type=float, default=1.0)
     p.add_argument("--out", required=True)
