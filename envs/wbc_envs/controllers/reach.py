@@ -48,7 +48,7 @@ import numpy.typing as npt
 import wbc
 from wbc.constraints.acceleration import CollisionAvoidance, JointLimits, TorqueLimits, VelocityLimits
 from wbc.tasks.acceleration import Cartesian, Postural
-from wbc_envs.controllers.common import ControlResult, braking_accelerations, damping_torque
+from wbc_envs.controllers.common import ControlResult, all_finite, braking_accelerations, damping_torque
 from wbc_envs.robots import RobotSpec
 
 FloatArray = npt.NDArray[np.float64]
@@ -220,7 +220,7 @@ class ConstrainedArmController:
         else:
             status = "damping"
             torque = self._damping_torque(qvel)
-        if not np.all(np.isfinite(torque)):
+        if not all_finite(torque):
             status, fallback = "damping", True
             torque = self._damping_torque(qvel)
         elapsed = (time.perf_counter_ns() - start) * 1e-3

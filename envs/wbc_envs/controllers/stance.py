@@ -39,7 +39,7 @@ import wbc
 from wbc.constraints.acceleration import JointLimits, TorqueLimits, VelocityLimits
 from wbc.constraints.force import CoP, FrictionCone, NormalTorque, WrenchLimits
 from wbc.tasks.acceleration import Cartesian, CoM, Contact, DynamicFeasibility, Postural
-from wbc_envs.controllers.common import ControlResult, braking_accelerations, damping_torque
+from wbc_envs.controllers.common import ControlResult, all_finite, braking_accelerations, damping_torque
 from wbc_envs.robots import RobotSpec
 
 FloatArray = npt.NDArray[np.float64]
@@ -259,7 +259,7 @@ class StanceController:
             if self.solver.level_status[0] == "optimal":
                 status = "upper_levels"
                 torque = self.dynamics.computed_torque(self.solver.last_solution)
-        if torque is None or not np.all(np.isfinite(torque)):
+        if torque is None or not all_finite(torque):
             status, fallback = "damping", True
             torque = damping_torque(model, qvel, self.params.fallback_damping, self.effort_max)
         elapsed = (time.perf_counter_ns() - start) * 1e-3
