@@ -1,6 +1,6 @@
 """``wbc.solve_all`` against a Python loop: K whole-body controllers updated and solved per call.
 
-    OMP_NUM_THREADS=1 .venv/bin/python bench/solve_batch.py [--env PandaReach] [--k 1 2 4 8 16 32] [--calls 300] [--rounds 3]
+    OMP_NUM_THREADS=1 .venv/bin/python bench/solve_batch.py [--env PandaReach] [--k 1 2 4 8] [--calls 300]
 
 The controllers are those of K environments (``--env PandaReach``: the arm's reach stack with
 its collision constraint; ``G1Stand``: the humanoid's contact-force stance stack), each reset

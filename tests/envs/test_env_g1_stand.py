@@ -171,17 +171,17 @@ def adversarial_actions(steps: int, seed: int) -> np.ndarray:
     return out
 
 
-def test_adversarial_wbc_actions_keep_the_torque_limits_and_solve():
-    """Joint position limits are NOT asserted here: held extremes (the CoM and pelvis references
-    at a corner of their ranges, the stiffest gains) drive the waist to its limits and the
-    rocking feet take it past them: 442 joint-position counts, up to 0.023 rad (waist pitch and
-    roll, a shoulder and a wrist yaw by up to 0.07 rad), against 4,362 before the reference
-    filter; larger planning margins (10 %, 15 % of the range) did not remove them. The open
-    part of issue 13 (docs/known_issues.md)."""
+def test_adversarial_wbc_actions_keep_the_limits_and_solve():
+    """Held extremes (the CoM and pelvis references at a corner of their ranges, the stiffest
+    gains, bang-bang switching) keep every joint inside its position and velocity limits too
+    since the posture moved into the first level (``CONTROLLER_PARAMS.posture_weight``, one QP):
+    with the posture a level below, the waist was driven to its limits and the rocking feet took
+    it past them (442 joint-position counts, up to 0.023 rad; 4,362 before the reference
+    filter)."""
     seen = run_in_two_processes(ENV_ID, {}, adversarial_actions(1000, 1), seed=200)
     print(f"1000 adversarial WBC steps: violations {seen.violations}, fallback physics steps {seen.fallbacks}")
     assert_the_torques_hold_and_the_qp_solves(seen, physics_steps=10_000)
-    assert seen.violations["joint_velocity"] == 0
+    assert seen.violations["joint_position"] == seen.violations["joint_velocity"] == 0
 
 
 def test_random_torque_actions_fall_within_a_second():

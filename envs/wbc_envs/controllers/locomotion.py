@@ -256,7 +256,7 @@ class Walker:
         controller.base_level.set_weight(w_base)
         for rows in controller.swing_rows:
             rows.set_weight(w_foot)
-        controller.posture.set_weight(w_posture)
+        controller.set_posture_weight(w_posture)
         return controller.compute_at_model_state(qvel, start)
 
     def _move_base_reference(self, command: FloatArray, position: FloatArray, yaw: float, height: float) -> None:

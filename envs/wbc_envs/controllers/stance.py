@@ -8,7 +8,8 @@ feet are :attr:`RobotSpec.contacts <wbc_envs.robots.RobotSpec.contacts>`::
         << dynamics << joint_limits << velocity_limits << friction cones << min normal force
         [<< CoP << normal torque] << torque_limits
 
-solved by ``wbc.iHQP`` at every physics step; the torques are ``dynamics.computed_torque(x)``
+(``StanceParams.posture_weight``: the posture in the first level instead, one QP, TSID's
+formulation) solved by ``wbc.iHQP`` at every physics step; the torques are ``dynamics.computed_torque(x)``
 (the actuated joints only: no root actuation). ``base`` is the base frame's orientation
 (``base_task="orientation"``, the G1) or its whole pose (``"pose"``, the Go2); the CoM task is
 left out when ``com_weight`` is None. The contacts are tasks of the first level (weight 10),
@@ -83,6 +84,12 @@ class StanceParams:
     #: ones at contact switches and impacts (a foot landing), so a plan at the limit overshoots.
     limit_margin: float = 0.0
     velocity_margin: float = 0.0
+    #: Where the posture task is: ``None``, a level below the first (two QPs per step, the
+    #: OpenSoT example); a weight ``w``, in the first level with weight ``w`` (one QP per step,
+    #: TSID's formulation: the posture then trades off against the CoM and base tasks instead
+    #: of living in their null space). The posture weight of :meth:`StanceController.set_references`
+    #: multiplies ``w``.
+    posture_weight: float | None = None
 
     def __post_init__(self) -> None:
         if self.contacts not in CONTACT_MODELS:
@@ -92,8 +99,10 @@ class StanceParams:
         for name in ("base_weight", "contact_weight", "kp", "eps_regularisation"):
             if not getattr(self, name) > 0.0:
                 raise ValueError(f"{name} must be > 0, got {getattr(self, name)!r}")
-        if self.com_weight is not None and not self.com_weight > 0.0:
-            raise ValueError(f"com_weight must be > 0 or None, got {self.com_weight!r}")
+        for name in ("com_weight", "posture_weight"):
+            value = getattr(self, name)
+            if value is not None and not value > 0.0:
+                raise ValueError(f"{name} must be > 0 or None, got {value!r}")
         if self.f_min < 0.0 or self.fallback_damping < 0.0:
             raise ValueError("f_min and fallback_damping must be >= 0")
         for name in ("limit_margin", "velocity_margin"):
@@ -181,7 +190,12 @@ class StanceController:
                 )
 
         self.base_level = self.base % [3, 4, 5] if p.base_task == "orientation" else self.base
-        stack = (self._first_level(qddot) / self.posture) << self.dynamics << self.joint_limits << self.velocity_limits
+        first = self._first_level(qddot)
+        if p.posture_weight is None:
+            stack = first / self.posture
+        else:
+            stack = wbc.AutoStack(first + p.posture_weight * self.posture)
+        stack = stack << self.dynamics << self.joint_limits << self.velocity_limits
         for c in force_constraints:
             stack = stack << c
         self.stack = stack << self.torque_limits
@@ -235,7 +249,12 @@ class StanceController:
         self.base.set_reference((self.base_home[0], np.asarray(base_rotation, dtype=float)))
         self.base_level.set_weight(float(weights[1]))
         self.base.set_kp(float(stiffness))
-        self.posture.set_weight(float(weights[2]))
+        self.set_posture_weight(float(weights[2]))
+
+    def set_posture_weight(self, weight: float) -> None:
+        """The posture task's weight: ``weight`` in its own level, ``weight * posture_weight``
+        in the first level (:attr:`StanceParams.posture_weight`)."""
+        self.posture.set_weight(weight * (self.params.posture_weight or 1.0))
 
     def compute(self, qpos: FloatArray, qvel: FloatArray) -> ControlResult:
         """The joint torques for the state ``(qpos, qvel)``; never NaN, never raises on a QP

@@ -120,7 +120,7 @@ SLIP_MIN_NORMAL = 10.0
 #: ``limit_margin`` / ``velocity_margin``: the controller plans 5 % of each joint's range inside its
 #: position limits and below 90 % of its velocity limits, so that MuJoCo's departures from the
 #: plan when a foot rocks stay inside the URDF limits.
-CONTROLLER_PARAMS = StanceParams(braking_fraction=0.5, limit_margin=0.05, velocity_margin=0.1)
+CONTROLLER_PARAMS = StanceParams(braking_fraction=0.5, limit_margin=0.05, velocity_margin=0.1, posture_weight=1e-3)
 #: Time constant (s) of the first-order filter between the WBC action and the controller's
 #: references (run at every physics step). A new action moves the references towards it, not at
 #: once: a step of the CoM reference by 8 cm at Kp 316 asks 25 m/s^2 of the CoM, which rocks the
