@@ -208,9 +208,21 @@ class WbcMujocoEnv(MujocoEnv):
         allowed = {model.geom(f"{c.frame}_contact{i}").id for c in self.robot.contacts for i in range(len(c.points))}
         #: The robot geoms whose contacts with the world are allowed (the feet's spheres).
         self.allowed_contact_geoms = np.array([g in allowed for g in range(model.ngeom)])
+        robot, foot = self._robot_geom, self.allowed_contact_geoms
+        either = robot[:, None] | robot[None, :]
+        allowed_pair = (foot[:, None] & ~robot[None, :]) | (~robot[:, None] & foot[None, :])
+        #: Per geom pair: whether a penetration between them counts as a collision (one of them
+        #: is the robot's, and it is not an allowed contact): one table lookup per contact.
+        self._counted_pair = either & ~allowed_pair
         span = self.q_max - self.q_min
+        n = span.size
         self._upper = np.concatenate((self.q_max, -self.q_min, self.v_max, self.effort_max))
         self._inv_scale = 1.0 / np.concatenate((span, span, self.v_max, self.effort_max))
+        # [q; -q; |v|; max(|tau requested|, |tau applied|)], written in place at every physics step
+        self._values = np.empty(4 * n)
+        self._value_parts = (self._values[:n], self._values[n : 2 * n], self._values[2 * n : 3 * n])
+        self._torque_part = self._values[3 * n :]
+        self._applied = np.empty(n)
         self._qpos_slice = _as_slice(self.qpos_index)
         self._qvel_slice = _as_slice(self.qvel_index)
 
@@ -281,15 +293,14 @@ class WbcMujocoEnv(MujocoEnv):
         """
         data = self.data
         q = data.qpos[self._qpos_slice]
-        values = np.concatenate(
-            (
-                q,
-                -q,
-                np.abs(data.qvel[self._qvel_slice]),
-                np.maximum(np.abs(requested_torque), np.abs(data.actuator_force)),
-            )
-        )
-        excess = (values - self._upper) * self._inv_scale
+        positions, negated, speeds = self._value_parts
+        positions[:] = q
+        np.negative(q, out=negated)
+        np.abs(data.qvel[self._qvel_slice], out=speeds)
+        np.abs(requested_torque, out=self._torque_part)
+        np.abs(data.actuator_force, out=self._applied)
+        np.maximum(self._torque_part, self._applied, out=self._torque_part)
+        excess = (self._values - self._upper) * self._inv_scale
         if counts.excess is None:
             counts.excess = excess
         else:
@@ -302,13 +313,10 @@ class WbcMujocoEnv(MujocoEnv):
             counts.torque += int(np.count_nonzero(over[3 * n :]))
         ncon = data.ncon
         if ncon:  # (iterating over data.contact is slow even when empty: read its columns)
-            dist = data.contact.dist[:ncon]
-            geoms = data.contact.geom[:ncon]
-            robot0, robot1 = self._robot_geom[geoms[:, 0]], self._robot_geom[geoms[:, 1]]
-            allowed = (self.allowed_contact_geoms[geoms[:, 0]] & ~robot1) | (
-                self.allowed_contact_geoms[geoms[:, 1]] & ~robot0
-            )
-            hits = (dist < 0.0) & (robot0 | robot1) & ~allowed
+            contact = data.contact
+            dist = contact.dist[:ncon]
+            geoms = contact.geom[:ncon]
+            hits = (dist < 0.0) & self._counted_pair[geoms[:, 0], geoms[:, 1]]
             if hits.any():
                 counts.collision += int(np.count_nonzero(hits))
                 counts.max_penetration = max(counts.max_penetration, -float(dist[hits].min()))
