@@ -12,6 +12,11 @@ auto-loading)::
 Without the import, ``gymnasium.make("wbc_envs:wbc/PandaReach-v0")`` imports it first: the form
 that subprocess workers (e.g. stable-baselines3's ``make_vec_env``) can use.
 
+Every id also has a native vector env (:mod:`wbc_envs.core.vector`: N envs stepped by a pool of
+threads of one process)::
+
+    envs = gymnasium.make_vec("wbc/PandaReach-v0", num_envs=4, vectorization_mode="vector_entry_point")
+
 Layout: :mod:`wbc_envs.core` (base env, scene builder, safety accounting), :mod:`wbc_envs.robots`
 (one ``RobotSpec`` per robot), :mod:`wbc_envs.controllers` (the whole-body controllers),
 :mod:`wbc_envs.tasks` (the environments).
@@ -23,11 +28,18 @@ __all__ = ["ENV_IDS"]
 
 ENV_IDS = ("wbc/PandaReach-v0", "wbc/G1Stand-v0", "wbc/Go2Walk-v0")
 
+#: Per id: the env's entry point, its vector entry point (``gymnasium.make_vec``) and its
+#: episode length.
 _ENTRY_POINTS = {
-    "wbc/PandaReach-v0": ("wbc_envs.tasks.panda_reach:PandaReachEnv", 100),
-    "wbc/G1Stand-v0": ("wbc_envs.tasks.g1_stand:G1StandEnv", 500),
-    "wbc/Go2Walk-v0": ("wbc_envs.tasks.go2_walk:Go2WalkEnv", 1000),
+    "wbc/PandaReach-v0": ("wbc_envs.tasks.panda_reach:PandaReachEnv", "make_panda_reach", 100),
+    "wbc/G1Stand-v0": ("wbc_envs.tasks.g1_stand:G1StandEnv", "make_g1_stand", 500),
+    "wbc/Go2Walk-v0": ("wbc_envs.tasks.go2_walk:Go2WalkEnv", "make_go2_walk", 1000),
 }
-for _id, (_entry_point, _steps) in _ENTRY_POINTS.items():
+for _id, (_entry_point, _vector_entry_point, _steps) in _ENTRY_POINTS.items():
     if _id not in registry:
-        register(id=_id, entry_point=_entry_point, max_episode_steps=_steps)
+        register(
+            id=_id,
+            entry_point=_entry_point,
+            vector_entry_point=f"wbc_envs.core.vector:{_vector_entry_point}",
+            max_episode_steps=_steps,
+        )
