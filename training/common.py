@@ -35,12 +35,15 @@ CONFIG_DIR = Path(__file__).resolve().parent / "configs"
 ALGO_NAMES = ("sac", "ppo", "td3", "ppo_lag")
 OFF_POLICY = ("sac", "td3")
 CHECKPOINT_PREFIX = "rl_model"
+#: The vectorisations of the training envs: SB3's DummyVecEnv (in turn) and SubprocVecEnv
+#: (processes), and the native one (threads of this process, :mod:`training.native_vec_env`).
+VEC_ENVS = ("dummy", "subproc", "native")
 #: Keys of a config entry that are not constructor arguments of the algorithm.
 SPECIAL_KEYS = {
     "n_timesteps": "default training budget in environment steps",
     "policy": "policy name (MlpPolicy, MultiInputPolicy); chosen from the observation space if absent",
     "n_envs": "number of parallel training envs",
-    "vec_env": "dummy or subproc",
+    "vec_env": "dummy, subproc or native (threads of one process: training/native_vec_env.py)",
     "normalize": "false, true, or VecNormalize keyword arguments",
     "env_kwargs": "keyword arguments of gymnasium.make",
     "eval_freq": "environment steps between evaluations",
@@ -366,8 +369,8 @@ def resolve_config(
     total = int(steps if steps is not None else special.get("n_timesteps", 10_000))
     n = int(n_envs if n_envs is not None else special.get("n_envs", 1))
     venv = vec_env if vec_env is not None else special.get("vec_env", "dummy")
-    if venv not in ("dummy", "subproc"):
-        raise ConfigError(f"vec_env must be 'dummy' or 'subproc', got {venv!r}")
+    if venv not in VEC_ENVS:
+        raise ConfigError(f"vec_env must be one of {', '.join(VEC_ENVS)}, got {venv!r}")
     if total <= 0 or n <= 0:
         raise ConfigError(f"steps and n_envs must be positive, got steps={total}, n_envs={n}")
     eval_freq = int(special.get("eval_freq", max(total // 10, 1)))

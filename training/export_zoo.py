@@ -41,6 +41,8 @@ from training.common import ConfigError, coerce, default_config_path
 ZOO_ALGOS = ("sac", "ppo", "td3")
 #: Our script keys that are rl_zoo3 command-line options, and those options.
 CLI_KEYS = {"vec_env": "--vec-env", "eval_freq": "--eval-freq", "n_eval_episodes": "--eval-episodes"}
+#: The ``vec_env`` values rl_zoo3 knows (not ``native``).
+ZOO_VEC_ENVS = ("dummy", "subproc")
 #: ``checkpoint_freq`` is rl_zoo3's ``--save-freq``.
 CLI_KEYS["checkpoint_freq"] = "--save-freq"
 ACTIVATION_CLASSES = {
@@ -67,6 +69,8 @@ def zoo_entry(entry: dict[str, Any]) -> tuple[dict[str, Any], list[str]]:
     out: dict[str, Any] = {}
     options: list[str] = []
     for key, value in coerce(entry).items():
+        if key == "vec_env" and value not in ZOO_VEC_ENVS:
+            raise ConfigError(f"rl_zoo3's --vec-env is {' or '.join(ZOO_VEC_ENVS)}, not {value!r}")
         if key in CLI_KEYS:
             options.append(f"{CLI_KEYS[key]} {value}")
         elif key == "normalize":

@@ -38,6 +38,7 @@ from training.common import (
     CHECKPOINT_PREFIX,
     MONITOR_KEYWORDS,
     OFF_POLICY,
+    VEC_ENVS,
     ConfigError,
     EnvFactory,
     RunConfig,
@@ -180,10 +181,16 @@ def _prune_replay_buffers(run_dir: Path, keep: int) -> None:
 def make_envs(cfg: RunConfig, run_dir: Path, resumed: bool) -> tuple[Any, Any]:
     """The training VecEnv (monitored, normalised when configured) and the evaluation VecEnv."""
     from stable_baselines3.common.env_util import make_vec_env
-    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv, VecNormalize
 
     factory = EnvFactory(cfg.env_id, cfg.env_kwargs, ignore_sigint=cfg.vec_env == "subproc")
-    vec_cls = SubprocVecEnv if cfg.vec_env == "subproc" else DummyVecEnv
+    vec_cls: type[VecEnv]
+    if cfg.vec_env == "native":
+        from training.native_vec_env import NativeVecEnv
+
+        vec_cls = NativeVecEnv
+    else:
+        vec_cls = SubprocVecEnv if cfg.vec_env == "subproc" else DummyVecEnv
     monitor_kwargs = {"info_keywords": MONITOR_KEYWORDS, "override_existing": not resumed}
     train_env = make_vec_env(
         factory,
@@ -397,7 +404,11 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--steps", type=int, help="total environment steps (default: the config's n_timesteps)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--n-envs", type=int, help="parallel training envs (default: the config's, else 1)")
-    p.add_argument("--vec-env", choices=("dummy", "subproc"), help="vectorisation (default: dummy)")
+    p.add_argument(
+        "--vec-env",
+        choices=VEC_ENVS,
+        help="vectorisation: dummy (in turn), subproc (processes), native (threads of this process); default dummy",
+    )
     p.add_argument("--config", help="YAML file of hyperparameters (default: training/configs/<algo>.yaml)")
     p.add_argument("--hp", action="append", metavar="KEY=VALUE", help="override a config key (repeatable)")
     p.add_argument("--env-kwarg", action="append", metavar="KEY=VALUE", help="env keyword argument (repeatable)")

@@ -8,13 +8,15 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 import yaml
 from stable_baselines3 import SAC
 from torch import nn
 
 import training
 import wbc_envs
-from training.export_zoo import export_algo, main
+from training.common import ConfigError
+from training.export_zoo import export_algo, main, zoo_entry
 
 
 def test_export_translates_the_project_keys(tmp_path: Path) -> None:
@@ -42,6 +44,11 @@ def test_export_of_action_noise(tmp_path: Path) -> None:
     config.write_text("default:\n  action_noise: {type: normal, sigma: 0.2}\n  normalize: true\n")
     out = yaml.safe_load(export_algo("td3", tmp_path / "zoo", config).read_text())["default"]
     assert out == {"noise_type": "normal", "noise_std": 0.2, "normalize": {"norm_obs": True, "norm_reward": False}}
+
+
+def test_export_rejects_a_vec_env_rl_zoo3_does_not_have() -> None:
+    with pytest.raises(ConfigError, match="rl_zoo3's --vec-env is dummy or subproc, not 'native'"):
+        zoo_entry({"vec_env": "native"})
 
 
 def test_rl_zoo3_trains_sac_on_panda_reach(tmp_path: Path) -> None:
