@@ -27,6 +27,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 from stable_baselines3.common.vec_env.base_vec_env import VecEnvStepReturn
 
 from wbc_envs.core.pool import ChunkPool
+from wbc_envs.core.vector import check_render_mode
 
 __all__ = ["NativeVecEnv"]
 
@@ -41,6 +42,11 @@ class NativeVecEnv(DummyVecEnv):
             super().__init__(env_fns)
         except BaseException:
             self._pool.close()
+            raise
+        try:
+            check_render_mode(self.render_mode, self._pool.num_threads)
+        except ValueError:
+            self.close()
             raise
 
     @property

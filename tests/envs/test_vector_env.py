@@ -11,7 +11,7 @@ from __future__ import annotations
 import functools
 import re
 import threading
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium
 import numpy as np
@@ -151,6 +151,28 @@ def test_bad_input_is_a_clear_error() -> None:
     with pytest.raises(RuntimeError, match=re.escape(message)):
         envs.step(envs.action_space.sample())
     envs.close()
+
+
+class WindowEnv(gymnasium.Env):
+    """An env with ``render_mode="human"`` (no window is opened: it is never stepped)."""
+
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human"]}
+    closed = 0
+
+    def __init__(self) -> None:
+        self.render_mode = "human"
+        self.observation_space = gymnasium.spaces.Box(-1.0, 1.0, shape=(1,))
+        self.action_space = gymnasium.spaces.Box(-1.0, 1.0, shape=(1,))
+
+    def close(self) -> None:
+        WindowEnv.closed += 1
+
+
+def test_human_rendering_needs_one_thread() -> None:
+    with pytest.raises(ValueError, match='render_mode="human" draws a window inside step'):
+        ThreadVectorEnv([WindowEnv] * 2, num_threads=2)
+    assert WindowEnv.closed == 2
+    ThreadVectorEnv([WindowEnv] * 2, num_threads=1).close()
 
 
 def test_an_env_error_names_the_env_and_leaves_the_pool_usable() -> None:

@@ -8,15 +8,17 @@ actions, and ``max_episode_steps=6`` cuts the others, so both kinds of episode e
 
 from __future__ import annotations
 
+import functools
 import threading
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pytest
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
-from test_training_env import TOY_ID, tiny_config
+from test_training_env import TOY_ID, ToyReachEnv, tiny_config
 
 from training.common import MONITOR_KEYWORDS, EnvFactory, load_run_config
 from training.native_vec_env import NativeVecEnv
@@ -102,6 +104,12 @@ def test_vec_env_methods_reach_the_envs_and_close_stops_the_threads() -> None:
     native.close()
     dummy.close()
     assert len(workers) == native.num_threads - 1 and not any(t.is_alive() for t in workers)
+
+
+def test_human_rendering_needs_one_thread() -> None:
+    envs = [functools.partial(ToyReachEnv, render_mode="human")] * 2
+    with pytest.raises(ValueError, match='render_mode="human" draws a window inside step'):
+        NativeVecEnv(envs, num_threads=2)
 
 
 def test_train_with_native_vec_env_and_normalisation(tmp_path: Path) -> None:

@@ -37,7 +37,14 @@ from gymnasium.vector.utils import concatenate, iterate
 
 from wbc_envs.core.pool import ChunkPool
 
-__all__ = ["ThreadVectorEnv", "make_g1_stand", "make_go2_walk", "make_panda_reach", "make_vector_env"]
+__all__ = [
+    "ThreadVectorEnv",
+    "check_render_mode",
+    "make_g1_stand",
+    "make_go2_walk",
+    "make_panda_reach",
+    "make_vector_env",
+]
 
 
 class ThreadVectorEnv(SyncVectorEnv):
@@ -59,8 +66,9 @@ class ThreadVectorEnv(SyncVectorEnv):
         self._pool = ChunkPool(len(env_fns), num_threads)
         try:
             super().__init__(env_fns, copy=copy, observation_mode=observation_mode, autoreset_mode=autoreset_mode)
+            check_render_mode(self.render_mode, self._pool.num_threads)
         except BaseException:
-            self._pool.close()
+            self.close()
             raise
         self._actions: list[Any] = []
         self._env_infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
@@ -132,6 +140,17 @@ class ThreadVectorEnv(SyncVectorEnv):
     def __repr__(self) -> str:
         name = f"{self.spec.id}, " if self.spec is not None else ""
         return f"ThreadVectorEnv({name}num_envs={self.num_envs}, num_threads={self.num_threads})"
+
+
+def check_render_mode(render_mode: str | None, num_threads: int) -> None:
+    """``ValueError`` for ``render_mode="human"`` with more than one thread: such envs draw their
+    window inside ``step``, which then runs in the pool's threads, and a window (GLFW) belongs to
+    the thread that opened it."""
+    if render_mode == "human" and num_threads > 1:
+        raise ValueError(
+            f'render_mode="human" draws a window inside step(), which would run in {num_threads} threads; '
+            'use num_threads=1, or render_mode="rgb_array" and render() from the calling thread'
+        )
 
 
 def make_vector_env(
