@@ -102,7 +102,7 @@ def test_make_vec_of_every_id_gives_the_thread_vector_env(env_id: str) -> None:
     assert gymnasium.spec(env_id).to_json()  # a string entry point keeps the spec serialisable
     assert_same(envs.reset(seed=1), serial.reset(seed=1), "reset")
     envs.action_space.seed(1)
-    for step in range(3):  # the third step is the autoreset after the truncation
+    for step in range(6):  # steps 3 and 6 are the autoresets after the truncations
         actions = envs.action_space.sample()
         assert_same(envs.step(actions), serial.step(actions), f"step {step}")
     envs.close()

@@ -16,7 +16,11 @@ masks, and the same three autoreset modes) whose ``step`` steps the envs in a
 :class:`~wbc_envs.core.pool.ChunkPool`: each thread steps one contiguous chunk of envs, the
 autoreset included; the infos are then gathered in env order in the calling thread.
 ``reset`` stays sequential (it is rare; autoresets happen inside ``step``). Each env owns its
-random generator, so the results do not depend on how the threads interleave.
+random generator, so the results do not depend on how the threads interleave. ``step`` keeps its
+state in ``SyncVectorEnv``'s own arrays (``_env_obs``, ``_rewards``, ``_terminations``,
+``_truncations``, ``_autoreset_envs``), so that the inherited ``reset`` sees it: after a
+gymnasium upgrade, ``tests/envs/test_vector_env.py`` (exact equality with ``SyncVectorEnv``)
+says whether they still mean the same.
 
 Each registered env id has a ``vector_entry_point`` here (:func:`make_panda_reach`, ...): a
 ``module:name`` string in the registry keeps the env spec JSON-serialisable.
