@@ -9,6 +9,7 @@ PandaReach with a short ``max_episode_steps`` truncates), in each autoreset mode
 from __future__ import annotations
 
 import functools
+import gc
 import re
 import threading
 from typing import Any, ClassVar
@@ -195,6 +196,18 @@ def test_close_stops_the_threads() -> None:
     envs.close()
     assert envs.closed and not any(t.is_alive() for t in workers)
     envs.close()  # idempotent
+
+
+def test_a_vector_env_nobody_closed_stops_its_threads_when_collected() -> None:
+    before = set(threading.enumerate())
+    envs = gymnasium.make_vec("wbc/PandaReach-v0", 2, vectorization_mode="vector_entry_point", num_threads=2)
+    envs.reset(seed=0)
+    envs.step(np.zeros(envs.action_space.shape))  # the worker has run one of the env's methods
+    (worker,) = set(threading.enumerate()) - before
+    del envs
+    gc.collect()
+    worker.join(timeout=10.0)
+    assert not worker.is_alive()
 
 
 def test_render_gives_one_frame_per_env_as_sync_vector_env() -> None:

@@ -16,12 +16,15 @@ import itertools
 import os
 import queue
 import threading
+import weakref
 from collections.abc import Callable
 
 __all__ = ["ChunkPool", "default_num_threads"]
 
 #: What a chunk reports back: ``None``, or the first index that raised and its exception.
 _Outcome = tuple[int, BaseException] | None
+#: A worker thread's inbox: the function to run on its chunk, or None to return.
+_Tasks = queue.SimpleQueue[Callable[[int], None] | None]
 
 
 def default_num_threads() -> int:
@@ -29,6 +32,26 @@ def default_num_threads() -> int:
     if hasattr(os, "sched_getaffinity"):
         return max(len(os.sched_getaffinity(0)), 1)
     return os.cpu_count() or 1
+
+
+def _work(tasks: _Tasks, done: queue.SimpleQueue[_Outcome], chunk: range) -> None:
+    """A worker thread: run each function it is given on its chunk, until it is given None.
+
+    It holds no reference to the pool or, between calls, to the last function (an env's bound
+    method), so that a pool nobody closed can be collected and its finalizer stop the thread.
+    """
+    while True:
+        fn = tasks.get()
+        if fn is None:
+            return
+        done.put(_run_chunk(fn, chunk))
+        del fn
+
+
+def _stop(tasks: list[_Tasks]) -> None:
+    """Tell every worker thread to return."""
+    for queue_ in tasks:
+        queue_.put(None)
 
 
 def _run_chunk(fn: Callable[[int], None], chunk: range) -> _Outcome:
@@ -60,26 +83,23 @@ class ChunkPool:
         bounds = [k * base + min(k, extra) for k in range(threads + 1)]
         #: The contiguous chunks, one per thread; the first is the calling thread's.
         self.chunks: tuple[range, ...] = tuple(itertools.starmap(range, itertools.pairwise(bounds)))
-        self._tasks: list[queue.SimpleQueue[Callable[[int], None] | None]] = []
+        self._tasks: list[_Tasks] = [queue.SimpleQueue() for _ in self.chunks[1:]]
         self._done: queue.SimpleQueue[_Outcome] = queue.SimpleQueue()
         self._pending = 0  # results not collected yet (a map interrupted while waiting)
-        self._workers: list[threading.Thread] = []
-        for k, chunk in enumerate(self.chunks[1:], start=1):
-            tasks: queue.SimpleQueue[Callable[[int], None] | None] = queue.SimpleQueue()
-            worker = threading.Thread(target=self._work, args=(tasks, chunk), name=f"wbc-pool-{k}", daemon=True)
+        self._workers = [
+            threading.Thread(target=_work, args=(tasks, self._done, chunk), name=f"wbc-pool-{k}", daemon=True)
+            for k, (tasks, chunk) in enumerate(zip(self._tasks, self.chunks[1:], strict=True), start=1)
+        ]
+        for worker in self._workers:
             worker.start()
-            self._tasks.append(tasks)
-            self._workers.append(worker)
+        #: Stops the threads when the pool is closed, or collected without being closed.
+        self._stop = weakref.finalize(self, _stop, self._tasks)
         self.closed = False
 
     @property
     def num_threads(self) -> int:
         """The threads that run :meth:`map`, the calling thread included."""
         return len(self.chunks)
-
-    def _work(self, tasks: queue.SimpleQueue[Callable[[int], None] | None], chunk: range) -> None:
-        while (fn := tasks.get()) is not None:
-            self._done.put(_run_chunk(fn, chunk))
 
     def _collect(self) -> list[_Outcome]:
         outcomes = []
@@ -117,7 +137,6 @@ class ChunkPool:
             return
         self.closed = True
         self._collect()
-        for tasks in self._tasks:
-            tasks.put(None)
+        self._stop()
         for worker in self._workers:
             worker.join()
