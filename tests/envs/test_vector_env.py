@@ -190,7 +190,8 @@ def test_an_env_error_names_the_env_and_leaves_the_pool_usable() -> None:
 
 def test_close_stops_the_threads() -> None:
     before = set(threading.enumerate())
-    envs = gymnasium.make_vec("wbc/PandaReach-v0", 4, vectorization_mode="vector_entry_point", num_threads=3)
+    envs = gymnasium.make_vec("wbc/PandaReach-v0", 4, num_threads=3)  # the default mode: the vector entry point
+    assert isinstance(envs, ThreadVectorEnv)
     workers = set(threading.enumerate()) - before
     assert len(workers) == 2 and all(t.is_alive() for t in workers)  # the caller is the third thread
     envs.close()
