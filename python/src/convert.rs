@@ -19,24 +19,21 @@ use crate::errors::{DimensionError, InvalidArgumentError, NotFiniteError};
 /// A row-major (C-order) view of a buffer, as an nalgebra matrix.
 pub type RowMajorView<'a> = MatrixViewMut<'a, f64, Dyn, Dyn, Dyn, Dyn>;
 
-/// A new C-order `rows x cols` array filled by `fill` (a row-major view of its buffer), which
-/// runs with the GIL released (it is Rust work on a Rust buffer).
+/// A new C-order `rows x cols` array filled by `fill` (a row-major view of its buffer).
 pub fn filled_matrix<'py>(
     py: Python<'py>,
     rows: usize,
     cols: usize,
-    fill: impl FnOnce(&mut RowMajorView<'_>) + Send,
+    fill: impl FnOnce(&mut RowMajorView<'_>),
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let mut buffer = vec![0.0; rows * cols];
-    py.detach(|| {
-        fill(&mut RowMajorView::from_slice_with_strides_mut(
-            &mut buffer,
-            rows,
-            cols,
-            cols,
-            1,
-        ))
-    });
+    fill(&mut RowMajorView::from_slice_with_strides_mut(
+        &mut buffer,
+        rows,
+        cols,
+        cols,
+        1,
+    ));
     row_major_to_py(py, rows, cols, &buffer)
 }
 

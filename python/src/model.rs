@@ -161,16 +161,9 @@ impl PyModel {
 
     /// Set the state (q: nq, v: nv) and run the forward kinematics. A base quaternion within
     /// 1e-3 of unit norm is normalised; others, wrong lengths and NaN/inf raise `WbcError`.
-    fn set_state(
-        &mut self,
-        py: Python<'_>,
-        q: &Bound<'_, PyAny>,
-        v: &Bound<'_, PyAny>,
-    ) -> PyResult<()> {
+    fn set_state(&mut self, q: &Bound<'_, PyAny>, v: &Bound<'_, PyAny>) -> PyResult<()> {
         let (q, v) = (py_to_vec(q, "q")?, py_to_vec(v, "v")?);
-        let (model, data) = (&self.model, &mut self.data);
-        py.detach(|| m::set_state(model, data, q.as_slice(), v.as_slice()))
-            .map_err(to_py_err)
+        m::set_state(&self.model, &mut self.data, q.as_slice(), v.as_slice()).map_err(to_py_err)
     }
 
     /// `q ⊕ v dt` (nq), as MuJoCo's `mj_integratePos`: joint positions advance by `v dt`; a
@@ -239,8 +232,10 @@ impl PyModel {
         name: &str,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let f = self.frame(name)?;
-        let jdot_v = py.detach(|| m::frame_jdot_v(&self.model, &self.data, f));
-        Ok(vector(py, jdot_v.as_slice()))
+        Ok(vector(
+            py,
+            m::frame_jdot_v(&self.model, &self.data, f).as_slice(),
+        ))
     }
 
     /// Centre of mass [3] in world coordinates.
@@ -258,29 +253,28 @@ impl PyModel {
 
     /// `Jdot v` [3] of the centre of mass.
     fn com_jdot_v<'py>(&mut self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        let (model, data) = (&self.model, &mut self.data);
-        vector(py, py.detach(|| m::com_jdot_v(model, data)).as_slice())
+        vector(py, m::com_jdot_v(&self.model, &mut self.data).as_slice())
     }
 
     /// Joint-space mass matrix [nv, nv] (armature on the diagonal), as MuJoCo's `mj_fullM`.
     fn mass_matrix<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let nv = self.model.nv();
-        let (model, data) = (&self.model, &mut self.data);
-        let mass = py.detach(|| m::mass_matrix(model, data));
+        let mass = m::mass_matrix(&self.model, &mut self.data);
         // M is symmetric: its column-major buffer is also its row-major buffer.
         row_major_to_py(py, nv, nv, mass.as_slice())
     }
 
     /// Bias forces [nv] `C(q, v) v + g(q)`, as MuJoCo's `qfrc_bias`.
     fn bias_forces<'py>(&mut self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        let (model, data) = (&self.model, &mut self.data);
-        vector(py, py.detach(|| m::bias_forces(model, data)).as_slice())
+        vector(py, m::bias_forces(&self.model, &mut self.data).as_slice())
     }
 
     /// Gravity forces [nv] `g(q)`.
     fn gravity_forces<'py>(&mut self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        let (model, data) = (&self.model, &mut self.data);
-        vector(py, py.detach(|| m::gravity_forces(model, data)).as_slice())
+        vector(
+            py,
+            m::gravity_forces(&self.model, &mut self.data).as_slice(),
+        )
     }
 
     /// Joint forces [nv] `M(q) qdd + h(q, v)` for the acceleration `qdd` [nv].
@@ -290,19 +284,16 @@ impl PyModel {
         qdd: &Bound<'_, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let qdd = py_to_vec(qdd, "qdd")?;
-        let (model, data) = (&self.model, &mut self.data);
-        let tau = py
-            .detach(|| m::inverse_dynamics(model, data, qdd.as_slice()))
-            .map_err(to_py_err)?;
+        let tau =
+            m::inverse_dynamics(&self.model, &mut self.data, qdd.as_slice()).map_err(to_py_err)?;
         Ok(vector(py, tau.as_slice()))
     }
 
     /// Centroidal momentum [6]: `[linear; angular about the CoM]`, world axes.
     fn centroidal_momentum<'py>(&mut self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        let (model, data) = (&self.model, &mut self.data);
         vector(
             py,
-            py.detach(|| m::centroidal_momentum(model, data)).as_slice(),
+            m::centroidal_momentum(&self.model, &mut self.data).as_slice(),
         )
     }
 

@@ -14,7 +14,7 @@ use crate::convert::{mat_to_py, vec_to_py};
 use crate::errors::{
     solver_error, to_py_err, InvalidArgumentError, InvalidParameterError, UnknownNameError,
 };
-use crate::stack::PyAutoStack;
+use crate::stack::{with_robot, PyAutoStack};
 use crate::tasks::PyTask;
 
 /// The concrete back-ends (an enum rather than a trait object keeps the class `Send + Sync`).
@@ -335,9 +335,20 @@ impl PyIHqp {
     /// holds) and `status` / `degraded_level` say so; level 0 failing, or any level with
     /// `on_failure="raise"`, raises wbc.SolverError (with the level and status), and
     /// `last_solution` then holds the solution of the levels above.
-    fn solve<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    ///
+    /// `update=True` first updates the stack from its model, as `stack.update()` does: one call
+    /// and one release of the GIL for both (a threaded vector env hands the GIL over less).
+    #[pyo3(signature = (update = false))]
+    fn solve<'py>(&mut self, py: Python<'py>, update: bool) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let inner = &mut self.inner;
-        let outcome = py.detach(|| inner.solve().map(|_| ()));
+        let outcome = if update {
+            with_robot(py, self.stack.model.as_ref(), |model, data| {
+                inner.stack().update(model, data)?;
+                Ok(inner.solve().map(|_| ()))
+            })?
+        } else {
+            py.detach(|| inner.solve().map(|_| ()))
+        };
         self.record(py, outcome)?;
         Ok(vec_to_py(py, self.inner.last_solution()))
     }

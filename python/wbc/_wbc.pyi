@@ -430,8 +430,10 @@ class iHQP:
         on_failure: str = "degrade",
         fallback: str | None = ...,
     ) -> None: ...
-    def solve(self) -> _Vector:
-        """Solve at the stack's last update (see the class docstring for failures)."""
+    def solve(self, update: bool = False) -> _Vector:
+        """Solve at the stack's last update (see the class docstring for failures); with
+        ``update=True`` update the stack from its model first (``stack.update()`` and the solve
+        in one call, one release of the GIL)."""
     @property
     def status(self) -> str:
         """``"optimal"``, ``"degraded: level <i> <status>"`` or the last error's message."""

@@ -1,7 +1,8 @@
-"""``wbc.solve_all``: K Panda controllers (``Cartesian / Postural << joint, velocity and torque
-limits``, each on its own model at its own state) updated and solved in Rust threads give, bit
-for bit, what updating and solving them one by one gives, statuses and warm starts included;
-bad batches get errors naming the offending item.
+"""``wbc.solve_all`` and ``iHQP.solve(update=True)``: K Panda controllers (``Cartesian /
+Postural << joint, velocity and torque limits``, each on its own model at its own state)
+updated and solved in Rust threads, or by the fused call, give bit for bit what updating and
+solving them one by one gives, statuses and warm starts included; bad batches get errors
+naming the offending item.
 """
 
 from __future__ import annotations
@@ -121,3 +122,14 @@ def test_bad_batches_name_the_offending_item() -> None:
     with pytest.raises(wbc.InvalidParameterError, match="threads must be >= 1, got 0"):
         wbc.solve_all([a], threads=0)
     assert wbc.solve_all([]) == []
+
+
+def test_solve_with_update_equals_update_then_solve_bit_for_bit() -> None:
+    fused, twins = [Controller(s) for s in range(K)], [Controller(s) for s in range(K)]
+    for step in range(3):
+        move(fused, step)
+        move(twins, step)
+        expected = one_by_one(twins)
+        for i, c in enumerate(fused):
+            np.testing.assert_array_equal(c.solver.solve(update=True), expected[i], err_msg=f"step {step}, {i}")
+            assert c.solver.status == twins[i].solver.status

@@ -28,7 +28,7 @@ class FailingSolver:
         self.last_solution = last_solution
         self.status = "priority level could not be solved"
 
-    def solve(self) -> np.ndarray:
+    def solve(self, update: bool = False) -> np.ndarray:
         raise wbc.SolverError(self.status)
 
 

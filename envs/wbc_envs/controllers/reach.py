@@ -198,10 +198,9 @@ class ConstrainedArmController:
         model = self.model
         model.set_state(qpos, qvel)
         self._before_update()
-        self.stack.update()
         status, fallback = "optimal", False
         try:
-            qddot = self.solver.solve()
+            qddot = self.solver.solve(update=True)
             if max(self.solver.relaxation) > 0.0:
                 status = "collision_relaxed"
         except wbc.SolverError:

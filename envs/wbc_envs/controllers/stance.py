@@ -269,10 +269,9 @@ class StanceController:
         timing began (default: now)."""
         start = time.perf_counter_ns() if start is None else start
         model = self.model
-        self.stack.update()
         status, fallback, torque = "optimal", False, None
         try:
-            torque = self.dynamics.computed_torque(self.solver.solve())
+            torque = self.dynamics.computed_torque(self.solver.solve(update=True))
         except wbc.SolverError:
             fallback = True
             if self.solver.level_status[0] == "optimal":

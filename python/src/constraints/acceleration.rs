@@ -293,22 +293,21 @@ py_methods! {
 
 impl PyDynamicFeasibility {
     /// Run `f` on the constraint with the robot of its model.
-    fn with_model<R: Send>(
+    fn with_model<R>(
         slf: &PyRef<'_, Self>,
         py: Python<'_>,
         f: impl FnOnce(
-                &mut wbc::constraints::Constraint,
-                &wbc::model::Model,
-                &mut wbc::model::Data,
-            ) -> Result<R, wbc::WbcError>
-            + Send,
+            &mut wbc::constraints::Constraint,
+            &wbc::model::Model,
+            &mut wbc::model::Data,
+        ) -> Result<R, wbc::WbcError>,
     ) -> PyResult<R> {
         let base = slf.as_super();
         let model = model_of(py, base)?;
         let mut guard = model.borrow_mut();
         let PyModel { model, data } = &mut *guard;
-        let inner = &base.inner;
-        py.detach(|| inner.with_leaf(|c| f(c, model, data)))
+        base.inner
+            .with_leaf(|c| f(c, model, data))
             .map_err(to_py_err)?
             .map_err(to_py_err)
     }

@@ -357,9 +357,7 @@ fn computed_torque<'py>(
     check_finite("qddot", qddot.as_slice())?;
     let mut guard = model.borrow_mut();
     let PyModel { model, data } = &mut *guard;
-    let tau = py
-        .detach(|| torque_of(model, data, qddot.as_slice()))
-        .map_err(to_py_err)?;
+    let tau = torque_of(model, data, qddot.as_slice()).map_err(to_py_err)?;
     Ok(vec_to_py(py, &tau))
 }
 
