@@ -135,6 +135,7 @@ impl ToPyErr for RustModelError {
             RustModelError::DimensionMismatch { .. } => DimensionError::new_err(msg),
             RustModelError::NonFinite { .. } => NotFiniteError::new_err(msg),
             RustModelError::InvalidArmature { .. } => InvalidParameterError::new_err(msg),
+            RustModelError::UnsupportedMujoco { .. } => UnsupportedError::new_err(msg),
             _ => ModelError::new_err(msg),
         }
     }

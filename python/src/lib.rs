@@ -18,6 +18,7 @@ mod convert;
 mod delegate;
 mod errors;
 mod model;
+mod mujoco;
 mod solvers;
 mod stack;
 mod tasks;

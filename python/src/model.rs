@@ -12,7 +12,7 @@ use crate::convert::{
 use crate::errors::to_py_err;
 use wbc::model as m;
 
-/// A rigid-body model read from URDF, with its state (MuJoCo's conventions).
+/// A rigid-body model read from URDF or a compiled MuJoCo model, with its state (MuJoCo's conventions).
 ///
 /// Call `set_state(q, v)` once per state, then any query. With a floating base
 /// `q = [p(3), quat(w, x, y, z), joints]` and `v = [linear velocity of the base origin (world
@@ -77,6 +77,72 @@ impl PyModel {
             xml,
             &options(floating_base, locked_joints),
         ))
+    }
+
+    /// The model of a compiled `mujoco.MjModel`, with MuJoCo's joint order and coordinates:
+    /// bodies then sites as frames, hinge and slide joints (several per body, at their
+    /// anchors), a free joint, armature, joint ranges, damping and springs (in the bias
+    /// forces), effort limits and the actuator map from the actuators. Raises
+    /// `UnsupportedError` naming what it cannot represent (ball joints, equality
+    /// constraints, tendons with forces, non-joint transmissions, ...).
+    #[staticmethod]
+    fn from_mujoco(mj_model: &Bound<'_, PyAny>) -> PyResult<PyModel> {
+        let arrays = crate::mujoco::read(mj_model)?;
+        PyModel::build(m::Model::from_mujoco(&arrays))
+    }
+
+    /// Viscous damping per dof [nv] (MuJoCo's `dof_damping`; in `bias_forces`).
+    #[getter]
+    fn damping<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vector(py, self.model.damping().as_slice())
+    }
+
+    /// Spring stiffness per movable joint (MuJoCo's `jnt_stiffness`; in `bias_forces` and
+    /// `gravity_forces`).
+    #[getter]
+    fn stiffness<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vector(py, self.model.stiffness().as_slice())
+    }
+
+    /// Spring rest position per movable joint (MuJoCo's `qpos_spring`).
+    #[getter]
+    fn spring_reference<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        vector(py, self.model.spring_reference().as_slice())
+    }
+
+    /// Names of the actuators (MuJoCo's order; empty for a URDF model).
+    #[getter]
+    fn actuator_names(&self) -> Vec<String> {
+        self.model
+            .actuators()
+            .iter()
+            .map(|a| a.name.clone())
+            .collect()
+    }
+
+    /// Index in `joint_names` of the joint each actuator drives.
+    #[getter]
+    fn actuator_to_joint(&self) -> Vec<usize> {
+        self.model.actuators().iter().map(|a| a.joint).collect()
+    }
+
+    /// Index in `v` of the dof each actuator drives: `ctrl = tau[actuator_dof] / actuator_gear`
+    /// (motors with unit gain, one actuator per joint).
+    #[getter]
+    fn actuator_dof(&self) -> Vec<usize> {
+        let model = &self.model;
+        model
+            .actuators()
+            .iter()
+            .map(|a| model.joint_v_index(a.joint))
+            .collect()
+    }
+
+    /// Gear of each actuator (`actuator_gear[:, 0]`): joint torque = gear * actuator force.
+    #[getter]
+    fn actuator_gear<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let gear: Vec<f64> = self.model.actuators().iter().map(|a| a.gear).collect();
+        vector(py, &gear)
     }
 
     /// Number of position coordinates.

@@ -56,7 +56,8 @@ class InvalidArgumentError(WbcError):
     """Any other invalid argument, with its explanation."""
 
 class Model:
-    """A rigid-body model read from URDF, with its state (MuJoCo's conventions).
+    """A rigid-body model read from URDF or a compiled MuJoCo model, with its state (MuJoCo's
+    conventions).
 
     Call ``set_state(q, v)`` once per state, then any query. With a floating base
     ``q = [p(3), quat(w, x, y, z), joints]`` and ``v = [linear velocity of the base origin
@@ -80,6 +81,16 @@ class Model:
         locked_joints: Mapping[str, float] | None = None,
     ) -> Model:
         """Read a URDF from its text (see ``from_urdf``)."""
+
+    @staticmethod
+    def from_mujoco(mj_model: object) -> Model:
+        """The model of a compiled ``mujoco.MjModel``, in MuJoCo's joint order and coordinates:
+        bodies then sites as frames (unnamed ones ``body{id}``/``site{id}``), hinge and slide
+        joints (several per body, at their anchors, with ``ref``), one free joint, armature,
+        ranges, damping and springs (in ``bias_forces``), effort limits and the actuator map
+        from the actuators (0 for unactuated joints). Raises ``UnsupportedError`` naming what it
+        cannot represent (ball joints, equality constraints, tendons with forces, non-joint
+        transmissions, friction loss, gravity compensation, fluid forces)."""
 
     @property
     def nq(self) -> int:
@@ -114,6 +125,29 @@ class Model:
     @property
     def armature(self) -> _Vector:
         """Armature per movable joint."""
+    @property
+    def damping(self) -> _Vector:
+        """Viscous damping per dof [nv] (``dof_damping``; its force is in ``bias_forces``)."""
+    @property
+    def stiffness(self) -> _Vector:
+        """Spring stiffness per movable joint (``jnt_stiffness``; in ``bias_forces`` and
+        ``gravity_forces``)."""
+    @property
+    def spring_reference(self) -> _Vector:
+        """Spring rest position per movable joint (``qpos_spring``)."""
+    @property
+    def actuator_names(self) -> list[str]:
+        """Actuators in MuJoCo's order (empty for a URDF model)."""
+    @property
+    def actuator_to_joint(self) -> list[int]:
+        """Index in ``joint_names`` of the joint each actuator drives."""
+    @property
+    def actuator_dof(self) -> list[int]:
+        """Index in ``v`` of the dof each actuator drives: ``ctrl = tau[actuator_dof] /
+        actuator_gear`` for unit-gain motors."""
+    @property
+    def actuator_gear(self) -> _Vector:
+        """Gear of each actuator (``actuator_gear[:, 0]``)."""
     def neutral_configuration(self) -> _Vector:
         """Zero joint positions, identity base quaternion."""
     def set_armature(self, values: _ArrayLike) -> None:

@@ -1,4 +1,5 @@
-//! The error type of the model: every way a URDF, an option or a state can be rejected.
+//! The error type of the model: every way a URDF, a MuJoCo model, an option or a state can be
+//! rejected.
 
 use thiserror::Error;
 
@@ -120,6 +121,17 @@ pub enum ModelError {
         /// Its value.
         value: f64,
     },
+    /// An element of a MuJoCo model that the model cannot represent (named in the message).
+    #[error("the MuJoCo model has {element}, which wbc does not support: {reason}")]
+    UnsupportedMujoco {
+        /// The element, e.g. "equality constraint `weld`".
+        element: String,
+        /// Why, and what to change.
+        reason: String,
+    },
+    /// Arrays that are not those of a compiled MuJoCo model.
+    #[error("inconsistent MuJoCo model arrays: {0}")]
+    InvalidMujoco(String),
     /// The floating-base quaternion `q[3..7]` is too far from unit norm to be a rotation.
     #[error("the base quaternion q[3..7] = {quaternion:?} has norm {norm}; it must be a unit quaternion (w, x, y, z) (norms within 1e-3 of 1 are normalised)")]
     InvalidQuaternion {

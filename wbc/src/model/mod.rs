@@ -1,4 +1,4 @@
-//! Rigid-body model read from URDF: kinematics and dynamics in MuJoCo's conventions.
+//! Rigid-body model read from URDF or a compiled MuJoCo model: kinematics and dynamics in MuJoCo's conventions.
 //!
 //! [`Model`] is the immutable kinematic tree, [`Data`] its workspace (Pinocchio's split): call
 //! [`set_state`] once per state, then any algorithm. All quantities are in world axes;
@@ -16,6 +16,7 @@
 //! and set the same armature in both. `mj_rne` leaves the armature out of `M qdd`;
 //! [`inverse_dynamics`] includes it, consistently with [`mass_matrix`].
 
+mod assembly;
 mod centroidal;
 mod com;
 mod crba;
@@ -25,10 +26,12 @@ mod jacobian;
 mod kinematics;
 #[allow(clippy::module_inception)] // `model::model` holds the `Model` type, one file per concept.
 mod model;
+mod mujoco;
 mod rnea;
 pub mod spatial;
 mod urdf;
 
+pub use assembly::Actuator;
 pub use centroidal::{
     centroidal_momentum, centroidal_momentum_jdot_v, centroidal_momentum_matrix,
     centroidal_momentum_matrix_into,
@@ -43,4 +46,7 @@ pub use jacobian::{
 };
 pub use kinematics::{integrate, set_state, QUATERNION_NORM_TOLERANCE};
 pub use model::{FrameId, Model, ModelOptions};
+pub use mujoco::{
+    MujocoActuator, MujocoBody, MujocoJoint, MujocoJointType, MujocoModel, MujocoSite, MujocoTendon,
+};
 pub use rnea::{bias_forces, gravity_forces, inverse_dynamics};

@@ -3,9 +3,11 @@
 use std::collections::HashMap;
 use std::path::Path;
 
-use nalgebra::{DVector, Isometry3, Matrix3, Vector3};
+use nalgebra::{DVector, Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 
+use super::assembly::Actuator;
 use super::error::{closest_names, ModelError};
+use super::mujoco::{self, MujocoModel};
 use super::urdf;
 
 /// Index of a frame (one per URDF link) in [`Model::frame_names`].
@@ -31,6 +33,22 @@ pub(crate) enum JointKind {
     Revolute(Vector3<f64>),
     /// Translation along a unit axis of the body frame.
     Prismatic(Vector3<f64>),
+}
+
+impl JointKind {
+    /// Transform of a one-dof joint at position `q`, in its own frame (identity otherwise).
+    pub(crate) fn motion(&self, q: f64) -> Isometry3<f64> {
+        match self {
+            JointKind::Revolute(axis) => Isometry3::from_parts(
+                Translation3::identity(),
+                UnitQuaternion::from_axis_angle(&Unit::new_unchecked(*axis), q),
+            ),
+            JointKind::Prismatic(axis) => {
+                Isometry3::from_parts(Translation3::from(axis * q), UnitQuaternion::identity())
+            }
+            JointKind::Welded | JointKind::Free => Isometry3::identity(),
+        }
+    }
 }
 
 /// A rigid body: the child link of a movable joint (or the root link) together with every link
@@ -95,6 +113,12 @@ pub struct Model {
     pub(crate) v_max: DVector<f64>,
     pub(crate) effort_max: DVector<f64>,
     pub(crate) armature: DVector<f64>,
+    /// Viscous damping per dof.
+    pub(crate) damping: DVector<f64>,
+    /// Spring stiffness and rest position per movable joint.
+    pub(crate) stiffness: DVector<f64>,
+    pub(crate) spring_reference: DVector<f64>,
+    pub(crate) actuators: Vec<Actuator>,
     pub(crate) nq: usize,
     pub(crate) nv: usize,
     pub(crate) floating_base: bool,
@@ -115,6 +139,12 @@ impl Model {
     /// Read a URDF from its text.
     pub fn from_urdf_str(xml: &str, options: &ModelOptions) -> Result<Model, ModelError> {
         urdf::build(xml, options)
+    }
+
+    /// Build the model of a compiled MuJoCo model from its arrays (see [`MujocoModel`] for
+    /// what is supported, refused and ignored).
+    pub fn from_mujoco(arrays: &MujocoModel) -> Result<Model, ModelError> {
+        mujoco::build(arrays)
     }
 
     /// Number of position coordinates.
@@ -235,6 +265,31 @@ impl Model {
         }
         self.armature.as_mut_slice().copy_from_slice(values);
         Ok(())
+    }
+
+    /// Viscous damping per dof (MuJoCo's `dof_damping`; zero for a URDF). Its force `-d v`
+    /// is part of [`bias_forces`](super::bias_forces) (with the sign that makes
+    /// `M qdd + h = tau` hold).
+    pub fn damping(&self) -> &DVector<f64> {
+        &self.damping
+    }
+
+    /// Spring stiffness per movable joint (MuJoCo's `jnt_stiffness`; zero for a URDF). The
+    /// spring force `-k (q - q_spring)` is part of [`bias_forces`](super::bias_forces) and
+    /// [`gravity_forces`](super::gravity_forces).
+    pub fn stiffness(&self) -> &DVector<f64> {
+        &self.stiffness
+    }
+
+    /// Spring rest position per movable joint (MuJoCo's `qpos_spring`).
+    pub fn spring_reference(&self) -> &DVector<f64> {
+        &self.spring_reference
+    }
+
+    /// The actuators that drive joints, in MuJoCo's actuator order (empty for a URDF): the
+    /// torque `tau` of the joint of actuator `a` is produced by `ctrl[a] = tau / gear`.
+    pub fn actuators(&self) -> &[Actuator] {
+        &self.actuators
     }
 
     /// Gravity acceleration in world axes.

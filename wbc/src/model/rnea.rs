@@ -8,7 +8,8 @@ use super::error::ModelError;
 use super::model::{check_finite, check_length, Model};
 use super::spatial::Motion;
 
-/// Bias forces `h(q, v) = C(q, v) v + g(q)` (equals MuJoCo's `qfrc_bias`).
+/// Bias forces `h(q, v) = C(q, v) v + g(q) + D v + K (q - q_spring)`: MuJoCo's `qfrc_bias`
+/// minus the joint damping and springs of `qfrc_passive` (both zero for a URDF model).
 pub fn bias_forces<'a>(model: &Model, data: &'a mut Data) -> &'a DVector<f64> {
     // Computed once per state: a stack update reads it several times.
     if !data.bias_valid {
@@ -19,13 +20,14 @@ pub fn bias_forces<'a>(model: &Model, data: &'a mut Data) -> &'a DVector<f64> {
     &data.bias
 }
 
-/// Gravity forces `g(q)` (the bias forces at zero velocity).
+/// Gravity forces `g(q) + K (q - q_spring)` (the bias forces at zero velocity).
 pub fn gravity_forces<'a>(model: &Model, data: &'a mut Data) -> &'a DVector<f64> {
     rnea(model, data, None, false);
     &data.tau
 }
 
-/// Joint forces `M(q) qdd + h(q, v)` (armature included) that produce the acceleration `qdd`.
+/// Joint forces `M(q) qdd + h(q, v)` (armature and passive forces included) that produce the
+/// acceleration `qdd` (MuJoCo's `mj_inverse` without constraints).
 pub fn inverse_dynamics<'a>(
     model: &Model,
     data: &'a mut Data,
@@ -76,10 +78,31 @@ fn rnea(model: &Model, data: &mut Data, qdd: Option<&[f64]>, velocity: bool) {
             data.force[body.parent] += force;
         }
     }
+    passive_forces(model, data, velocity);
     if let Some(qdd) = qdd {
         for (j, a) in model.armature.iter().enumerate() {
             let d = model.joint_v_index(j);
             data.tau[d] += a * qdd[d];
+        }
+    }
+}
+
+/// Add the opposite of MuJoCo's joint passive forces to `data.tau`: springs always, damping
+/// with the velocity.
+fn passive_forces(model: &Model, data: &mut Data, velocity: bool) {
+    for (j, (k, rest)) in model
+        .stiffness
+        .iter()
+        .zip(&model.spring_reference)
+        .enumerate()
+    {
+        if *k != 0.0 {
+            data.tau[model.joint_v_index(j)] += k * (data.q[model.joint_q_index(j)] - rest);
+        }
+    }
+    if velocity {
+        for (d, damping) in model.damping.iter().enumerate() {
+            data.tau[d] += damping * data.v[d];
         }
     }
 }

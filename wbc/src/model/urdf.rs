@@ -3,8 +3,9 @@
 
 use std::collections::HashMap;
 
-use nalgebra::{DVector, Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 
+use super::assembly::{assemble, transform_inertia, Limits, Parts, Passive};
 use super::error::{closest_names, ModelError};
 use super::model::{Body, Frame, JointKind, Model, ModelOptions};
 use super::spatial::Inertia;
@@ -167,37 +168,28 @@ fn locked_joints(
     Ok(locked)
 }
 
-/// Position, velocity and effort limits of one movable joint.
-struct Limits {
-    lower: f64,
-    upper: f64,
-    velocity: f64,
-    effort: f64,
-}
-
-impl Limits {
-    fn of(joint: &urdf_rs::Joint) -> Limits {
-        let l = &joint.limit;
-        // URDF < 1.2 has no way to say "unlimited" but to omit <limit>, which reads as 0..0.
-        let unlimited = joint.joint_type == urdf_rs::JointType::Continuous
-            || (l.lower == 0.0 && l.upper == 0.0);
-        let positive_or_inf = |x: f64| {
-            if x > 0.0 && x.is_finite() {
-                x
-            } else {
-                f64::INFINITY
-            }
-        };
-        Limits {
-            lower: if unlimited {
-                f64::NEG_INFINITY
-            } else {
-                l.lower
-            },
-            upper: if unlimited { f64::INFINITY } else { l.upper },
-            velocity: positive_or_inf(l.velocity),
-            effort: positive_or_inf(l.effort),
+/// The limits a URDF joint declares (0 or missing velocity and effort limits read as inf).
+fn limits_of(joint: &urdf_rs::Joint) -> Limits {
+    let l = &joint.limit;
+    // URDF < 1.2 has no way to say "unlimited" but to omit <limit>, which reads as 0..0.
+    let unlimited =
+        joint.joint_type == urdf_rs::JointType::Continuous || (l.lower == 0.0 && l.upper == 0.0);
+    let positive_or_inf = |x: f64| {
+        if x > 0.0 && x.is_finite() {
+            x
+        } else {
+            f64::INFINITY
         }
+    };
+    Limits {
+        lower: if unlimited {
+            f64::NEG_INFINITY
+        } else {
+            l.lower
+        },
+        upper: if unlimited { f64::INFINITY } else { l.upper },
+        velocity: positive_or_inf(l.velocity),
+        effort: positive_or_inf(l.effort),
     }
 }
 
@@ -221,8 +213,8 @@ fn attachment(joint: &urdf_rs::Joint, locked: Option<f64>) -> Result<Attachment,
         }
     };
     Ok(match locked {
-        Some(value) => Attachment::Rigid(joint_motion(&kind, value)),
-        None => Attachment::Movable(kind, Limits::of(joint)),
+        Some(value) => Attachment::Rigid(kind.motion(value)),
+        None => Attachment::Movable(kind, limits_of(joint)),
     })
 }
 
@@ -237,20 +229,6 @@ fn unit_axis(joint: &urdf_rs::Joint) -> Result<Vector3<f64>, ModelError> {
             joint: joint.name.clone(),
             axis: joint.axis.xyz.0,
         })
-    }
-}
-
-/// Transform of a one-dof joint at position `q`, in its own frame.
-fn joint_motion(kind: &JointKind, q: f64) -> Isometry3<f64> {
-    match kind {
-        JointKind::Revolute(axis) => Isometry3::from_parts(
-            Translation3::identity(),
-            UnitQuaternion::from_axis_angle(&Unit::new_unchecked(*axis), q),
-        ),
-        JointKind::Prismatic(axis) => {
-            Isometry3::from_parts(Translation3::from(axis * q), UnitQuaternion::identity())
-        }
-        JointKind::Welded | JointKind::Free => Isometry3::identity(),
     }
 }
 
@@ -318,27 +296,6 @@ fn link_inertia(link: &urdf_rs::Link) -> Result<Inertia, ModelError> {
         &frame.translation.vector,
         &inertia_com,
     ))
-}
-
-/// Express a body's inertia, given about its frame origin, in the frame `to_body` maps from.
-fn transform_inertia(inertia: &Inertia, to_body: &Isometry3<f64>) -> Inertia {
-    if inertia.mass == 0.0 {
-        return Inertia::default();
-    }
-    let com = inertia.com();
-    let r = to_body.rotation.to_rotation_matrix();
-    let inertia_com = inertia_about_com(inertia);
-    Inertia::from_com(
-        inertia.mass,
-        &to_body.transform_point(&com.into()).coords,
-        &(r.matrix() * inertia_com * r.matrix().transpose()),
-    )
-}
-
-/// Rotational inertia about the centre of mass (inverse parallel-axis theorem).
-fn inertia_about_com(inertia: &Inertia) -> Matrix3<f64> {
-    let c = inertia.com();
-    inertia.rot - (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * inertia.mass
 }
 
 /// Accumulates bodies, frames and joints while the tree is walked in MuJoCo's order.
@@ -455,73 +412,34 @@ impl<'a> Builder<'a> {
     fn finish(mut self) -> Result<Model, ModelError> {
         let root_inertia = link_inertia(&self.robot.links[self.tree.order[0]])?;
         self.body_inertia[0] += root_inertia;
-        for (body, inertia) in self.bodies.iter_mut().zip(&self.body_inertia) {
-            body.mass = inertia.mass;
-            body.com = inertia.com();
-            body.inertia_com = inertia_about_com(inertia);
-        }
-        self.check_moving_masses()?;
         let frames = self.frames();
-        let frame_names: Vec<String> = self
+        let frame_names = self
             .tree
             .order
             .iter()
             .map(|&l| self.robot.links[l].name.clone())
             .collect();
-        let frame_lookup = frame_names
+        let body_names = self
+            .body_link
             .iter()
-            .enumerate()
-            .map(|(f, n)| (n.clone(), f))
+            .map(|&l| self.robot.links[l].name.clone())
             .collect();
-        let (dof_body, dof_parent) = dof_tree(&self.bodies);
-        let column = |f: fn(&Limits) -> f64| {
-            DVector::from_iterator(self.limits.len(), self.limits.iter().map(f))
-        };
-        let n = self.joint_names.len();
-        let (base_nq, base_nv) = if self.floating_base { (7, 6) } else { (0, 0) };
-        Ok(Model {
-            q_min: column(|l| l.lower),
-            q_max: column(|l| l.upper),
-            v_max: column(|l| l.velocity),
-            effort_max: column(|l| l.effort),
-            armature: DVector::zeros(n),
-            nq: base_nq + n,
-            nv: base_nv + n,
-            floating_base: self.floating_base,
-            gravity: GRAVITY,
-            total_mass: self.bodies.iter().map(|b| b.mass).sum(),
+        let body_joint = (0..self.bodies.len()).map(|b| b.checked_sub(1)).collect();
+        assemble(Parts {
             bodies: self.bodies,
+            body_inertia: self.body_inertia,
+            body_names,
+            body_joint,
             frames,
             frame_names,
-            frame_lookup,
             joint_names: self.joint_names,
-            dof_body,
-            dof_parent,
+            limits: self.limits,
+            armature: Vec::new(),
+            passive: Passive::default(),
+            actuators: Vec::new(),
+            floating_base: self.floating_base,
+            gravity: GRAVITY,
         })
-    }
-
-    /// A joint that moves nothing with mass would make the mass matrix singular.
-    fn check_moving_masses(&self) -> Result<(), ModelError> {
-        let mut subtree: Vec<f64> = self.bodies.iter().map(|b| b.mass).collect();
-        for b in (1..self.bodies.len()).rev() {
-            subtree[self.bodies[b].parent] += subtree[b];
-        }
-        let root_moves = self.floating_base || self.bodies.len() == 1;
-        let first = if root_moves { 0 } else { 1 };
-        match (first..self.bodies.len()).find(|&b| subtree[b] <= 0.0) {
-            None => Ok(()),
-            Some(b) => Err(ModelError::InvalidInertia {
-                link: self.robot.links[self.body_link[b]].name.clone(),
-                reason: if b == 0 {
-                    "the robot has zero total mass".to_string()
-                } else {
-                    format!(
-                        "joint `{}` moves only massless links (the mass matrix would be singular)",
-                        self.joint_names[b - 1]
-                    )
-                },
-            }),
-        }
     }
 
     fn frames(&self) -> Vec<Frame> {
@@ -541,24 +459,4 @@ impl<'a> Builder<'a> {
             })
             .collect()
     }
-}
-
-/// Body of every dof and the next dof towards the world (None at the first dof of the tree).
-fn dof_tree(bodies: &[Body]) -> (Vec<usize>, Vec<Option<usize>>) {
-    let mut dof_body = Vec::new();
-    let mut dof_parent = Vec::new();
-    for (b, body) in bodies.iter().enumerate() {
-        for k in 0..body.ndof {
-            dof_body.push(b);
-            let parent = if k > 0 {
-                Some(body.first_dof + k - 1)
-            } else if b == 0 {
-                None
-            } else {
-                bodies[body.parent].last_support_dof
-            };
-            dof_parent.push(parent);
-        }
-    }
-    (dof_body, dof_parent)
 }

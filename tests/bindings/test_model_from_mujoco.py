@@ -1,0 +1,205 @@
+"""wbc.Model.from_mujoco against MuJoCo itself, and against from_urdf on the project's scenes.
+
+Gymnasium's bundled MJCF models (hinge, slide and free joints, several joints per body at their
+anchors, armature, damping and springs): M, bias forces (MuJoCo's ``qfrc_bias`` minus the joint
+passive forces ``qfrc_passive``, which the model includes), poses and Jacobians of every body and
+site, ``Jdot v``, CoM and its Jacobian, and inverse dynamics (``mj_inverse`` with the constraints
+disabled, so that no contact or limit force enters) over 25 random states each, to 1e-9. The
+robot scenes of ``wbc_envs`` (a URDF compiled by MuJoCo, motors added): ``from_mujoco`` equals
+``from_urdf`` to 1e-12.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import gymnasium
+import mujoco
+import numpy as np
+import pytest
+from test_model_mujoco import STATES, TOL, max_diff, random_state
+
+import wbc
+from wbc_envs.core.scene import build_model, build_spec
+from wbc_envs.robots.g1 import G1
+from wbc_envs.robots.panda import PANDA
+
+ASSETS = Path(gymnasium.__file__).parent / "envs" / "mujoco" / "assets"
+GYM = ["pusher", "reacher", "ant", "humanoid", "half_cheetah", "hopper", "walker2d"]
+SCENES = {"panda": PANDA, "g1": G1}
+EXACT = 1e-12
+
+
+def gym_model(name: str) -> mujoco.MjModel:
+    mj = mujoco.MjModel.from_xml_path(str(ASSETS / f"{name}.xml"))
+    mj.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONSTRAINT  # no contact or limit forces
+    return mj
+
+
+def gym_states(name: str):
+    mj = gym_model(name)
+    model = wbc.Model.from_mujoco(mj)
+    data = mujoco.MjData(mj)
+    rng = np.random.default_rng(11)
+    for _ in range(STATES):
+        q, v = random_state(model, rng)
+        data.qpos[:], data.qvel[:] = q, v
+        mujoco.mj_forward(mj, data)
+        model.set_state(q, v)
+        yield model, mj, data, rng
+
+
+def frame_points(mj: mujoco.MjModel, data: mujoco.MjData):
+    """(frame name, body id, world position, world rotation, jacobian function) per frame:
+    the bodies but the world, then the sites (unnamed ones are ``body{id}``, ``site{id}``)."""
+    for b in range(1, mj.nbody):
+        jacobian = lambda p, r, b=b: mujoco.mj_jacBody(mj, data, p, r, b)  # noqa: E731
+        yield mj.body(b).name or f"body{b}", b, data.xpos[b], data.xmat[b], jacobian
+    for s in range(mj.nsite):
+        body = int(mj.site_bodyid[s])
+        yield (
+            mj.site(s).name or f"site{s}",
+            body,
+            data.site_xpos[s],
+            data.site_xmat[s],
+            lambda p, r, s=s: mujoco.mj_jacSite(mj, data, p, r, s),
+        )
+
+
+@pytest.mark.parametrize("name", GYM)
+def test_names_and_limits_follow_mujoco(name: str) -> None:
+    mj = gym_model(name)
+    model = wbc.Model.from_mujoco(mj)
+    movable = [j for j in range(mj.njnt) if mj.jnt_type[j] != mujoco.mjtJoint.mjJNT_FREE]
+    assert model.joint_names == [mj.joint(j).name for j in movable]
+    assert model.frame_names == [name for name, *_ in frame_points(mj, mujoco.MjData(mj))]
+    assert (model.nq, model.nv) == (mj.nq, mj.nv)
+    assert model.floating_base == (mj.jnt_type[0] == mujoco.mjtJoint.mjJNT_FREE)
+    limited = mj.jnt_limited[movable].astype(bool)
+    np.testing.assert_array_equal(model.q_min[limited], mj.jnt_range[movable, 0][limited])
+    np.testing.assert_array_equal(model.q_max[limited], mj.jnt_range[movable, 1][limited])
+    assert np.all(np.isinf(model.q_min[~limited])) and np.all(np.isinf(model.v_max))
+    np.testing.assert_array_equal(model.armature, mj.dof_armature[mj.jnt_dofadr[movable]])
+    np.testing.assert_array_equal(model.damping, mj.dof_damping)
+    # Motors: the effort limit is |gear| * max |ctrlrange|; unactuated joints get 0.
+    assert model.actuator_names == [mj.actuator(a).name or f"actuator{a}" for a in range(mj.nu)]
+    joint_of = {j: i for i, j in enumerate(movable)}
+    assert model.actuator_to_joint == [joint_of[int(j)] for j in mj.actuator_trnid[:, 0]]
+    np.testing.assert_array_equal(model.actuator_gear, mj.actuator_gear[:, 0])
+    expected = np.zeros(len(movable))
+    for a, j in enumerate(model.actuator_to_joint):
+        expected[j] += abs(mj.actuator_gear[a, 0]) * np.abs(mj.actuator_ctrlrange[a]).max()
+    np.testing.assert_allclose(model.effort_max, expected, rtol=1e-15)
+    assert model.actuator_dof == [int(mj.jnt_dofadr[movable[j]]) for j in model.actuator_to_joint]
+
+
+@pytest.mark.parametrize("name", GYM)
+def test_dynamics_match_mujoco(name: str) -> None:
+    worst = {"M": 0.0, "bias": 0.0, "id": 0.0}
+    for model, mj, data, rng in gym_states(name):
+        full = np.zeros((mj.nv, mj.nv))
+        mujoco.mj_fullM(mj, data, full)
+        worst["M"] = max(worst["M"], max_diff(model.mass_matrix(), full))
+        worst["bias"] = max(worst["bias"], max_diff(model.bias_forces(), data.qfrc_bias - data.qfrc_passive))
+        data.qacc[:] = rng.normal(scale=3.0, size=mj.nv)
+        mujoco.mj_inverse(mj, data)
+        worst["id"] = max(worst["id"], max_diff(model.inverse_dynamics(data.qacc), data.qfrc_inverse))
+    print(name, worst)
+    assert max(worst.values()) <= TOL, worst
+
+
+@pytest.mark.parametrize("name", GYM)
+def test_kinematics_match_mujoco(name: str) -> None:
+    worst = {"pos": 0.0, "rot": 0.0, "jac": 0.0, "jdot_v": 0.0, "com": 0.0, "com_jac": 0.0}
+    for model, mj, data, _ in gym_states(name):
+        jacp, jacr = np.zeros((3, mj.nv)), np.zeros((3, mj.nv))
+        jdp, jdr = np.zeros((3, mj.nv)), np.zeros((3, mj.nv))
+        for frame, body, pos, rot, jacobian in frame_points(mj, data):
+            position, rotation = model.frame_pose(frame)
+            worst["pos"] = max(worst["pos"], max_diff(position, pos))
+            worst["rot"] = max(worst["rot"], max_diff(rotation, rot.reshape(3, 3)))
+            jacobian(jacp, jacr)
+            worst["jac"] = max(worst["jac"], max_diff(model.frame_jacobian(frame), np.vstack([jacp, jacr])))
+            mujoco.mj_jacDot(mj, data, jdp, jdr, pos, body)
+            expected = np.vstack([jdp, jdr]) @ data.qvel
+            worst["jdot_v"] = max(worst["jdot_v"], max_diff(model.frame_jdot_v(frame), expected))
+        worst["com"] = max(worst["com"], max_diff(model.com(), data.subtree_com[0]))
+        jac = np.zeros((3, mj.nv))
+        mujoco.mj_jacSubtreeCom(mj, data, jac, 0)
+        worst["com_jac"] = max(worst["com_jac"], max_diff(model.com_jacobian(), jac))
+    print(name, worst)
+    assert max(worst.values()) <= TOL, worst
+
+
+@pytest.mark.parametrize("name", SCENES)
+def test_from_mujoco_equals_from_urdf_on_the_scenes(name: str) -> None:
+    robot = SCENES[name]
+    urdf = build_model(robot)
+    mj = build_spec(robot).compile()
+    model = wbc.Model.from_mujoco(mj)
+    assert model.joint_names == urdf.joint_names
+    assert model.frame_names[: len(urdf.frame_names)] == urdf.frame_names
+    assert (model.nq, model.nv, model.floating_base) == (urdf.nq, urdf.nv, urdf.floating_base)
+    for limit in ("q_min", "q_max", "effort_max", "armature"):
+        np.testing.assert_array_equal(getattr(model, limit), getattr(urdf, limit), err_msg=limit)
+    assert model.total_mass == pytest.approx(urdf.total_mass, abs=EXACT)
+    rng = np.random.default_rng(3)
+    worst = {"M": 0.0, "bias": 0.0, "id": 0.0, "pose": 0.0, "jac": 0.0, "jdot_v": 0.0, "com": 0.0}
+    for _ in range(STATES):
+        q, v = random_state(urdf, rng)
+        qdd = rng.normal(size=urdf.nv)
+        for m in (model, urdf):
+            m.set_state(q, v)
+        worst["M"] = max(worst["M"], max_diff(model.mass_matrix(), urdf.mass_matrix()))
+        worst["bias"] = max(worst["bias"], max_diff(model.bias_forces(), urdf.bias_forces()))
+        worst["id"] = max(worst["id"], max_diff(model.inverse_dynamics(qdd), urdf.inverse_dynamics(qdd)))
+        worst["com"] = max(worst["com"], max_diff(model.com(), urdf.com()))
+        for frame in urdf.frame_names:
+            (p, r), (pu, ru) = model.frame_pose(frame), urdf.frame_pose(frame)
+            worst["pose"] = max(worst["pose"], max_diff(p, pu), max_diff(r, ru))
+            worst["jac"] = max(worst["jac"], max_diff(model.frame_jacobian(frame), urdf.frame_jacobian(frame)))
+            worst["jdot_v"] = max(worst["jdot_v"], max_diff(model.frame_jdot_v(frame), urdf.frame_jdot_v(frame)))
+    print(name, worst)
+    assert max(worst.values()) <= EXACT, worst
+
+
+def _compile(body: str, extra: str = "") -> mujoco.MjModel:
+    return mujoco.MjModel.from_xml_string(f"<mujoco><worldbody>{body}</worldbody>{extra}</mujoco>")
+
+
+ARM = '<body name="a"><joint name="j" axis="0 0 1"/><geom size="0.1"/>{}</body>'
+
+
+@pytest.mark.parametrize(
+    ("body", "extra", "match"),
+    [
+        ('<body><joint name="b" type="ball"/><geom size="0.1"/></body>', "", "joint `b`.*ball"),
+        (
+            ARM.format('<body name="c"><joint name="k"/><geom size="0.1"/></body>'),
+            '<equality><joint name="e" joint1="j" joint2="k"/></equality>',
+            "equality constraint `e`",
+        ),
+        (
+            ARM.format(""),
+            '<tendon><fixed name="t" stiffness="1"><joint joint="j" coef="1"/></fixed></tendon>',
+            "tendon `t`",
+        ),
+        (
+            ARM.format('<site name="s"/>'),
+            '<actuator><motor name="m" site="s" gear="1 0 0 0 0 0"/></actuator>',
+            "actuator `m` with a site transmission",
+        ),
+        ('<body><joint name="f" frictionloss="1"/><geom size="0.1"/></body>', "", "friction loss on joint `f`"),
+        ('<body gravcomp="1"><joint/><geom size="0.1"/></body>', "", "gravity compensation"),
+        (ARM.format(""), '<option density="1.2"/>', "fluid forces"),
+    ],
+)
+def test_unsupported_elements_are_refused_by_name(body: str, extra: str, match: str) -> None:
+    with pytest.raises(wbc.UnsupportedError, match=match):
+        wbc.Model.from_mujoco(_compile(body, extra))
+
+
+def test_tendons_without_forces_are_ignored() -> None:
+    mj = gym_model("humanoid")
+    assert mj.ntendon == 2
+    assert wbc.Model.from_mujoco(mj).nv == mj.nv
