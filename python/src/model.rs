@@ -84,11 +84,35 @@ impl PyModel {
     /// anchors), a free joint, armature, joint ranges, damping and springs (in the bias
     /// forces), effort limits and the actuator map from the actuators. Raises
     /// `UnsupportedError` naming what it cannot represent (ball joints, equality
-    /// constraints, tendons with forces, non-joint transmissions, ...).
+    /// constraints, tendons with forces, non-joint transmissions, ...). `root` (a body name)
+    /// takes the subtree of that body only (welded to the world where it is); `qpos_indices`,
+    /// `dof_indices` and `actuator_indices` then map the model to MuJoCo's arrays.
     #[staticmethod]
-    fn from_mujoco(mj_model: &Bound<'_, PyAny>) -> PyResult<PyModel> {
-        let arrays = crate::mujoco::read(mj_model)?;
+    #[pyo3(signature = (mj_model, root = None))]
+    fn from_mujoco(mj_model: &Bound<'_, PyAny>, root: Option<&str>) -> PyResult<PyModel> {
+        let mut arrays = crate::mujoco::read(mj_model)?;
+        if let Some(root) = root {
+            arrays = arrays.subtree(root).map_err(to_py_err)?;
+        }
         PyModel::build(m::Model::from_mujoco(&arrays))
+    }
+
+    /// Index in MuJoCo's `qpos` of each entry of `q` (`q = qpos[qpos_indices]`).
+    #[getter]
+    fn qpos_indices(&self) -> Vec<usize> {
+        self.model.qpos_indices().to_vec()
+    }
+
+    /// Index in MuJoCo's `qvel` of each entry of `v` (`v = qvel[dof_indices]`).
+    #[getter]
+    fn dof_indices(&self) -> Vec<usize> {
+        self.model.dof_indices().to_vec()
+    }
+
+    /// Index in MuJoCo's `ctrl` of each actuator.
+    #[getter]
+    fn actuator_indices(&self) -> Vec<usize> {
+        self.model.actuators().iter().map(|a| a.index).collect()
     }
 
     /// Viscous damping per dof [nv] (MuJoCo's `dof_damping`; in `bias_forces`).
@@ -126,8 +150,8 @@ impl PyModel {
         self.model.actuators().iter().map(|a| a.joint).collect()
     }
 
-    /// Index in `v` of the dof each actuator drives: `ctrl = tau[actuator_dof] / actuator_gear`
-    /// (motors with unit gain, one actuator per joint).
+    /// Index in `v` of the dof each actuator drives: `ctrl[actuator_indices] =
+    /// tau[actuator_dof] / actuator_gear` (unit-gain motors, one actuator per joint).
     #[getter]
     fn actuator_dof(&self) -> Vec<usize> {
         let model = &self.model;

@@ -247,5 +247,7 @@ pub fn read(mj: &Bound<'_, PyAny>) -> PyResult<MujocoModel> {
         },
         density: opt.getattr("density")?.extract()?,
         viscosity: opt.getattr("viscosity")?.extract()?,
+        // The whole model: every entry is its own.
+        ..MujocoModel::default()
     })
 }

@@ -83,14 +83,17 @@ class Model:
         """Read a URDF from its text (see ``from_urdf``)."""
 
     @staticmethod
-    def from_mujoco(mj_model: object) -> Model:
+    def from_mujoco(mj_model: object, root: str | None = None) -> Model:
         """The model of a compiled ``mujoco.MjModel``, in MuJoCo's joint order and coordinates:
         bodies then sites as frames (unnamed ones ``body{id}``/``site{id}``), hinge and slide
         joints (several per body, at their anchors, with ``ref``), one free joint, armature,
         ranges, damping and springs (in ``bias_forces``), effort limits and the actuator map
         from the actuators (0 for unactuated joints). Raises ``UnsupportedError`` naming what it
         cannot represent (ball joints, equality constraints, tendons with forces, non-joint
-        transmissions, friction loss, gravity compensation, fluid forces)."""
+        transmissions, friction loss, gravity compensation, fluid forces). ``root`` (a body
+        name) takes that body's subtree only, welded to the world where it is (the bodies above
+        it must have no joints); ``qpos_indices``, ``dof_indices`` and ``actuator_indices`` map
+        the model to MuJoCo's arrays."""
 
     @property
     def nq(self) -> int:
@@ -143,11 +146,20 @@ class Model:
         """Index in ``joint_names`` of the joint each actuator drives."""
     @property
     def actuator_dof(self) -> list[int]:
-        """Index in ``v`` of the dof each actuator drives: ``ctrl = tau[actuator_dof] /
-        actuator_gear`` for unit-gain motors."""
+        """Index in ``v`` of the dof each actuator drives: ``ctrl[actuator_indices] =
+        tau[actuator_dof] / actuator_gear`` for unit-gain motors."""
     @property
     def actuator_gear(self) -> _Vector:
         """Gear of each actuator (``actuator_gear[:, 0]``)."""
+    @property
+    def actuator_indices(self) -> list[int]:
+        """Index in MuJoCo's ``ctrl`` of each actuator."""
+    @property
+    def qpos_indices(self) -> list[int]:
+        """Index in MuJoCo's ``qpos`` of each entry of ``q`` (``q = qpos[qpos_indices]``)."""
+    @property
+    def dof_indices(self) -> list[int]:
+        """Index in MuJoCo's ``qvel`` of each entry of ``v`` (``v = qvel[dof_indices]``)."""
     def neutral_configuration(self) -> _Vector:
         """Zero joint positions, identity base quaternion."""
     def set_armature(self, values: _ArrayLike) -> None:

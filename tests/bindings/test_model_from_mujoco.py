@@ -203,3 +203,39 @@ def test_tendons_without_forces_are_ignored() -> None:
     mj = gym_model("humanoid")
     assert mj.ntendon == 2
     assert wbc.Model.from_mujoco(mj).nv == mj.nv
+
+
+def test_a_subtree_matches_the_full_model_on_its_dofs() -> None:
+    """Pusher's arm without the object and goal (their slide joints): the rows and columns of
+    the arm's dofs of MuJoCo's full model (the other bodies are not attached to the arm)."""
+    mj = gym_model("pusher")
+    arm = wbc.Model.from_mujoco(mj, root="r_shoulder_pan_link")
+    assert arm.nv == 7 and arm.joint_names == [mj.joint(j).name for j in range(7)]
+    assert arm.qpos_indices == arm.dof_indices == list(range(7))
+    assert arm.actuator_indices == list(range(mj.nu))
+    assert arm.frame_names[0] == "r_shoulder_pan_link"
+    dofs = np.asarray(arm.dof_indices)
+    data = mujoco.MjData(mj)
+    rng = np.random.default_rng(5)
+    worst = {"M": 0.0, "bias": 0.0, "jac": 0.0, "pos": 0.0}
+    for _ in range(STATES):
+        q, v = random_state(arm, rng)
+        data.qpos[arm.qpos_indices], data.qvel[dofs] = q, v
+        mujoco.mj_forward(mj, data)
+        arm.set_state(data.qpos[arm.qpos_indices], data.qvel[dofs])
+        full = np.zeros((mj.nv, mj.nv))
+        mujoco.mj_fullM(mj, data, full)
+        worst["M"] = max(worst["M"], max_diff(arm.mass_matrix(), full[np.ix_(dofs, dofs)]))
+        worst["bias"] = max(worst["bias"], max_diff(arm.bias_forces(), (data.qfrc_bias - data.qfrc_passive)[dofs]))
+        jacp, jacr = np.zeros((3, mj.nv)), np.zeros((3, mj.nv))
+        for frame in arm.frame_names:
+            b = mj.body(frame).id
+            mujoco.mj_jacBody(mj, data, jacp, jacr, b)
+            worst["jac"] = max(worst["jac"], max_diff(arm.frame_jacobian(frame), np.vstack([jacp, jacr])[:, dofs]))
+            worst["pos"] = max(worst["pos"], max_diff(arm.frame_pose(frame)[0], data.xpos[b]))
+    print("pusher arm", worst)
+    assert max(worst.values()) <= TOL, worst
+    with pytest.raises(wbc.ModelError, match="welded to the world"):
+        wbc.Model.from_mujoco(mj, root="r_upper_arm_link")
+    with pytest.raises(wbc.UnknownNameError, match="r_shoulder_pan_link"):
+        wbc.Model.from_mujoco(mj, root="r_shoulder_pan")

@@ -354,3 +354,48 @@ fn inconsistent_arrays_are_rejected() {
         Err(ModelError::InvalidMujoco(_))
     ));
 }
+
+#[test]
+fn a_subtree_is_the_model_of_its_bodies_with_maps_to_the_full_model() {
+    // The arm plus a sliding box beside it, driven by a second motor (MuJoCo order: the box's
+    // joint and actuator come after the arm's).
+    let mut scene = arm(false);
+    scene
+        .bodies
+        .push(body("box", 0, [1.0, 0.0, 0.0], [0.0; 3], 1.0));
+    scene.joints.push(joint(
+        "box_x",
+        MujocoJointType::Slide,
+        5,
+        2,
+        [1.0, 0.0, 0.0],
+    ));
+    scene.actuators.insert(0, motor("box_motor", 2, 3.0));
+    for array in [
+        &mut scene.dof_armature,
+        &mut scene.dof_damping,
+        &mut scene.dof_frictionloss,
+        &mut scene.qpos_spring,
+    ] {
+        array.push(0.0);
+    }
+    let whole = Model::from_mujoco(&scene.subtree("world").unwrap()).unwrap();
+    assert_eq!(whole.nv(), 3);
+    let sub = scene.subtree("base").unwrap();
+    let model = Model::from_mujoco(&sub).unwrap();
+    assert_eq!(model.joint_names(), &["shoulder", "slider"]);
+    assert_eq!(model.qpos_indices(), &[0, 1]);
+    assert_eq!(model.dof_indices(), &[0, 1]);
+    assert_eq!(model.actuators().len(), 1);
+    assert_eq!(model.actuators()[0].index, 1);
+    assert_same(&model, &Model::from_mujoco(&arm(false)).unwrap());
+    // A root moved by a joint above it has no constant pose.
+    assert!(matches!(
+        scene.subtree("lower"),
+        Err(ModelError::InvalidMujoco(_))
+    ));
+    assert!(matches!(
+        scene.subtree("nope"),
+        Err(ModelError::UnknownFrame { .. })
+    ));
+}

@@ -34,6 +34,8 @@ pub(crate) struct Passive {
 pub struct Actuator {
     /// The actuator's name.
     pub name: String,
+    /// Its index in MuJoCo's `ctrl`.
+    pub index: usize,
     /// Index of the joint in [`Model::joint_names`].
     pub joint: usize,
     /// The transmission gear (first component of MuJoCo's `actuator_gear`).
@@ -58,6 +60,9 @@ pub(crate) struct Parts {
     pub armature: Vec<f64>,
     pub passive: Passive,
     pub actuators: Vec<Actuator>,
+    /// Index of each `q` and `v` entry in the source's `qpos`/`qvel` (empty: the same).
+    pub qpos_indices: Vec<usize>,
+    pub dof_indices: Vec<usize>,
     pub floating_base: bool,
     pub gravity: Vector3<f64>,
 }
@@ -92,7 +97,16 @@ pub(crate) fn assemble(mut parts: Parts) -> Result<Model, ModelError> {
             DVector::from_column_slice(x)
         }
     };
+    let identity_or = |x: Vec<usize>, len: usize| {
+        if x.is_empty() {
+            (0..len).collect()
+        } else {
+            x
+        }
+    };
     Ok(Model {
+        qpos_indices: identity_or(parts.qpos_indices, base + n),
+        dof_indices: identity_or(parts.dof_indices, nv),
         q_min: column(|l| l.lower),
         q_max: column(|l| l.upper),
         v_max: column(|l| l.velocity),

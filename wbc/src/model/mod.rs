@@ -27,6 +27,7 @@ mod kinematics;
 #[allow(clippy::module_inception)] // `model::model` holds the `Model` type, one file per concept.
 mod model;
 mod mujoco;
+mod mujoco_subtree;
 mod rnea;
 pub mod spatial;
 mod urdf;

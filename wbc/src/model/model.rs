@@ -119,6 +119,9 @@ pub struct Model {
     pub(crate) stiffness: DVector<f64>,
     pub(crate) spring_reference: DVector<f64>,
     pub(crate) actuators: Vec<Actuator>,
+    /// Index in the MuJoCo model's `qpos`/`qvel` of each `q`/`v` entry.
+    pub(crate) qpos_indices: Vec<usize>,
+    pub(crate) dof_indices: Vec<usize>,
     pub(crate) nq: usize,
     pub(crate) nv: usize,
     pub(crate) floating_base: bool,
@@ -286,10 +289,21 @@ impl Model {
         &self.spring_reference
     }
 
-    /// The actuators that drive joints, in MuJoCo's actuator order (empty for a URDF): the
-    /// torque `tau` of the joint of actuator `a` is produced by `ctrl[a] = tau / gear`.
+    /// The actuators that drive joints, in MuJoCo's actuator order (empty for a URDF): a unit-
+    /// gain motor produces the torque `tau` of its joint with `ctrl[index] = tau / gear`.
     pub fn actuators(&self) -> &[Actuator] {
         &self.actuators
+    }
+
+    /// Index in the MuJoCo model's `qpos` of each entry of `q` (`0..nq` unless the model is a
+    /// subtree, see [`MujocoModel::subtree`]): `q = qpos[qpos_indices]`.
+    pub fn qpos_indices(&self) -> &[usize] {
+        &self.qpos_indices
+    }
+
+    /// Index in the MuJoCo model's `qvel` of each entry of `v`: `v = qvel[dof_indices]`.
+    pub fn dof_indices(&self) -> &[usize] {
+        &self.dof_indices
     }
 
     /// Gravity acceleration in world axes.

@@ -193,6 +193,12 @@ pub struct MujocoModel {
     pub density: f64,
     /// `opt.viscosity`.
     pub viscosity: f64,
+    /// Index in the full `mjModel`'s `qpos` of each `qpos` entry here (empty: the same).
+    pub qpos_indices: Vec<usize>,
+    /// Index in the full `mjModel`'s `qvel` of each dof here (empty: the same).
+    pub dof_indices: Vec<usize>,
+    /// Index in the full `mjModel`'s `ctrl` of each actuator here (empty: the same).
+    pub actuator_indices: Vec<usize>,
 }
 
 /// Build the model (see [`MujocoModel`]).
@@ -300,7 +306,7 @@ fn refuse_unsupported(mj: &MujocoModel) -> Result<(), ModelError> {
 }
 
 /// Reject arrays that are not those of a compiled MuJoCo model.
-fn check_arrays(mj: &MujocoModel) -> Result<(), ModelError> {
+pub(crate) fn check_arrays(mj: &MujocoModel) -> Result<(), ModelError> {
     let invalid = |message: String| Err(ModelError::InvalidMujoco(message));
     if mj.bodies.is_empty() {
         return invalid("the model has no world body".to_string());
@@ -333,6 +339,21 @@ fn check_arrays(mj: &MujocoModel) -> Result<(), ModelError> {
             ));
         }
         (nq, nv, last_body) = (nq + jq, nv + jv, joint.body);
+    }
+    for (what, len, expected) in [
+        ("qpos_indices", mj.qpos_indices.len(), nq),
+        ("dof_indices", mj.dof_indices.len(), nv),
+        (
+            "actuator_indices",
+            mj.actuator_indices.len(),
+            mj.actuators.len(),
+        ),
+    ] {
+        if len != 0 && len != expected {
+            return invalid(format!(
+                "{what} has length {len}, expected {expected} (or 0)"
+            ));
+        }
     }
     for (what, len, expected) in [
         ("dof_armature", mj.dof_armature.len(), nv),
@@ -552,13 +573,14 @@ impl Tree {
         let joint = |j: usize| &mj.joints[movable[j]];
         let mut effort = vec![0.0; movable.len()];
         let mut actuators = Vec::new();
-        for a in &mj.actuators {
+        for (index, a) in mj.actuators.iter().enumerate() {
             let Some(j) = a.joint.and_then(|j| self.movable_of[j]) else {
                 continue;
             };
             effort[j] += a.gear.abs() * force_bound(a);
             actuators.push(Actuator {
                 name: a.name.clone(),
+                index: mj.actuator_indices.get(index).copied().unwrap_or(index),
                 joint: j,
                 gear: a.gear,
             });
@@ -605,6 +627,8 @@ impl Tree {
             },
             joint_names: self.joint_names,
             actuators,
+            qpos_indices: mj.qpos_indices.clone(),
+            dof_indices: mj.dof_indices.clone(),
             floating_base: self.floating_base,
             gravity: Vector3::from(mj.gravity),
         })

@@ -437,6 +437,8 @@ impl<'a> Builder<'a> {
             armature: Vec::new(),
             passive: Passive::default(),
             actuators: Vec::new(),
+            qpos_indices: Vec::new(),
+            dof_indices: Vec::new(),
             floating_base: self.floating_base,
             gravity: GRAVITY,
         })
