@@ -9,17 +9,27 @@ use wbc::model::{
 
 use crate::errors::ModelError;
 
-/// An `MjModel` array, flattened, as floats.
-fn floats(mj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
-    mj.getattr(name)?
+/// An `MjModel` array of `rows` rows of `width`, flattened, as floats (anything else is an
+/// error, so that indexing it cannot fail).
+fn floats(mj: &Bound<'_, PyAny>, name: &str, rows: usize, width: usize) -> PyResult<Vec<f64>> {
+    let x: Vec<f64> = mj
+        .getattr(name)?
         .call_method0("ravel")?
         .call_method0("tolist")?
-        .extract()
+        .extract()?;
+    if x.len() == rows * width {
+        Ok(x)
+    } else {
+        Err(ModelError::new_err(format!(
+            "mj_model.{name} has {} entries, expected {rows} x {width}",
+            x.len()
+        )))
+    }
 }
 
-/// An `MjModel` integer array, flattened.
-fn ints(mj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<i64>> {
-    floats(mj, name).map(|x| x.into_iter().map(|v| v as i64).collect())
+/// An `MjModel` integer array of `rows` entries.
+fn ints(mj: &Bound<'_, PyAny>, name: &str, rows: usize, width: usize) -> PyResult<Vec<i64>> {
+    floats(mj, name, rows, width).map(|x| x.into_iter().map(|v| v as i64).collect())
 }
 
 /// Entry `i` of a flattened array of rows of `N`.
@@ -61,11 +71,20 @@ fn disabled(mj: &Bound<'_, PyAny>, bit: &str) -> PyResult<bool> {
 fn bodies(mj: &Bound<'_, PyAny>) -> PyResult<Vec<MujocoBody>> {
     let n = count(mj, "nbody")?;
     let names = names(mj, "body", n)?;
-    let parent = ints(mj, "body_parentid")?;
-    let (pos, quat) = (floats(mj, "body_pos")?, floats(mj, "body_quat")?);
-    let (ipos, iquat) = (floats(mj, "body_ipos")?, floats(mj, "body_iquat")?);
-    let (mass, inertia) = (floats(mj, "body_mass")?, floats(mj, "body_inertia")?);
-    let gravcomp = floats(mj, "body_gravcomp")?;
+    let parent = ints(mj, "body_parentid", n, 1)?;
+    let (pos, quat) = (
+        floats(mj, "body_pos", n, 3)?,
+        floats(mj, "body_quat", n, 4)?,
+    );
+    let (ipos, iquat) = (
+        floats(mj, "body_ipos", n, 3)?,
+        floats(mj, "body_iquat", n, 4)?,
+    );
+    let (mass, inertia) = (
+        floats(mj, "body_mass", n, 1)?,
+        floats(mj, "body_inertia", n, 3)?,
+    );
+    let gravcomp = floats(mj, "body_gravcomp", n, 1)?;
     Ok((0..n)
         .map(|b| MujocoBody {
             name: names[b].clone(),
@@ -84,15 +103,21 @@ fn bodies(mj: &Bound<'_, PyAny>) -> PyResult<Vec<MujocoBody>> {
 fn joints(mj: &Bound<'_, PyAny>, springs: bool) -> PyResult<Vec<MujocoJoint>> {
     let n = count(mj, "njnt")?;
     let names = names(mj, "joint", n)?;
-    let kind = ints(mj, "jnt_type")?;
-    let body = ints(mj, "jnt_bodyid")?;
-    let (qpos, dof) = (ints(mj, "jnt_qposadr")?, ints(mj, "jnt_dofadr")?);
-    let (pos, axis) = (floats(mj, "jnt_pos")?, floats(mj, "jnt_axis")?);
-    let (limited, range) = (ints(mj, "jnt_limited")?, floats(mj, "jnt_range")?);
-    let stiffness = floats(mj, "jnt_stiffness")?;
-    let qpos0 = floats(mj, "qpos0")?;
-    let force_limited = ints(mj, "jnt_actfrclimited")?;
-    let force_range = floats(mj, "jnt_actfrcrange")?;
+    let kind = ints(mj, "jnt_type", n, 1)?;
+    let body = ints(mj, "jnt_bodyid", n, 1)?;
+    let (qpos, dof) = (
+        ints(mj, "jnt_qposadr", n, 1)?,
+        ints(mj, "jnt_dofadr", n, 1)?,
+    );
+    let (pos, axis) = (floats(mj, "jnt_pos", n, 3)?, floats(mj, "jnt_axis", n, 3)?);
+    let (limited, range) = (
+        ints(mj, "jnt_limited", n, 1)?,
+        floats(mj, "jnt_range", n, 2)?,
+    );
+    let stiffness = floats(mj, "jnt_stiffness", n, 1)?;
+    let qpos0 = floats(mj, "qpos0", count(mj, "nq")?, 1)?;
+    let force_limited = ints(mj, "jnt_actfrclimited", n, 1)?;
+    let force_range = floats(mj, "jnt_actfrcrange", n, 2)?;
     (0..n)
         .map(|j| {
             Ok(MujocoJoint {
@@ -108,7 +133,8 @@ fn joints(mj: &Bound<'_, PyAny>, springs: bool) -> PyResult<Vec<MujocoJoint>> {
                 dof_address: dof[j] as usize,
                 pos: row(&pos, j),
                 axis: row(&axis, j),
-                reference: qpos0[qpos[j] as usize],
+                // An address past the end reads as NaN, which the build rejects.
+                reference: qpos0.get(qpos[j] as usize).copied().unwrap_or(f64::NAN),
                 limited: limited[j] != 0,
                 range: row(&range, j),
                 stiffness: if springs { stiffness[j] } else { 0.0 },
@@ -122,8 +148,11 @@ fn joints(mj: &Bound<'_, PyAny>, springs: bool) -> PyResult<Vec<MujocoJoint>> {
 fn sites(mj: &Bound<'_, PyAny>) -> PyResult<Vec<MujocoSite>> {
     let n = count(mj, "nsite")?;
     let names = names(mj, "site", n)?;
-    let body = ints(mj, "site_bodyid")?;
-    let (pos, quat) = (floats(mj, "site_pos")?, floats(mj, "site_quat")?);
+    let body = ints(mj, "site_bodyid", n, 1)?;
+    let (pos, quat) = (
+        floats(mj, "site_pos", n, 3)?,
+        floats(mj, "site_quat", n, 4)?,
+    );
     Ok((0..n)
         .map(|s| MujocoSite {
             name: names[s].clone(),
@@ -133,6 +162,9 @@ fn sites(mj: &Bound<'_, PyAny>) -> PyResult<Vec<MujocoSite>> {
         })
         .collect())
 }
+
+/// Parameters per actuator in `actuator_gainprm` (MuJoCo's `mjNGAIN`).
+const GAIN_WIDTH: usize = 10;
 
 /// MuJoCo's transmission types (`mjtTrn`), for messages.
 const TRANSMISSIONS: [&str; 6] = [
@@ -147,24 +179,26 @@ const TRANSMISSIONS: [&str; 6] = [
 fn actuators(mj: &Bound<'_, PyAny>) -> PyResult<Vec<MujocoActuator>> {
     let n = count(mj, "nu")?;
     let names = names(mj, "actuator", n)?;
-    let (trntype, trnid) = (ints(mj, "actuator_trntype")?, ints(mj, "actuator_trnid")?);
+    let (trntype, trnid) = (
+        ints(mj, "actuator_trntype", n, 1)?,
+        ints(mj, "actuator_trnid", n, 2)?,
+    );
     let (gear, gain) = (
-        floats(mj, "actuator_gear")?,
-        floats(mj, "actuator_gainprm")?,
+        floats(mj, "actuator_gear", n, 6)?,
+        floats(mj, "actuator_gainprm", n, GAIN_WIDTH)?,
     );
-    let gain_width = gain.len() / n.max(1);
     let (gaintype, biastype) = (
-        ints(mj, "actuator_gaintype")?,
-        ints(mj, "actuator_biastype")?,
+        ints(mj, "actuator_gaintype", n, 1)?,
+        ints(mj, "actuator_biastype", n, 1)?,
     );
-    let dyntype = ints(mj, "actuator_dyntype")?;
+    let dyntype = ints(mj, "actuator_dyntype", n, 1)?;
     let (ctrl_limited, ctrl_range) = (
-        ints(mj, "actuator_ctrllimited")?,
-        floats(mj, "actuator_ctrlrange")?,
+        ints(mj, "actuator_ctrllimited", n, 1)?,
+        floats(mj, "actuator_ctrlrange", n, 2)?,
     );
     let (force_limited, force_range) = (
-        ints(mj, "actuator_forcelimited")?,
-        floats(mj, "actuator_forcerange")?,
+        ints(mj, "actuator_forcelimited", n, 1)?,
+        floats(mj, "actuator_forcerange", n, 2)?,
     );
     Ok((0..n)
         .map(|a| {
@@ -177,7 +211,7 @@ fn actuators(mj: &Bound<'_, PyAny>) -> PyResult<Vec<MujocoActuator>> {
                     .get(trntype[a] as usize)
                     .map_or_else(|| format!("type {}", trntype[a]), |t| t.to_string()),
                 gear: gear[6 * a],
-                motor_gain: motor.then_some(gain[gain_width * a]),
+                motor_gain: motor.then_some(gain[GAIN_WIDTH * a]),
                 ctrl_limited: ctrl_limited[a] != 0,
                 ctrl_range: row(&ctrl_range, a),
                 force_limited: force_limited[a] != 0,
@@ -190,12 +224,12 @@ fn actuators(mj: &Bound<'_, PyAny>) -> PyResult<Vec<MujocoActuator>> {
 fn tendons(mj: &Bound<'_, PyAny>) -> PyResult<Vec<MujocoTendon>> {
     let n = count(mj, "ntendon")?;
     let names = names(mj, "tendon", n)?;
-    let limited = ints(mj, "tendon_limited")?;
+    let limited = ints(mj, "tendon_limited", n, 1)?;
     let (stiffness, damping) = (
-        floats(mj, "tendon_stiffness")?,
-        floats(mj, "tendon_damping")?,
+        floats(mj, "tendon_stiffness", n, 1)?,
+        floats(mj, "tendon_damping", n, 1)?,
     );
-    let frictionloss = floats(mj, "tendon_frictionloss")?;
+    let frictionloss = floats(mj, "tendon_frictionloss", n, 1)?;
     Ok((0..n)
         .map(|t| MujocoTendon {
             name: names[t].clone(),
@@ -215,13 +249,14 @@ pub fn read(mj: &Bound<'_, PyAny>) -> PyResult<MujocoModel> {
     let constraints = !disabled(mj, "mjDSBL_CONSTRAINT")?;
     let equalities = constraints && !disabled(mj, "mjDSBL_EQUALITY")?;
     let friction = constraints && !disabled(mj, "mjDSBL_FRICTIONLOSS")?;
-    let mut frictionloss = floats(mj, "dof_frictionloss")?;
+    let nv = count(mj, "nv")?;
+    let mut frictionloss = floats(mj, "dof_frictionloss", nv, 1)?;
     if !friction {
         frictionloss.iter_mut().for_each(|f| *f = 0.0);
     }
-    let gravity: Vec<f64> = floats(&mj.getattr("opt")?, "gravity")?;
+    let gravity: Vec<f64> = floats(&mj.getattr("opt")?, "gravity", 1, 3)?;
     let opt = mj.getattr("opt")?;
-    let mut damping = floats(mj, "dof_damping")?;
+    let mut damping = floats(mj, "dof_damping", nv, 1)?;
     if !dampers {
         damping.iter_mut().for_each(|d| *d = 0.0);
     }
@@ -236,10 +271,10 @@ pub fn read(mj: &Bound<'_, PyAny>) -> PyResult<MujocoModel> {
         } else {
             Vec::new()
         },
-        dof_armature: floats(mj, "dof_armature")?,
+        dof_armature: floats(mj, "dof_armature", nv, 1)?,
         dof_damping: damping,
         dof_frictionloss: frictionloss,
-        qpos_spring: floats(mj, "qpos_spring")?,
+        qpos_spring: floats(mj, "qpos_spring", count(mj, "nq")?, 1)?,
         gravity: if disabled(mj, "mjDSBL_GRAVITY")? {
             [0.0; 3]
         } else {

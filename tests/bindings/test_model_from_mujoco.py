@@ -17,7 +17,7 @@ import gymnasium
 import mujoco
 import numpy as np
 import pytest
-from test_model_mujoco import STATES, TOL, max_diff, random_state
+from test_model_mujoco import STATES, TOL, max_diff, random_state, sampled_states
 
 import wbc
 from wbc_envs.core.scene import build_model, build_spec
@@ -39,14 +39,8 @@ def gym_model(name: str) -> mujoco.MjModel:
 def gym_states(name: str):
     mj = gym_model(name)
     model = wbc.Model.from_mujoco(mj)
-    data = mujoco.MjData(mj)
-    rng = np.random.default_rng(11)
-    for _ in range(STATES):
-        q, v = random_state(model, rng)
-        data.qpos[:], data.qvel[:] = q, v
-        mujoco.mj_forward(mj, data)
-        model.set_state(q, v)
-        yield model, mj, data, rng
+    for data in sampled_states(model, mj, seed=11):
+        yield model, mj, data
 
 
 def frame_points(mj: mujoco.MjModel, data: mujoco.MjData):
@@ -96,7 +90,8 @@ def test_names_and_limits_follow_mujoco(name: str) -> None:
 @pytest.mark.parametrize("name", GYM)
 def test_dynamics_match_mujoco(name: str) -> None:
     worst = {"M": 0.0, "bias": 0.0, "id": 0.0}
-    for model, mj, data, rng in gym_states(name):
+    rng = np.random.default_rng(13)
+    for model, mj, data in gym_states(name):
         full = np.zeros((mj.nv, mj.nv))
         mujoco.mj_fullM(mj, data, full)
         worst["M"] = max(worst["M"], max_diff(model.mass_matrix(), full))
@@ -111,7 +106,7 @@ def test_dynamics_match_mujoco(name: str) -> None:
 @pytest.mark.parametrize("name", GYM)
 def test_kinematics_match_mujoco(name: str) -> None:
     worst = {"pos": 0.0, "rot": 0.0, "jac": 0.0, "jdot_v": 0.0, "com": 0.0, "com_jac": 0.0}
-    for model, mj, data, _ in gym_states(name):
+    for model, mj, data in gym_states(name):
         jacp, jacr = np.zeros((3, mj.nv)), np.zeros((3, mj.nv))
         jdp, jdr = np.zeros((3, mj.nv)), np.zeros((3, mj.nv))
         for frame, body, pos, rot, jacobian in frame_points(mj, data):

@@ -61,15 +61,21 @@ def random_state(model: wbc.Model, rng: np.random.Generator) -> tuple[np.ndarray
     return q, rng.normal(scale=2.0, size=model.nv)
 
 
-def states(name: str, armature: bool = False):
-    model, mj = build_pair(name, armature)
+def sampled_states(model: wbc.Model, mj: mujoco.MjModel, seed: int = 7):
+    """``STATES`` random states set in both ``model`` and a ``MjData`` of ``mj`` (forwarded)."""
     data = mujoco.MjData(mj)
-    rng = np.random.default_rng(7)
+    rng = np.random.default_rng(seed)
     for _ in range(STATES):
         q, v = random_state(model, rng)
         data.qpos[:], data.qvel[:] = q, v
         mujoco.mj_forward(mj, data)
         model.set_state(q, v)
+        yield data
+
+
+def states(name: str, armature: bool = False):
+    model, mj = build_pair(name, armature)
+    for data in sampled_states(model, mj):
         yield model, mj, data
 
 

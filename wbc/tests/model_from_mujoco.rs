@@ -399,3 +399,40 @@ fn a_subtree_is_the_model_of_its_bodies_with_maps_to_the_full_model() {
         Err(ModelError::UnknownFrame { .. })
     ));
 }
+
+#[test]
+fn effort_limits_come_from_the_actuators() {
+    let effort = |edit: &dyn Fn(&mut MujocoModel)| {
+        let mut mj = arm(false);
+        edit(&mut mj);
+        Model::from_mujoco(&mj).unwrap().effort_max()[0]
+    };
+    // A motor: |gear| * gain * max |ctrlrange|.
+    assert_eq!(effort(&|mj| mj.actuators[0].gear = -2.0), 20.0);
+    assert_eq!(effort(&|mj| mj.actuators[0].motor_gain = Some(0.5)), 5.0);
+    // forcerange and jnt_actfrcrange cap it.
+    assert_eq!(
+        effort(&|mj| {
+            mj.actuators[0].force_limited = true;
+            mj.actuators[0].force_range = [-4.0, 3.0];
+        }),
+        4.0
+    );
+    assert_eq!(
+        effort(&|mj| {
+            mj.joints[0].actuator_force_limited = true;
+            mj.joints[0].actuator_force_range = [-1.5, 1.5];
+        }),
+        1.5
+    );
+    // Not a motor (e.g. a position servo): ctrlrange says nothing about the force.
+    assert_eq!(
+        effort(&|mj| mj.actuators[0].motor_gain = None),
+        f64::INFINITY
+    );
+    // Two actuators on one joint add up.
+    assert_eq!(
+        effort(&|mj| mj.actuators.push(motor("second", 0, 1.0))),
+        11.0
+    );
+}
