@@ -31,8 +31,14 @@ EXACT = 1e-12
 
 
 def gym_model(name: str) -> mujoco.MjModel:
-    mj = mujoco.MjModel.from_xml_path(str(ASSETS / f"{name}.xml"))
-    mj.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONSTRAINT  # no contact or limit forces
+    """Gymnasium's model with a site on every body (none of them has sites), offset and turned
+    so that site frames differ from body frames, and without constraint forces (no contact or
+    limit forces in ``mj_inverse``)."""
+    spec = mujoco.MjSpec.from_file(str(ASSETS / f"{name}.xml"))
+    for i, body in enumerate(spec.bodies[1:], start=1):
+        body.add_site(name=f"{body.name or i}_site", pos=[0.03, -0.02, 0.05], quat=[0.9, 0.1, -0.3, 0.2])
+    mj = spec.compile()
+    mj.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONSTRAINT
     return mj
 
 
@@ -223,11 +229,12 @@ def test_a_subtree_matches_the_full_model_on_its_dofs() -> None:
         worst["M"] = max(worst["M"], max_diff(arm.mass_matrix(), full[np.ix_(dofs, dofs)]))
         worst["bias"] = max(worst["bias"], max_diff(arm.bias_forces(), (data.qfrc_bias - data.qfrc_passive)[dofs]))
         jacp, jacr = np.zeros((3, mj.nv)), np.zeros((3, mj.nv))
-        for frame in arm.frame_names:
-            b = mj.body(frame).id
-            mujoco.mj_jacBody(mj, data, jacp, jacr, b)
+        frames = [f for f in frame_points(mj, data) if f[0] in arm.frame_names]
+        assert len(frames) == len(arm.frame_names)
+        for frame, _, pos, _, jacobian in frames:
+            jacobian(jacp, jacr)
             worst["jac"] = max(worst["jac"], max_diff(arm.frame_jacobian(frame), np.vstack([jacp, jacr])[:, dofs]))
-            worst["pos"] = max(worst["pos"], max_diff(arm.frame_pose(frame)[0], data.xpos[b]))
+            worst["pos"] = max(worst["pos"], max_diff(arm.frame_pose(frame)[0], pos))
     print("pusher arm", worst)
     assert max(worst.values()) <= TOL, worst
     with pytest.raises(wbc.ModelError, match="welded to the world"):
