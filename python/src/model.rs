@@ -193,7 +193,8 @@ impl PyModel {
         self.model.joint_names().to_vec()
     }
 
-    /// Every URDF link, in MuJoCo's body order.
+    /// Every URDF link, in MuJoCo's body order (from MuJoCo: the bodies but the world, then
+    /// the sites).
     #[getter]
     fn frame_names(&self) -> Vec<String> {
         self.model.frame_names().to_vec()

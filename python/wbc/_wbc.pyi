@@ -109,7 +109,8 @@ class Model:
         """Movable joints (not the free joint), in q order (MuJoCo's order)."""
     @property
     def frame_names(self) -> list[str]:
-        """Every URDF link, in MuJoCo's body order."""
+        """Every URDF link, in MuJoCo's body order (from MuJoCo: the bodies but the world, then
+        the sites)."""
     @property
     def total_mass(self) -> float:
         """Total mass."""

@@ -11,9 +11,13 @@ use super::spatial::Inertia;
 /// Position, velocity and effort limits of one movable joint.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Limits {
+    /// Lower position limit (`-inf` if none).
     pub lower: f64,
+    /// Upper position limit (`inf` if none).
     pub upper: f64,
+    /// Velocity limit (`inf` if none).
     pub velocity: f64,
+    /// Effort limit (`inf` if none, 0 for an unactuated joint of a MuJoCo model).
     pub effort: f64,
 }
 
@@ -53,17 +57,27 @@ pub(crate) struct Parts {
     pub body_names: Vec<String>,
     /// Index in `joint_names` of each body's joint (None for welded and free joints).
     pub body_joint: Vec<Option<usize>>,
+    /// Every frame, in the order of `frame_names`.
     pub frames: Vec<Frame>,
+    /// The frames' names (unique).
     pub frame_names: Vec<String>,
+    /// The movable joints, in `q` order.
     pub joint_names: Vec<String>,
+    /// Limits per movable joint.
     pub limits: Vec<Limits>,
+    /// Armature per movable joint (empty: zero).
     pub armature: Vec<f64>,
+    /// Damping and springs (empty vectors: none).
     pub passive: Passive,
+    /// The actuators that drive movable joints.
     pub actuators: Vec<Actuator>,
     /// Index of each `q` and `v` entry in the source's `qpos`/`qvel` (empty: the same).
     pub qpos_indices: Vec<usize>,
+    /// See `qpos_indices`.
     pub dof_indices: Vec<usize>,
+    /// Whether the first joint is a free joint (`q` starts with its 7 coordinates).
     pub floating_base: bool,
+    /// Gravity acceleration in world axes.
     pub gravity: Vector3<f64>,
 }
 

@@ -1,4 +1,5 @@
-//! Rigid-body model read from URDF or a compiled MuJoCo model: kinematics and dynamics in MuJoCo's conventions.
+//! Rigid-body model read from URDF or a compiled MuJoCo model: kinematics and dynamics in
+//! MuJoCo's conventions.
 //!
 //! [`Model`] is the immutable kinematic tree, [`Data`] its workspace (Pinocchio's split): call
 //! [`set_state`] once per state, then any algorithm. All quantities are in world axes;

@@ -10,7 +10,7 @@ use super::error::{closest_names, ModelError};
 use super::mujoco::{self, MujocoModel};
 use super::urdf;
 
-/// Index of a frame (one per URDF link) in [`Model::frame_names`].
+/// Index of a frame (a URDF link, or a MuJoCo body or site) in [`Model::frame_names`].
 pub type FrameId = usize;
 
 /// How a URDF becomes a model.
@@ -77,7 +77,7 @@ pub(crate) struct Body {
     pub last_support_dof: Option<usize>,
 }
 
-/// A frame: one URDF link, rigidly attached to a body.
+/// A frame: a URDF link or a MuJoCo body or site, rigidly attached to a body of the tree.
 #[derive(Clone, Debug)]
 pub(crate) struct Frame {
     /// The body that carries the link.
@@ -88,7 +88,8 @@ pub(crate) struct Frame {
     pub parent: Option<FrameId>,
 }
 
-/// An immutable kinematic tree read from URDF, with its inertias and limits.
+/// An immutable kinematic tree read from URDF ([`Model::from_urdf_str`]) or from a compiled
+/// MuJoCo model ([`Model::from_mujoco`]), with its inertias, limits and passive forces.
 ///
 /// Coordinates follow MuJoCo: with a floating base `q = [p(3), quat(w,x,y,z), joints]` and
 /// `v = [linear velocity of the base origin in world axes, angular velocity in base axes,
@@ -205,7 +206,8 @@ impl Model {
             })
     }
 
-    /// Names of every frame: one per URDF link, in MuJoCo's body order.
+    /// Names of every frame: one per URDF link, in MuJoCo's body order (for a MuJoCo model:
+    /// every body but the world, then every site).
     pub fn frame_names(&self) -> &[String] {
         &self.frame_names
     }
