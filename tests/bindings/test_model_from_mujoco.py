@@ -241,3 +241,36 @@ def test_a_subtree_matches_the_full_model_on_its_dofs() -> None:
         wbc.Model.from_mujoco(mj, root="r_upper_arm_link")
     with pytest.raises(wbc.UnknownNameError, match="r_shoulder_pan_link"):
         wbc.Model.from_mujoco(mj, root="r_shoulder_pan")
+
+
+def test_computed_torques_through_the_actuator_map_produce_the_acceleration() -> None:
+    """Pusher's arm (damped joints, motors with a gear): ``ctrl[actuator_indices] =
+    tau[actuator_dof] / actuator_gear`` with ``tau = inverse_dynamics(qdd)`` gives MuJoCo's
+    ``qacc = qdd`` (mj_forward); its Euler step integrates the damping implicitly, so the
+    acceleration that ``mj_step`` realises needs ``dt * damping * qdd`` more."""
+    mj = gym_model("pusher")
+    mj.actuator_ctrllimited[:] = 0  # no clipping of the computed torques
+    arm = wbc.Model.from_mujoco(mj, root="r_shoulder_pan_link")
+    assert mj.opt.integrator == mujoco.mjtIntegrator.mjINT_EULER and np.all(arm.damping > 0)
+    dofs, ctrl = np.asarray(arm.dof_indices), np.asarray(arm.actuator_indices)
+    data = mujoco.MjData(mj)
+    rng = np.random.default_rng(17)
+    worst = {"forward": 0.0, "step": 0.0}
+    for _ in range(STATES):
+        q, v = random_state(arm, rng)
+        qdd = rng.normal(scale=3.0, size=arm.nv)
+        arm.set_state(q, v)
+        tau = arm.inverse_dynamics(qdd)
+        for kind, torque in (("forward", tau), ("step", tau + mj.opt.timestep * arm.damping * qdd)):
+            mujoco.mj_resetData(mj, data)
+            data.qpos[arm.qpos_indices], data.qvel[dofs] = q, v
+            data.ctrl[ctrl] = torque[arm.actuator_dof] / arm.actuator_gear
+            if kind == "forward":
+                mujoco.mj_forward(mj, data)
+                realised = data.qacc[dofs]
+            else:
+                mujoco.mj_step(mj, data)
+                realised = (data.qvel[dofs] - v) / mj.opt.timestep
+            worst[kind] = max(worst[kind], max_diff(realised, qdd))
+    print("pusher arm torques", worst)
+    assert max(worst.values()) <= TOL, worst
