@@ -274,3 +274,46 @@ def test_computed_torques_through_the_actuator_map_produce_the_acceleration() ->
             worst[kind] = max(worst[kind], max_diff(realised, qdd))
     print("pusher arm torques", worst)
     assert max(worst.values()) <= TOL, worst
+
+
+SCENE_WITH_A_BOX = """<mujoco><worldbody>
+  <body name="box" pos="1 0 0.2"><freejoint name="box_free"/><geom type="box" size="0.1 0.1 0.1"/></body>
+  <body name="robot" pos="0 0 0.5"><freejoint name="robot_free"/><geom size="0.1"/>
+    <body name="thigh" pos="0.1 0 0" euler="0 20 0"><joint name="hip" axis="0 1 0" pos="0 0 0.05" damping="0.3"/>
+      <geom type="capsule" fromto="0 0 0 0 0 -0.3" size="0.03"/>
+      <site name="knee_site" pos="0 0 -0.3" euler="10 0 0"/></body></body>
+</worldbody><actuator><motor name="hip_motor" joint="hip" gear="2" ctrlrange="-1 1"/></actuator></mujoco>"""
+
+
+def test_a_free_robot_beside_a_free_object_is_its_root_subtree() -> None:
+    mj = mujoco.MjModel.from_xml_string(SCENE_WITH_A_BOX)
+    mj.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONSTRAINT
+    with pytest.raises(wbc.UnsupportedError, match="joint `robot_free`"):
+        wbc.Model.from_mujoco(mj)
+    robot = wbc.Model.from_mujoco(mj, root="robot")
+    assert robot.floating_base and robot.joint_names == ["hip"]
+    assert robot.qpos_indices == list(range(7, 15)) and robot.dof_indices == list(range(6, 13))
+    assert robot.actuator_dof == [6] and robot.actuator_gear.tolist() == [2.0]
+    assert robot.effort_max.tolist() == [2.0]
+    dofs = np.asarray(robot.dof_indices)
+    data = mujoco.MjData(mj)
+    rng = np.random.default_rng(19)
+    worst = {"M": 0.0, "bias": 0.0, "jac": 0.0}
+    for _ in range(STATES):
+        q, v = random_state(robot, rng)
+        data.qpos[:7] = [1, 0, 0.2, 1, 0, 0, 0]
+        data.qpos[robot.qpos_indices], data.qvel[dofs] = q, v
+        mujoco.mj_forward(mj, data)
+        robot.set_state(q, v)
+        full = np.zeros((mj.nv, mj.nv))
+        mujoco.mj_fullM(mj, data, full)
+        worst["M"] = max(worst["M"], max_diff(robot.mass_matrix(), full[np.ix_(dofs, dofs)]))
+        worst["bias"] = max(worst["bias"], max_diff(robot.bias_forces(), (data.qfrc_bias - data.qfrc_passive)[dofs]))
+        jacp, jacr = np.zeros((3, mj.nv)), np.zeros((3, mj.nv))
+        for frame, _, _, _, jacobian in frame_points(mj, data):
+            if frame in robot.frame_names:
+                jacobian(jacp, jacr)
+                expected = np.vstack([jacp, jacr])[:, dofs]
+                worst["jac"] = max(worst["jac"], max_diff(robot.frame_jacobian(frame), expected))
+    print("free robot beside a box", worst)
+    assert max(worst.values()) <= TOL, worst
