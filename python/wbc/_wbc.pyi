@@ -56,7 +56,8 @@ class InvalidArgumentError(WbcError):
     """Any other invalid argument, with its explanation."""
 
 class Model:
-    """A rigid-body model read from URDF, with its state (MuJoCo's conventions).
+    """A rigid-body model read from URDF or a compiled MuJoCo model, with its state (MuJoCo's
+    conventions).
 
     Call ``set_state(q, v)`` once per state, then any query. With a floating base
     ``q = [p(3), quat(w, x, y, z), joints]`` and ``v = [linear velocity of the base origin
@@ -81,6 +82,19 @@ class Model:
     ) -> Model:
         """Read a URDF from its text (see ``from_urdf``)."""
 
+    @staticmethod
+    def from_mujoco(mj_model: object, root: str | None = None) -> Model:
+        """The model of a compiled ``mujoco.MjModel``, in MuJoCo's joint order and coordinates:
+        bodies then sites as frames (unnamed ones ``body{id}``/``site{id}``), hinge and slide
+        joints (several per body, at their anchors, with ``ref``), one free joint, armature,
+        ranges, damping and springs (in ``bias_forces``), effort limits and the actuator map
+        from the actuators (0 for unactuated joints). Raises ``UnsupportedError`` naming what it
+        cannot represent (ball joints, equality constraints, tendons with forces, non-joint
+        transmissions, friction loss, gravity compensation, fluid forces). ``root`` (a body
+        name) takes that body's subtree only, welded to the world where it is (the bodies above
+        it must have no joints); ``qpos_indices``, ``dof_indices`` and ``actuator_indices`` map
+        the model to MuJoCo's arrays."""
+
     @property
     def nq(self) -> int:
         """Number of position coordinates."""
@@ -95,7 +109,8 @@ class Model:
         """Movable joints (not the free joint), in q order (MuJoCo's order)."""
     @property
     def frame_names(self) -> list[str]:
-        """Every URDF link, in MuJoCo's body order."""
+        """Every URDF link, in MuJoCo's body order (from MuJoCo: the bodies but the world, then
+        the sites)."""
     @property
     def total_mass(self) -> float:
         """Total mass."""
@@ -114,6 +129,38 @@ class Model:
     @property
     def armature(self) -> _Vector:
         """Armature per movable joint."""
+    @property
+    def damping(self) -> _Vector:
+        """Viscous damping per dof [nv] (``dof_damping``; its force is in ``bias_forces``)."""
+    @property
+    def stiffness(self) -> _Vector:
+        """Spring stiffness per movable joint (``jnt_stiffness``; in ``bias_forces`` and
+        ``gravity_forces``)."""
+    @property
+    def spring_reference(self) -> _Vector:
+        """Spring rest position per movable joint (``qpos_spring``)."""
+    @property
+    def actuator_names(self) -> list[str]:
+        """Actuators in MuJoCo's order (empty for a URDF model)."""
+    @property
+    def actuator_to_joint(self) -> list[int]:
+        """Index in ``joint_names`` of the joint each actuator drives."""
+    @property
+    def actuator_dof(self) -> list[int]:
+        """Index in ``v`` of the dof each actuator drives: ``ctrl[actuator_indices] =
+        tau[actuator_dof] / actuator_gear`` for unit-gain motors."""
+    @property
+    def actuator_gear(self) -> _Vector:
+        """Gear of each actuator (``actuator_gear[:, 0]``)."""
+    @property
+    def actuator_indices(self) -> list[int]:
+        """Index in MuJoCo's ``ctrl`` of each actuator."""
+    @property
+    def qpos_indices(self) -> list[int]:
+        """Index in MuJoCo's ``qpos`` of each entry of ``q`` (``q = qpos[qpos_indices]``)."""
+    @property
+    def dof_indices(self) -> list[int]:
+        """Index in MuJoCo's ``qvel`` of each entry of ``v`` (``v = qvel[dof_indices]``)."""
     def neutral_configuration(self) -> _Vector:
         """Zero joint positions, identity base quaternion."""
     def set_armature(self, values: _ArrayLike) -> None:

@@ -3,12 +3,14 @@
 use std::collections::HashMap;
 use std::path::Path;
 
-use nalgebra::{DVector, Isometry3, Matrix3, Vector3};
+use nalgebra::{DVector, Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 
+use super::assembly::Actuator;
 use super::error::{closest_names, ModelError};
+use super::mujoco::{self, MujocoModel};
 use super::urdf;
 
-/// Index of a frame (one per URDF link) in [`Model::frame_names`].
+/// Index of a frame (a URDF link, or a MuJoCo body or site) in [`Model::frame_names`].
 pub type FrameId = usize;
 
 /// How a URDF becomes a model.
@@ -31,6 +33,22 @@ pub(crate) enum JointKind {
     Revolute(Vector3<f64>),
     /// Translation along a unit axis of the body frame.
     Prismatic(Vector3<f64>),
+}
+
+impl JointKind {
+    /// Transform of a one-dof joint at position `q`, in its own frame (identity otherwise).
+    pub(crate) fn motion(&self, q: f64) -> Isometry3<f64> {
+        match self {
+            JointKind::Revolute(axis) => Isometry3::from_parts(
+                Translation3::identity(),
+                UnitQuaternion::from_axis_angle(&Unit::new_unchecked(*axis), q),
+            ),
+            JointKind::Prismatic(axis) => {
+                Isometry3::from_parts(Translation3::from(axis * q), UnitQuaternion::identity())
+            }
+            JointKind::Welded | JointKind::Free => Isometry3::identity(),
+        }
+    }
 }
 
 /// A rigid body: the child link of a movable joint (or the root link) together with every link
@@ -59,7 +77,7 @@ pub(crate) struct Body {
     pub last_support_dof: Option<usize>,
 }
 
-/// A frame: one URDF link, rigidly attached to a body.
+/// A frame: a URDF link or a MuJoCo body or site, rigidly attached to a body of the tree.
 #[derive(Clone, Debug)]
 pub(crate) struct Frame {
     /// The body that carries the link.
@@ -70,7 +88,8 @@ pub(crate) struct Frame {
     pub parent: Option<FrameId>,
 }
 
-/// An immutable kinematic tree read from URDF, with its inertias and limits.
+/// An immutable kinematic tree read from URDF ([`Model::from_urdf_str`]) or from a compiled
+/// MuJoCo model ([`Model::from_mujoco`]), with its inertias, limits and passive forces.
 ///
 /// Coordinates follow MuJoCo: with a floating base `q = [p(3), quat(w,x,y,z), joints]` and
 /// `v = [linear velocity of the base origin in world axes, angular velocity in base axes,
@@ -95,6 +114,15 @@ pub struct Model {
     pub(crate) v_max: DVector<f64>,
     pub(crate) effort_max: DVector<f64>,
     pub(crate) armature: DVector<f64>,
+    /// Viscous damping per dof.
+    pub(crate) damping: DVector<f64>,
+    /// Spring stiffness and rest position per movable joint.
+    pub(crate) stiffness: DVector<f64>,
+    pub(crate) spring_reference: DVector<f64>,
+    pub(crate) actuators: Vec<Actuator>,
+    /// Index in the MuJoCo model's `qpos`/`qvel` of each `q`/`v` entry.
+    pub(crate) qpos_indices: Vec<usize>,
+    pub(crate) dof_indices: Vec<usize>,
     pub(crate) nq: usize,
     pub(crate) nv: usize,
     pub(crate) floating_base: bool,
@@ -115,6 +143,12 @@ impl Model {
     /// Read a URDF from its text.
     pub fn from_urdf_str(xml: &str, options: &ModelOptions) -> Result<Model, ModelError> {
         urdf::build(xml, options)
+    }
+
+    /// Build the model of a compiled MuJoCo model from its arrays (see [`MujocoModel`] for
+    /// what is supported, refused and ignored).
+    pub fn from_mujoco(arrays: &MujocoModel) -> Result<Model, ModelError> {
+        mujoco::build(arrays)
     }
 
     /// Number of position coordinates.
@@ -172,7 +206,8 @@ impl Model {
             })
     }
 
-    /// Names of every frame: one per URDF link, in MuJoCo's body order.
+    /// Names of every frame: one per URDF link, in MuJoCo's body order (for a MuJoCo model:
+    /// every body but the world, then every site).
     pub fn frame_names(&self) -> &[String] {
         &self.frame_names
     }
@@ -235,6 +270,42 @@ impl Model {
         }
         self.armature.as_mut_slice().copy_from_slice(values);
         Ok(())
+    }
+
+    /// Viscous damping per dof (MuJoCo's `dof_damping`; zero for a URDF). Its force `-d v`
+    /// is part of [`bias_forces`](super::bias_forces) (with the sign that makes
+    /// `M qdd + h = tau` hold).
+    pub fn damping(&self) -> &DVector<f64> {
+        &self.damping
+    }
+
+    /// Spring stiffness per movable joint (MuJoCo's `jnt_stiffness`; zero for a URDF). The
+    /// spring force `-k (q - q_spring)` is part of [`bias_forces`](super::bias_forces) and
+    /// [`gravity_forces`](super::gravity_forces).
+    pub fn stiffness(&self) -> &DVector<f64> {
+        &self.stiffness
+    }
+
+    /// Spring rest position per movable joint (MuJoCo's `qpos_spring`).
+    pub fn spring_reference(&self) -> &DVector<f64> {
+        &self.spring_reference
+    }
+
+    /// The actuators that drive joints, in MuJoCo's actuator order (empty for a URDF): a unit-
+    /// gain motor produces the torque `tau` of its joint with `ctrl[index] = tau / gear`.
+    pub fn actuators(&self) -> &[Actuator] {
+        &self.actuators
+    }
+
+    /// Index in the MuJoCo model's `qpos` of each entry of `q` (`0..nq` unless the model is a
+    /// subtree, see [`MujocoModel::subtree`]): `q = qpos[qpos_indices]`.
+    pub fn qpos_indices(&self) -> &[usize] {
+        &self.qpos_indices
+    }
+
+    /// Index in the MuJoCo model's `qvel` of each entry of `v`: `v = qvel[dof_indices]`.
+    pub fn dof_indices(&self) -> &[usize] {
+        &self.dof_indices
     }
 
     /// Gravity acceleration in world axes.
