@@ -97,7 +97,10 @@ def test_make_vec_of_every_id_gives_the_thread_vector_env(env_id: str) -> None:
     envs = gymnasium.make_vec(env_id, 3, vectorization_mode="vector_entry_point", max_episode_steps=2)
     serial = gymnasium.make_vec(env_id, 3, vectorization_mode="sync", max_episode_steps=2)
     assert isinstance(envs, ThreadVectorEnv) and envs.num_envs == 3
-    assert envs.num_threads == min(default_num_threads(), 3)
+    assert envs.num_threads == 1  # (threads do not pay yet: make_vector_env's docstring)
+    assert gymnasium.make_vec(env_id, 3, vectorization_mode="vector_entry_point", num_threads=None).num_threads == min(
+        default_num_threads(), 3
+    )
     assert envs.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
     assert envs.spec.id == env_id and envs.spec.kwargs["vectorization_mode"] == "vector_entry_point"
     assert gymnasium.spec(env_id).to_json()  # a string entry point keeps the spec serialisable

@@ -161,14 +161,19 @@ def make_vector_env(
     env_id: str,
     num_envs: int,
     *,
-    num_threads: int | None = None,
+    num_threads: int | None = 1,
     autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP,
     **env_kwargs: Any,
 ) -> ThreadVectorEnv:
     """``num_envs`` envs of ``gymnasium.make(env_id, **env_kwargs)`` in a :class:`ThreadVectorEnv`.
 
     ``env_kwargs`` may include ``max_episode_steps`` (``gymnasium.make_vec`` passes the
-    registered one) and ``render_mode``.
+    registered one) and ``render_mode``. ``num_threads`` is 1 unless given (``None``: one per
+    core): measured on 2 cores (2026-12-20, ``bench/vector_throughput.py``, docs/vector_env.md),
+    two threads stepped PandaReach at 0.65x and G1Stand at 1.06x the env steps/s of one env,
+    since about half of a step is Python holding the GIL, while subprocesses
+    (``vectorization_mode="async"``, SB3's ``SubprocVecEnv``) gave 0.9x and 1.6x; as
+    ``gymnasium.make_vec(id, N)`` without a mode comes here, its default must not be the slower.
     """
     if num_envs < 1:
         raise ValueError(f"num_envs must be >= 1, got {num_envs}")
