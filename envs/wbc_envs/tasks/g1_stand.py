@@ -119,7 +119,9 @@ SLIP_MIN_NORMAL = 10.0
 #: torque gravity needs (``braking_fraction``; the example uses ``JointLimits``' default).
 #: ``limit_margin`` / ``velocity_margin``: the controller plans 5 % of each joint's range inside its
 #: position limits and below 90 % of its velocity limits, so that MuJoCo's departures from the
-#: plan when a foot rocks stay inside the URDF limits.
+#: plan when a foot rocks stay inside the URDF limits. ``posture_weight``: the posture in the first
+#: level at weight 1e-3 (one QP per physics step, not the example's posture level below): twice
+#: as fast, and held references no longer drive the waist past its limits (docs/known_issues.md).
 CONTROLLER_PARAMS = StanceParams(braking_fraction=0.5, limit_margin=0.05, velocity_margin=0.1, posture_weight=1e-3)
 #: Time constant (s) of the first-order filter between the WBC action and the controller's
 #: references (run at every physics step). A new action moves the references towards it, not at
