@@ -4,7 +4,7 @@ two threads solving two stacks overlap in time (what a threaded vector env relie
 The proofs are causal, not speed-ups: while a thread holds the GIL inside a C call, no other
 thread can execute Python, so a Python clock read by another thread inside the call's interval
 (or a second solve overlapping the first) happens only if the call released the GIL. The
-intervals are long (a cold solve of a 200-variable two-level stack, ~40 ms here) next to the
+intervals are long (a cold solve of a 300-variable two-level stack, ~0.15 s here) next to the
 interpreter's 5 ms switch interval, which bounds what a preemption just before the call can
 account for: the checks look at the middle half of an interval.
 """
@@ -20,7 +20,7 @@ import wbc
 from wbc.constraints import GenericConstraint
 from wbc.tasks import GenericTask
 
-N = 200
+N = 300
 
 
 def cold_solver(seed: int) -> wbc.iHQP:
